@@ -1,0 +1,33 @@
+cmake_minimum_required(VERSION 3.22)
+project(dentibot VERSION 0.1.0 LANGUAGES C CXX)
+
+set(CMAKE_CXX_STANDARD 20)
+set(CMAKE_CXX_STANDARD_REQUIRED ON)
+set(CMAKE_CXX_EXTENSIONS OFF)
+set(CMAKE_EXPORT_COMPILE_COMMANDS ON)
+list(APPEND CMAKE_MODULE_PATH ${CMAKE_CURRENT_SOURCE_DIR}/cmake)
+
+option(DENTIBOT_BUILD_TESTS "Build the unit and closed-loop tests" ON)
+option(DENTIBOT_BUILD_BENCHMARKS "Build the Google Benchmark programs" ON)
+option(DENTIBOT_BUILD_TOOLS "Build the host tools (calculator, analyses)" ON)
+
+include(DentibotOptions)
+
+find_package(Eigen3 3.3 REQUIRED NO_MODULE)
+find_package(ccd REQUIRED)   # cmake/Findccd.cmake
+
+add_subdirectory(hal)
+add_subdirectory(control)
+add_subdirectory(fsm)
+add_subdirectory(drivers)
+add_subdirectory(sim)
+add_subdirectory(firmware)
+
+if(DENTIBOT_BUILD_TOOLS)
+  add_subdirectory(tools)
+endif()
+
+if(DENTIBOT_BUILD_TESTS OR DENTIBOT_BUILD_BENCHMARKS)
+  enable_testing()
+  add_subdirectory(tests)
+endif()

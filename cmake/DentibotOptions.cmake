@@ -1,0 +1,24 @@
+# Compile options shared by every target of the project.
+#
+# dentibot_product_target(<target>): the options of code that may run in the
+# control loop (control, fsm, hal, drivers, sim, firmware): no exceptions, no
+# RTTI, strict warnings as errors. Test and tool targets use
+# dentibot_host_target(<target>): same warnings, exceptions allowed.
+
+set(DENTIBOT_WARNINGS -Wall -Wextra -Wshadow -Wdouble-promotion -Werror)
+
+function(dentibot_product_target target)
+  target_compile_options(${target} PRIVATE ${DENTIBOT_WARNINGS} -fno-exceptions -fno-rtti)
+endfunction()
+
+function(dentibot_host_target target)
+  target_compile_options(${target} PRIVATE ${DENTIBOT_WARNINGS})
+endfunction()
+
+# Sanitizers for the host-asan preset: applied to every target so that the
+# instrumented runtime sees all code.
+set(DENTIBOT_SANITIZE "" CACHE STRING "Sanitizers to enable, e.g. address,undefined")
+if(DENTIBOT_SANITIZE)
+  add_compile_options(-fsanitize=${DENTIBOT_SANITIZE} -fno-omit-frame-pointer -fno-sanitize-recover=all)
+  add_link_options(-fsanitize=${DENTIBOT_SANITIZE})
+endif()

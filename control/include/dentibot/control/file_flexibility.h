@@ -1,0 +1,38 @@
+// File flexibility model (SPEC 6): the file is a cantilever clamped at the
+// origin of {F} (top of the working part) and loaded near its free end.
+// Per lateral axis of {F}, from the force and moment of a wrench about the
+// origin of {F}:
+//     x: l_a = tau_y / f_x        y: l_a = -tau_x / f_y
+//     l_a clamped to [0, l]       (l: the file's free length)
+//     delta = f l_a^2 (3 l - l_a) / (6 E I),   I = pi d^4 / 64
+// The deflection has the sign of the force. An axis is active only while
+// |f| on it exceeds the threshold (0.03 N); otherwise its deflection is 0.
+//
+// Units: m, N, N*m, Pa.
+#pragma once
+
+#include "dentibot/control/spatial.h"
+
+namespace dentibot::control {
+
+struct FileFlexibilityParams {
+  double youngs_modulus = 80e9;   // Pa (NiTi)
+  double diameter = 0.6e-3;       // m: half the maximum diameter (SPEC 6)
+  double length = 16e-3;          // m: working part, from the origin of {F} to the tip
+  double force_threshold = 0.03;  // N
+
+  double secondMoment() const;    // I = pi d^4 / 64, m^4
+};
+
+struct FileDeflection {
+  double delta_x = 0.0;  // m
+  double delta_y = 0.0;  // m
+  double lever_x = 0.0;  // m, effective lever used for x
+  double lever_y = 0.0;  // m
+  bool active_x = false;
+  bool active_y = false;
+};
+
+FileDeflection fileDeflection(const FileFlexibilityParams& params, const Wrench& wrench_F);
+
+}  // namespace dentibot::control

@@ -1,0 +1,90 @@
+// The 6-DoF hybrid position/force controller of SPEC 7, as pure functions of
+// (parameters, scheme, measurements/references, state) -> twist command.
+//
+// Conventions (all in {F}, about its origin):
+// - wrench_F: the contact wrench applied TO the file by its surroundings
+//   (gravity-compensated sensor reading moved to {F}).
+// - xi_s = -wrench_F: the load the file applies to the tissue, the quantity
+//   the published equations use; xi_d is its desired value (0.4 N along +z
+//   during insertion: the file presses into the canal).
+// - Outer loop (period T_outer):
+//     delta     = fileDeflection(xi_s)                 (schemes b, c)
+//     xi_com    = xi_s + [k_f delta_x, k_f delta_y, 0, 0, 0, 0]
+//     p_adm     = C_adm(z) (xi_d - xi_com)             (admittance_filter.h)
+//   p_adm is the compliant displacement of the file in {F}: a load pushing
+//   the tissue along +x moves the file along -x.
+// - Inner loop (period T_inner), scheme (c): the file must move by the pose
+//   error e between the measured and the recorded tooth pose in {F}, plus p_adm:
+//     R_c = R_F_P R_F_Pd^T,  e = [t_F_P - R_c t_F_Pd ; rotvec(R_c)] + p_adm
+//     twist_F = C_PD(z) e
+//   Schemes (a) and (b) have no PTM: twist_F = dp_adm/dt (the admittance
+//   velocity), which is also HRC mode.
+// The returned twist is of the origin of {F}, components in {F}; joint
+// velocities follow from twist_mapping.h.
+#pragma once
+
+#include <array>
+#include <cstdint>
+
+#include "dentibot/control/admittance_filter.h"
+#include "dentibot/control/file_flexibility.h"
+#include "dentibot/control/pd_controller.h"
+
+namespace dentibot::control {
+
+enum class ControlScheme : std::uint8_t {
+  kAdmittanceOnly = 0,         // (a), also HRC mode
+  kAdmittanceFlexibility = 1,  // (b)
+  kHybrid = 2,                 // (c)
+};
+const char* toString(ControlScheme scheme);
+
+struct ControlParameters {
+  std::array<PdAxisGains, 6> pd;
+  std::array<AdmittanceAxisParams, 6> admittance;
+  double k_f_x;  // N/m
+  double k_f_y;  // N/m
+  FileFlexibilityParams flexibility;
+  double inner_period;  // s
+  double outer_period;  // s
+
+  // SPEC 7 gains in SI units (docs/control-gains.md): k_f 0.8 N/mm = 800 N/m.
+  static ControlParameters published();
+};
+
+struct OuterLoopInputs {
+  Wrench wrench_F;  // contact wrench on the file
+  Vec6 xi_d = Vec6::Zero();  // desired load [N, N*m]
+};
+
+struct OuterLoopOutput {
+  Vec6 p_adm = Vec6::Zero();  // m, rad
+  Vec6 v_adm = Vec6::Zero();  // m/s, rad/s
+  Vec6 xi_com = Vec6::Zero();
+  FileDeflection deflection;
+};
+
+struct InnerLoopInputs {
+  Transform T_F_P;          // measured tooth pose in {F}
+  Transform T_F_P_desired;  // recorded when leaving Idle
+};
+
+struct HybridState {
+  std::array<AdmittanceAxisState, 6> admittance{};
+  PdState pd;
+  OuterLoopOutput outer;
+  Vec6 last_error = Vec6::Zero();  // the inner-loop error e of the last step
+};
+
+void resetHybridState(HybridState& state);
+
+OuterLoopOutput outerLoopStep(const ControlParameters& params, ControlScheme scheme, const OuterLoopInputs& in,
+                              HybridState& state);
+
+// Pose error (without p_adm) between measured and desired tooth pose, in {F}.
+Vec6 toothPoseError(const Transform& T_F_P, const Transform& T_F_P_desired);
+
+Twist innerLoopStep(const ControlParameters& params, ControlScheme scheme, const InnerLoopInputs& in,
+                    HybridState& state);
+
+}  // namespace dentibot::control

@@ -1,0 +1,40 @@
+#include "dentibot/control/file_flexibility.h"
+
+#include <algorithm>
+#include <cmath>
+
+namespace dentibot::control {
+namespace {
+
+// Lever from force and moment, clamped to the physical [0, l]; the
+// cantilever deflection for that lever.
+void axisDeflection(const FileFlexibilityParams& p, double force, double moment, double* delta, double* lever,
+                    bool* active) {
+  if (!(std::fabs(force) > p.force_threshold) || !std::isfinite(moment)) {
+    *delta = 0.0;
+    *lever = 0.0;
+    *active = false;
+    return;
+  }
+  const double l = p.length;
+  const double la = std::clamp(moment / force, 0.0, l);
+  *lever = la;
+  *delta = force * la * la * (3.0 * l - la) / (6.0 * p.youngs_modulus * p.secondMoment());
+  *active = true;
+}
+
+}  // namespace
+
+double FileFlexibilityParams::secondMoment() const {
+  const double d2 = diameter * diameter;
+  return kPi * d2 * d2 / 64.0;
+}
+
+FileDeflection fileDeflection(const FileFlexibilityParams& params, const Wrench& wrench_F) {
+  FileDeflection out;
+  axisDeflection(params, wrench_F.f.x(), wrench_F.tau.y(), &out.delta_x, &out.lever_x, &out.active_x);
+  axisDeflection(params, wrench_F.f.y(), -wrench_F.tau.x(), &out.delta_y, &out.lever_y, &out.active_y);
+  return out;
+}
+
+}  // namespace dentibot::control

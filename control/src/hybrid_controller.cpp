@@ -1,0 +1,73 @@
+#include "dentibot/control/hybrid_controller.h"
+
+namespace dentibot::control {
+
+const char* toString(ControlScheme scheme) {
+  switch (scheme) {
+    case ControlScheme::kAdmittanceOnly: return "a";
+    case ControlScheme::kAdmittanceFlexibility: return "b";
+    case ControlScheme::kHybrid: return "c";
+  }
+  return "?";
+}
+
+ControlParameters ControlParameters::published() {
+  ControlParameters p;
+  p.pd = {{{5.0, 0.0015}, {5.0, 0.0015}, {5.0, 0.0015}, {1.5, 0.0005}, {1.5, 0.0005}, {1.5, 0.0005}}};
+  p.admittance = {{{0.4, 40.0, 0.8},
+                   {0.4, 40.0, 0.8},
+                   {0.4, 40.0, 1.6},
+                   {0.001157, 0.1157, 1.6},
+                   {0.001633, 0.1633, 1.6},
+                   {0.001208, 0.1208, 0.0}}};
+  p.k_f_x = 800.0;
+  p.k_f_y = 800.0;
+  p.flexibility = FileFlexibilityParams{};
+  p.inner_period = 0.01;
+  p.outer_period = 0.05;
+  return p;
+}
+
+void resetHybridState(HybridState& state) { state = HybridState{}; }
+
+OuterLoopOutput outerLoopStep(const ControlParameters& params, ControlScheme scheme, const OuterLoopInputs& in,
+                              HybridState& state) {
+  const Vec6 xi_s = -in.wrench_F.vector();
+  Vec6 xi_com = xi_s;
+  OuterLoopOutput out;
+  if (scheme != ControlScheme::kAdmittanceOnly) {
+    out.deflection = fileDeflection(params.flexibility, Wrench::fromVector(xi_s));
+    xi_com[0] += params.k_f_x * out.deflection.delta_x;
+    xi_com[1] += params.k_f_y * out.deflection.delta_y;
+  }
+  const Vec6 e = in.xi_d - xi_com;
+  for (std::size_t i = 0; i < 6; ++i) {
+    state.admittance[i] =
+        admittanceAxisStep(params.admittance[i], params.outer_period, e[static_cast<int>(i)], state.admittance[i]);
+    out.p_adm[static_cast<int>(i)] = state.admittance[i].p;
+    out.v_adm[static_cast<int>(i)] = state.admittance[i].v;
+  }
+  out.xi_com = xi_com;
+  state.outer = out;
+  return out;
+}
+
+Vec6 toothPoseError(const Transform& T_F_P, const Transform& T_F_P_desired) {
+  const Mat3 R_c = T_F_P.R * T_F_P_desired.R.transpose();
+  Vec6 e;
+  e << T_F_P.t - R_c * T_F_P_desired.t, rotationVector(R_c);
+  return e;
+}
+
+Twist innerLoopStep(const ControlParameters& params, ControlScheme scheme, const InnerLoopInputs& in,
+                    HybridState& state) {
+  if (scheme != ControlScheme::kHybrid) {
+    state.last_error.setZero();
+    return Twist::fromVector(state.outer.v_adm);
+  }
+  const Vec6 e = toothPoseError(in.T_F_P, in.T_F_P_desired) + state.outer.p_adm;
+  state.last_error = e;
+  return Twist::fromVector(pdStep(params.pd, params.inner_period, e, state.pd));
+}
+
+}  // namespace dentibot::control

@@ -1,0 +1,2 @@
+add_library(dentibot_hal INTERFACE)
+target_include_directories(dentibot_hal INTERFACE include)

@@ -1,0 +1,32 @@
+include(GoogleTest)
+find_package(GTest REQUIRED)
+
+# Unit tests of the pure libraries.
+add_executable(dentibot_unit_tests
+  unit/test_spatial.cpp
+  unit/test_kinematics.cpp
+  unit/test_ptm.cpp
+  unit/test_tcp_calibration.cpp
+  unit/test_gravity_compensation.cpp
+  unit/test_file_flexibility.cpp
+  unit/test_admittance_filter.cpp
+  unit/test_hybrid_controller.cpp
+)
+target_link_libraries(dentibot_unit_tests PRIVATE dentibot::control GTest::gtest_main)
+dentibot_host_target(dentibot_unit_tests)
+gtest_discover_tests(dentibot_unit_tests DISCOVERY_TIMEOUT 60)
+
+# Allocation counting replaces the global operator new: its own binary.
+add_executable(dentibot_no_allocation_tests unit/test_no_allocation.cpp)
+target_link_libraries(dentibot_no_allocation_tests PRIVATE dentibot::control GTest::gtest_main)
+dentibot_host_target(dentibot_no_allocation_tests)
+if(NOT DENTIBOT_SANITIZE)
+  # The sanitizers' runtime replaces operator new itself.
+  gtest_discover_tests(dentibot_no_allocation_tests DISCOVERY_TIMEOUT 60)
+endif()
+
+# The product libraries carry no exception machinery and no operator new.
+add_test(NAME product_libraries_have_no_exceptions
+  COMMAND ${CMAKE_COMMAND} -DNM=${CMAKE_NM}
+          "-DLIBS=$<TARGET_FILE:dentibot_control>"
+          -P ${CMAKE_CURRENT_SOURCE_DIR}/check_no_exceptions.cmake)

@@ -1,0 +1,115 @@
+// Hybrid controller: the three schemes, signs and magnitudes worked out by
+// hand from the SPEC 7 equations with the published gains in SI units.
+#include <gtest/gtest.h>
+
+#include "dentibot/control/hybrid_controller.h"
+
+using namespace dentibot::control;
+
+namespace {
+const ControlParameters kP = ControlParameters::published();
+
+// Runs the outer loop to steady state with a constant wrench.
+OuterLoopOutput settle(ControlScheme scheme, const Wrench& w, const Vec6& xi_d, HybridState& s) {
+  OuterLoopOutput out;
+  for (int k = 0; k < 200; ++k) out = outerLoopStep(kP, scheme, OuterLoopInputs{w, xi_d}, s);
+  return out;
+}
+}  // namespace
+
+TEST(PdController, ProportionalThenDerivative) {
+  std::array<PdAxisGains, 6> g;
+  g.fill(PdAxisGains{5.0, 0.0015});
+  PdState s;
+  Vec6 e = Vec6::Zero();
+  e[0] = 0.001;
+  Vec6 u = pdStep(g, 0.01, e, s);
+  EXPECT_NEAR(u[0], 0.005, 1e-15);  // no derivative on the first step
+  e[0] = 0.002;
+  u = pdStep(g, 0.01, e, s);
+  EXPECT_NEAR(u[0], 5.0 * 0.002 + 0.0015 * 0.001 / 0.01, 1e-15);
+}
+
+TEST(HybridController, SchemeAComplianceMovesAwayFromTheWall) {
+  // The wall pushes the file along +x with 0.2 N (no lever: the moment is
+  // zero). Scheme (a): twist = admittance velocity, k_a F / b_a = 0.8*0.2/40 = 4 mm/s along +x.
+  HybridState s;
+  const Wrench w{Vec3(0.2, 0, 0), Vec3::Zero()};
+  settle(ControlScheme::kAdmittanceOnly, w, Vec6::Zero(), s);
+  const Twist t = innerLoopStep(kP, ControlScheme::kAdmittanceOnly, InnerLoopInputs{}, s);
+  EXPECT_NEAR(t.v.x(), 0.004, 1e-12);
+  EXPECT_NEAR(t.v.y(), 0.0, 1e-15);
+  EXPECT_NEAR(t.w.norm(), 0.0, 1e-15);
+}
+
+TEST(HybridController, SchemeBAddsTheDeflectionEquivalentForce) {
+  // 0.2 N at the tip (lever 16 mm): delta = F l^3/(3EI) = 2 * 0.26827 mm;
+  // xi_com = 0.2 + 800 * 5.36542e-4 = 0.62923 N; v = 0.8 * xi_com / 40.
+  HybridState s;
+  const Wrench w{Vec3(0.2, 0, 0), Vec3(0, 0.2 * 0.016, 0)};
+  const OuterLoopOutput o = settle(ControlScheme::kAdmittanceFlexibility, w, Vec6::Zero(), s);
+  EXPECT_NEAR(o.deflection.delta_x, -5.36542e-4, 1e-8);  // deflection of the load -w, i.e. along -x
+  const Twist t = innerLoopStep(kP, ControlScheme::kAdmittanceFlexibility, InnerLoopInputs{}, s);
+  EXPECT_NEAR(t.v.x(), 0.8 * (0.2 + 800 * 5.36542e-4) / 40.0, 1e-8);
+  // Scheme (a) with the same wrench: the lever's moment turns the file about
+  // y as well, but x only sees the 0.2 N.
+  HybridState sa;
+  settle(ControlScheme::kAdmittanceOnly, w, Vec6::Zero(), sa);
+  EXPECT_NEAR(innerLoopStep(kP, ControlScheme::kAdmittanceOnly, InnerLoopInputs{}, sa).v.x(), 0.004, 1e-12);
+}
+
+TEST(HybridController, FileSpinIsNotForceControlled) {
+  HybridState s;
+  const OuterLoopOutput o = settle(ControlScheme::kHybrid, Wrench{Vec3::Zero(), Vec3(0, 0, 0.008)}, Vec6::Zero(), s);
+  EXPECT_EQ(o.p_adm[5], 0.0);
+  EXPECT_EQ(o.v_adm[5], 0.0);
+}
+
+TEST(HybridController, SchemeCTracksTranslation) {
+  // Tooth 1 mm further along +x in {F} than recorded: the file must move +x,
+  // twist = k_p * 1 mm = 5 mm/s on the first step.
+  HybridState s;
+  outerLoopStep(kP, ControlScheme::kHybrid, OuterLoopInputs{}, s);
+  InnerLoopInputs in;
+  in.T_F_P_desired = Transform::fromParts(rotX(0.1), Vec3(0.0, 0.0, 0.018));
+  in.T_F_P = in.T_F_P_desired;
+  in.T_F_P.t.x() += 0.001;
+  const Twist t = innerLoopStep(kP, ControlScheme::kHybrid, in, s);
+  EXPECT_NEAR(t.v.x(), 0.005, 1e-12);
+  EXPECT_NEAR(t.v.y(), 0.0, 1e-12);
+  EXPECT_NEAR(t.v.z(), 0.0, 1e-12);
+  EXPECT_NEAR(t.w.norm(), 0.0, 1e-12);
+}
+
+TEST(HybridController, SchemeCTracksRotationAboutTheTooth) {
+  // The patient turns by 0.01 rad about x of {F} about the origin of {F}:
+  // T_F_P = Rx(0.01) * T_F_Pd. The file must turn by the same rotation: the
+  // translation part of the error is exactly zero and w = k_p * 0.01.
+  HybridState s;
+  outerLoopStep(kP, ControlScheme::kHybrid, OuterLoopInputs{}, s);
+  InnerLoopInputs in;
+  in.T_F_P_desired = Transform::fromParts(Mat3::Identity(), Vec3(0.001, 0.0, 0.018));
+  in.T_F_P = Transform::fromParts(rotX(0.01), Vec3::Zero()) * in.T_F_P_desired;
+  const Twist t = innerLoopStep(kP, ControlScheme::kHybrid, in, s);
+  EXPECT_NEAR(t.v.norm(), 0.0, 1e-15);
+  EXPECT_NEAR(t.w.x(), 1.5 * 0.01, 1e-12);
+  EXPECT_NEAR(t.w.y(), 0.0, 1e-15);
+}
+
+TEST(HybridController, InsertionForceDrivesTheFileIn) {
+  // 0.4 N desired along +z and no contact: p_adm grows along +z and the PD
+  // follows it, so the file moves into the canal.
+  HybridState s;
+  Vec6 xi_d = Vec6::Zero();
+  xi_d[2] = 0.4;
+  for (int k = 0; k < 4; ++k) outerLoopStep(kP, ControlScheme::kHybrid, OuterLoopInputs{Wrench{}, xi_d}, s);
+  InnerLoopInputs in;
+  const Twist t = innerLoopStep(kP, ControlScheme::kHybrid, in, s);
+  EXPECT_GT(s.outer.p_adm[2], 0.0);
+  EXPECT_NEAR(t.v.z(), 5.0 * s.outer.p_adm[2], 1e-12);
+  // Contact at the desired load (the canal pushes back with 0.4 N): p_adm stops growing.
+  const Wrench contact{Vec3(0, 0, -0.4), Vec3::Zero()};
+  const OuterLoopOutput a = settle(ControlScheme::kHybrid, contact, xi_d, s);
+  const OuterLoopOutput b = outerLoopStep(kP, ControlScheme::kHybrid, OuterLoopInputs{contact, xi_d}, s);
+  EXPECT_NEAR(b.p_adm[2], a.p_adm[2], 1e-15);
+}

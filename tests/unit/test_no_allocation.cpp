@@ -1,0 +1,133 @@
+// Zero heap allocations in the control functions: the global operator new
+// and malloc-family entry points of this test binary count calls; every
+// control function runs 10^4 times and the count must not move. Eigen's own
+// guard (EIGEN_RUNTIME_NO_MALLOC, active with assertions on) is armed too.
+#include <gtest/gtest.h>
+
+#include <atomic>
+#include <cstdlib>
+#include <new>
+
+#include "dentibot/control/file_flexibility.h"
+#include "dentibot/control/gravity_compensation.h"
+#include "dentibot/control/hybrid_controller.h"
+#include "dentibot/control/meca500_kinematics.h"
+#include "dentibot/control/ptm.h"
+#include "dentibot/control/tcp_calibration.h"
+#include "dentibot/control/twist_mapping.h"
+
+namespace {
+std::atomic<long> g_allocations{0};
+}
+
+void* operator new(std::size_t n) {
+  g_allocations.fetch_add(1, std::memory_order_relaxed);
+  if (void* p = std::malloc(n == 0 ? 1 : n)) return p;
+  throw std::bad_alloc();
+}
+void* operator new[](std::size_t n) { return operator new(n); }
+void* operator new(std::size_t n, const std::nothrow_t&) noexcept {
+  g_allocations.fetch_add(1, std::memory_order_relaxed);
+  return std::malloc(n == 0 ? 1 : n);
+}
+void* operator new[](std::size_t n, const std::nothrow_t& t) noexcept { return operator new(n, t); }
+void operator delete(void* p) noexcept { std::free(p); }
+void operator delete[](void* p) noexcept { std::free(p); }
+void operator delete(void* p, std::size_t) noexcept { std::free(p); }
+void operator delete[](void* p, std::size_t) noexcept { std::free(p); }
+
+using namespace dentibot::control;
+
+namespace {
+
+constexpr int kCalls = 10000;
+
+template <typename F>
+long allocationsDuring(F&& f) {
+  Eigen::internal::set_is_malloc_allowed(false);
+  const long before = g_allocations.load();
+  for (int i = 0; i < kCalls; ++i) f(i);
+  const long after = g_allocations.load();
+  Eigen::internal::set_is_malloc_allowed(true);
+  return after - before;
+}
+
+volatile double g_sink = 0.0;  // keeps the optimiser from removing the calls
+
+}  // namespace
+
+TEST(NoAllocation, CounterSeesAnAllocation) {
+  // The counter itself works: a std::vector growth is counted.
+  const long before = g_allocations.load();
+  std::vector<int> v(100);
+  g_sink = v[0];
+  EXPECT_GT(g_allocations.load(), before);
+}
+
+TEST(NoAllocation, ArmKinematicsAndTwistMapping) {
+  const ArmModel arm = meca500R3Nominal();
+  const Transform T_R_F = Transform::fromParts(Mat3::Identity(), Vec3(0, 0, 0.1));
+  EXPECT_EQ(allocationsDuring([&](int i) {
+              JointVector q = JointVector::Constant(1e-4 * i);
+              const ArmKinematicsState s = forwardKinematicsWithJacobian(arm, q);
+              const Twist t = flangeTwistFromFileTwist(Twist{Vec3(0.001, 0, 0), Vec3(0, 0.01, 0)}, s.T_G_R, T_R_F);
+              const JointVelocitySolution sol = dampedInverse(s.J_G_R, t, DampedInverseConfig{});
+              g_sink = g_sink + sol.qdot[0] + forwardKinematics(arm, q).t.x() + flangeJacobian(arm, q)(0, 0);
+            }),
+            0);
+}
+
+TEST(NoAllocation, PtmSolver) {
+  const PtmGeometry g = ptmPublishedGeometry();
+  const PtmSolver s(g, PtmSolver::strokeAt(g, ptmNominalPose(), 0.019), PtmSolverConfig{});
+  const PoseVector guess = poseFromTransform(ptmNominalPose());
+  EXPECT_EQ(allocationsDuring([&](int i) {
+              Transform T = ptmNominalPose();
+              T.t.x() += 1e-7 * i;
+              const PtmSolution sol = s.forwardKinematics(s.inverseKinematics(T), guess);
+              g_sink = g_sink + sol.pose.x();
+            }),
+            0);
+}
+
+TEST(NoAllocation, CalibrationAndWrenchProcessing) {
+  std::array<Transform, 5> poses;
+  for (std::size_t j = 0; j < poses.size(); ++j) {
+    const Mat3 R = rotationFromEuler(0.2 * j, -0.1 * j, 0.3 * j);
+    poses[j] = Transform::fromParts(R, Vec3(0.2, 0, 0.1) - R * Vec3(0, 0, 0.14));
+  }
+  std::array<GravitySample, 6> samples;
+  for (std::size_t j = 0; j < samples.size(); ++j) {
+    const Mat3 R = rotationFromEuler(0.4 * j, -0.3 * j, 0.7 * j);
+    const Vec3 gS = R.transpose() * Vec3(0, 0, -3.9);
+    samples[j] = GravitySample{R, Wrench{gS, Vec3(0, 0, 0.04).cross(gS)}};
+  }
+  const FileFlexibilityParams flex;
+  EXPECT_EQ(allocationsDuring([&](int i) {
+              const PivotCalibrationResult r = calibrateTipPoint(poses, PivotCalibrationConfig{});
+              const GravityIdentification id = identifyGravity(samples, Mat3::Identity());
+              const Wrench c = compensateGravity(id.params, samples[0].raw_S, samples[0].R_G_R);
+              const Wrench wF = wrenchToFrame(c, Transform::fromParts(Mat3::Identity(), Vec3(0, 0, -0.05)));
+              const FileDeflection d = fileDeflection(flex, Wrench{Vec3(0.1 + 1e-6 * i, 0, 0), Vec3(0, 0.001, 0)});
+              g_sink = g_sink + r.t_R_tip.x() + wF.f.x() + d.delta_x;
+            }),
+            0);
+}
+
+TEST(NoAllocation, HybridControllerAllSchemes) {
+  const ControlParameters p = ControlParameters::published();
+  HybridState s;
+  InnerLoopInputs in;
+  in.T_F_P = Transform::fromParts(rotX(0.01), Vec3(0.001, 0, 0.02));
+  in.T_F_P_desired = Transform::fromParts(Mat3::Identity(), Vec3(0, 0, 0.02));
+  EXPECT_EQ(allocationsDuring([&](int i) {
+              const auto scheme = static_cast<ControlScheme>(i % 3);
+              if (i % 5 == 0) {
+                outerLoopStep(p, scheme, OuterLoopInputs{Wrench{Vec3(0.1, 0, -0.3), Vec3(0, 0.0016, 0)}, Vec6::Zero()},
+                              s);
+              }
+              const Twist t = innerLoopStep(p, scheme, in, s);
+              g_sink = g_sink + t.v.x();
+            }),
+            0);
+}
