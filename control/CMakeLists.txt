@@ -6,6 +6,7 @@ add_library(dentibot_control STATIC
   src/ptm.cpp
   src/segment_distance.cpp
   src/ptm_workspace.cpp
+  src/system_geometry.cpp
   src/tcp_calibration.cpp
   src/gravity_compensation.cpp
   src/file_flexibility.cpp

@@ -1,1 +1,1 @@
-
+# drivers: protocol codecs and Linux transports of the real devices.

@@ -1,1 +1,9 @@
-
+# sim: plant models behind the HAL seams.
+add_library(dentibot_sim STATIC
+  src/arm_plant.cpp
+  src/patient_motion.cpp
+)
+add_library(dentibot::sim ALIAS dentibot_sim)
+target_include_directories(dentibot_sim PUBLIC include)
+target_link_libraries(dentibot_sim PUBLIC dentibot::control dentibot::hal)
+dentibot_product_target(dentibot_sim)

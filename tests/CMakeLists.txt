@@ -11,8 +11,10 @@ add_executable(dentibot_unit_tests
   unit/test_file_flexibility.cpp
   unit/test_admittance_filter.cpp
   unit/test_hybrid_controller.cpp
+  unit/test_hal.cpp
+  unit/test_tracking_demo.cpp
 )
-target_link_libraries(dentibot_unit_tests PRIVATE dentibot::control GTest::gtest_main)
+target_link_libraries(dentibot_unit_tests PRIVATE dentibot::control dentibot::hal dentibot::firmware GTest::gtest_main)
 dentibot_host_target(dentibot_unit_tests)
 gtest_discover_tests(dentibot_unit_tests DISCOVERY_TIMEOUT 60)
 
@@ -28,5 +30,14 @@ endif()
 # The product libraries carry no exception machinery and no operator new.
 add_test(NAME product_libraries_have_no_exceptions
   COMMAND ${CMAKE_COMMAND} -DNM=${CMAKE_NM}
-          "-DLIBS=$<TARGET_FILE:dentibot_control>"
+          "-DLIBS=$<TARGET_FILE:dentibot_control>;$<TARGET_FILE:dentibot_hal>;$<TARGET_FILE:dentibot_sim>;$<TARGET_FILE:dentibot_firmware>"
           -P ${CMAKE_CURRENT_SOURCE_DIR}/check_no_exceptions.cmake)
+
+if(DENTIBOT_BUILD_BENCHMARKS)
+  find_package(benchmark REQUIRED)
+  find_package(orocos_kdl REQUIRED)  # benchmark-only baseline
+  add_executable(bench_control bench/bench_control.cpp)
+  target_include_directories(bench_control PRIVATE ${orocos_kdl_INCLUDE_DIRS})
+  target_link_libraries(bench_control PRIVATE dentibot::control benchmark::benchmark ${orocos_kdl_LIBRARIES})
+  target_compile_options(bench_control PRIVATE -Wall -Wextra)
+endif()

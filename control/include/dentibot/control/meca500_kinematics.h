@@ -61,17 +61,32 @@ constexpr ArmModel meca500R3Nominal() {
   };
 }
 
-// T_G_R: the flange in the base frame.
-Transform forwardKinematics(const ArmModel& arm, const JointVector& q);
-
-// Geometric Jacobian of the flange origin in {G}.
-ArmJacobian flangeJacobian(const ArmModel& arm, const JointVector& q);
-
-// Both in one pass (what the control loop uses).
 struct ArmKinematicsState {
   Transform T_G_R;
   ArmJacobian J_G_R;
 };
+
+// The kinematics of one arm model with its constant link terms (cos and sin
+// of alpha) precomputed; what the control loop holds.
+class ArmKinematics {
+ public:
+  explicit ArmKinematics(const ArmModel& arm);
+
+  // T_G_R: the flange in the base frame.
+  Transform forward(const JointVector& q) const;
+  // T_G_R and the geometric Jacobian of the flange origin in {G}, one pass.
+  ArmKinematicsState forwardWithJacobian(const JointVector& q) const;
+  const ArmModel& model() const { return arm_; }
+
+ private:
+  ArmModel arm_;
+  std::array<double, kArmJoints> cos_alpha_{};
+  std::array<double, kArmJoints> sin_alpha_{};
+};
+
+// Convenience forms for tools and tests (they rebuild the constant terms).
+Transform forwardKinematics(const ArmModel& arm, const JointVector& q);
+ArmJacobian flangeJacobian(const ArmModel& arm, const JointVector& q);
 ArmKinematicsState forwardKinematicsWithJacobian(const ArmModel& arm, const JointVector& q);
 
 // Whether q lies inside the joint ranges.
