@@ -18,6 +18,14 @@ target_link_libraries(dentibot_unit_tests PRIVATE dentibot::control dentibot::ha
 dentibot_host_target(dentibot_unit_tests)
 gtest_discover_tests(dentibot_unit_tests DISCOVERY_TIMEOUT 60)
 
+# The PTM design analyses (a host tool library).
+if(DENTIBOT_BUILD_TOOLS)
+  add_executable(dentibot_tool_tests unit/test_ptm_analysis.cpp)
+  target_link_libraries(dentibot_tool_tests PRIVATE dentibot_ptm_analysis GTest::gtest_main)
+  dentibot_host_target(dentibot_tool_tests)
+  gtest_discover_tests(dentibot_tool_tests DISCOVERY_TIMEOUT 60)
+endif()
+
 # Allocation counting replaces the global operator new: its own binary.
 add_executable(dentibot_no_allocation_tests unit/test_no_allocation.cpp)
 target_link_libraries(dentibot_no_allocation_tests PRIVATE dentibot::control GTest::gtest_main)
@@ -40,4 +48,10 @@ if(DENTIBOT_BUILD_BENCHMARKS)
   target_include_directories(bench_control PRIVATE ${orocos_kdl_INCLUDE_DIRS})
   target_link_libraries(bench_control PRIVATE dentibot::control benchmark::benchmark ${orocos_kdl_LIBRARIES})
   target_compile_options(bench_control PRIVATE -Wall -Wextra)
+endif()
+
+if(DENTIBOT_BUILD_BENCHMARKS AND DENTIBOT_BUILD_TOOLS)
+  add_executable(bench_ptm_analysis bench/bench_ptm_analysis.cpp)
+  target_link_libraries(bench_ptm_analysis PRIVATE dentibot_ptm_analysis benchmark::benchmark)
+  target_compile_options(bench_ptm_analysis PRIVATE -Wall -Wextra)
 endif()

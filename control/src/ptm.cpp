@@ -132,7 +132,11 @@ PtmSolution PtmSolver::forwardKinematics(const StringLengths& measured, const Po
     PtmJacobian Js = J;
     for (int c = 3; c < 6; ++c) Js.col(c) /= col_scale[c];
     const Eigen::PartialPivLU<PtmJacobian> lu(Js);
-    sol.rcond = lu.rcond();
+    // The pivots bound the conditioning cheaply; the full reciprocal
+    // condition estimate is computed only when they look suspicious.
+    const auto u = lu.matrixLU().diagonal().cwiseAbs();
+    const double pivot_ratio = u.minCoeff() / u.maxCoeff();
+    sol.rcond = pivot_ratio < 1e3 * config_.singular_rcond ? lu.rcond() : pivot_ratio;
     if (!(sol.rcond > config_.singular_rcond)) {
       sol.status = PtmStatus::kSingular;
       return sol;

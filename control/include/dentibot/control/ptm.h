@@ -67,7 +67,8 @@ struct PtmSolution {
   PoseVector pose;          // the converged pose (or the last iterate, for diagnosis only)
   int iterations = 0;
   double residual = 0.0;    // m, ||l_meas - IK(pose)||
-  double rcond = 0.0;       // of the last (scaled) Jacobian
+  double rcond = 0.0;       // last (scaled) Jacobian: LU pivot ratio, or the reciprocal
+                            // condition estimate when that ratio is small
   bool ok() const { return status == PtmStatus::kConverged; }
 };
 
