@@ -7,6 +7,7 @@ add_library(dentibot_control STATIC
   src/segment_distance.cpp
   src/ptm_workspace.cpp
   src/system_geometry.cpp
+  src/joint_command_sanitizer.cpp
   src/tcp_calibration.cpp
   src/gravity_compensation.cpp
   src/file_flexibility.cpp

@@ -2,6 +2,8 @@
 add_library(dentibot_sim STATIC
   src/arm_plant.cpp
   src/patient_motion.cpp
+  src/string_pot_adc.cpp
+  src/plant.cpp
 )
 add_library(dentibot::sim ALIAS dentibot_sim)
 target_include_directories(dentibot_sim PUBLIC include)

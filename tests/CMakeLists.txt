@@ -12,7 +12,8 @@ add_executable(dentibot_unit_tests
   unit/test_admittance_filter.cpp
   unit/test_hybrid_controller.cpp
   unit/test_hal.cpp
-  unit/test_tracking_demo.cpp
+  unit/test_joint_command_sanitizer.cpp
+  unit/test_sim_closed_loop.cpp
 )
 target_link_libraries(dentibot_unit_tests PRIVATE dentibot::control dentibot::hal dentibot::firmware GTest::gtest_main)
 dentibot_host_target(dentibot_unit_tests)
@@ -28,7 +29,7 @@ endif()
 
 # Allocation counting replaces the global operator new: its own binary.
 add_executable(dentibot_no_allocation_tests unit/test_no_allocation.cpp)
-target_link_libraries(dentibot_no_allocation_tests PRIVATE dentibot::control GTest::gtest_main)
+target_link_libraries(dentibot_no_allocation_tests PRIVATE dentibot::control dentibot::firmware GTest::gtest_main)
 dentibot_host_target(dentibot_no_allocation_tests)
 if(NOT DENTIBOT_SANITIZE)
   # The sanitizers' runtime replaces operator new itself.
@@ -38,7 +39,7 @@ endif()
 # The product libraries carry no exception machinery and no operator new.
 add_test(NAME product_libraries_have_no_exceptions
   COMMAND ${CMAKE_COMMAND} -DNM=${CMAKE_NM}
-          "-DLIBS=$<TARGET_FILE:dentibot_control>;$<TARGET_FILE:dentibot_hal>;$<TARGET_FILE:dentibot_sim>;$<TARGET_FILE:dentibot_firmware>"
+          "-DLIBS=$<TARGET_FILE:dentibot_control>;$<TARGET_FILE:dentibot_hal>;$<TARGET_FILE:dentibot_drivers>;$<TARGET_FILE:dentibot_sim>;$<TARGET_FILE:dentibot_firmware>"
           -P ${CMAKE_CURRENT_SOURCE_DIR}/check_no_exceptions.cmake)
 
 if(DENTIBOT_BUILD_BENCHMARKS)
@@ -48,6 +49,10 @@ if(DENTIBOT_BUILD_BENCHMARKS)
   target_include_directories(bench_control PRIVATE ${orocos_kdl_INCLUDE_DIRS})
   target_link_libraries(bench_control PRIVATE dentibot::control benchmark::benchmark ${orocos_kdl_LIBRARIES})
   target_compile_options(bench_control PRIVATE -Wall -Wextra)
+
+  add_executable(bench_sim bench/bench_sim.cpp)
+  target_link_libraries(bench_sim PRIVATE dentibot::firmware benchmark::benchmark)
+  target_compile_options(bench_sim PRIVATE -Wall -Wextra)
 endif()
 
 if(DENTIBOT_BUILD_BENCHMARKS AND DENTIBOT_BUILD_TOOLS)

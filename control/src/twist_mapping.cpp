@@ -1,6 +1,7 @@
 #include "dentibot/control/twist_mapping.h"
 
-#include <Eigen/SVD>
+#include <Eigen/Cholesky>
+#include <Eigen/Eigenvalues>
 #include <cmath>
 #include <limits>
 
@@ -22,10 +23,13 @@ JointVelocitySolution dampedInverse(const ArmJacobian& J_G_R, const Twist& twist
   Vec6 xs;
   xs << twist_G_R.v * inv_L, twist_G_R.w;
 
-  const Eigen::JacobiSVD<ArmJacobian> svd(Js, Eigen::ComputeFullU | Eigen::ComputeFullV);
-  const Vec6 sigma = svd.singularValues();
-  const double s_min = sigma[5];
-  const double s_max = sigma[0];
+  // Singular values from the eigenvalues of Js^T Js (6x6, symmetric); the
+  // damped solution from one LDLT solve of (Js^T Js + lambda^2 I) qdot = Js^T xs,
+  // which equals sum_i s_i / (s_i^2 + lambda^2) (u_i . xs) v_i of the SVD form.
+  const Mat6 JtJ = Js.transpose() * Js;
+  const Eigen::SelfAdjointEigenSolver<Mat6> eig(JtJ, Eigen::EigenvaluesOnly);
+  const double s_min = std::sqrt(std::fmax(0.0, eig.eigenvalues()[0]));
+  const double s_max = std::sqrt(std::fmax(0.0, eig.eigenvalues()[5]));
 
   JointVelocitySolution out;
   out.sigma_min = s_min;
@@ -36,15 +40,7 @@ JointVelocitySolution dampedInverse(const ArmJacobian& J_G_R, const Twist& twist
     lambda2 = (1.0 - r * r) * config.max_damping * config.max_damping;
   }
   out.damping = std::sqrt(lambda2);
-
-  const Vec6 ux = svd.matrixU().transpose() * xs;
-  Vec6 scaled;
-  for (int i = 0; i < 6; ++i) {
-    const double s = sigma[i];
-    const double den = s * s + lambda2;
-    scaled[i] = den > 0.0 ? s / den * ux[i] : 0.0;
-  }
-  out.qdot = svd.matrixV() * scaled;
+  out.qdot = (JtJ + lambda2 * Mat6::Identity()).ldlt().solve(Js.transpose() * xs);
   return out;
 }
 

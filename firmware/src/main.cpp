@@ -1,27 +1,40 @@
 // dentibot: the controller program.
-//   dentibot [demo] [--speed MM_S] [--duration S] [--seed N] [--inner-hz HZ] [--trace FILE]
-// runs the closed-loop demonstration of the control core against the
-// simulated plant (no hardware needed).
+//   dentibot [sim] [options]   the controller against the simulated plant
+#include <sys/stat.h>
+
+#include <cerrno>
 #include <cstdio>
 #include <cstdlib>
 #include <cstring>
 
 #include "dentibot/control/spatial.h"
-#include "dentibot/firmware/tracking_demo.h"
+#include "dentibot/firmware/sim_run.h"
 
 namespace {
 
+using namespace dentibot;
+
 const char* kUsage =
-    "usage: dentibot [demo] [options]\n"
+    "usage: dentibot [sim] [options]\n"
     "\n"
-    "demo (default): the arm tracks a patient moving on the slanted circle of\n"
-    "the alignment experiment, through the PTM and the hybrid controller\n"
-    "(scheme c), file in free air, simulated plant.\n"
-    "  --speed MM_S     mean patient speed (default 2.5)\n"
-    "  --duration S     simulated seconds (default 60)\n"
-    "  --seed N         noise seed (default 1)\n"
-    "  --inner-hz HZ    inner-loop rate (default 100)\n"
-    "  --trace FILE     per-tick CSV trace\n";
+    "sim (default): the controller under its cyclic executive against the\n"
+    "simulated plant (arm, patient, string pots through their ADC), the\n"
+    "simulator owning time. The file is in free air: force sensing, canal and\n"
+    "file contact are not part of this plant yet.\n"
+    "  --scenario NAME   alignment (default: the slanted circle of SPEC 11.3) | static\n"
+    "  --scheme a|b|c    control scheme (default c; a and b react to contact only)\n"
+    "  --speed MM_S      mean patient speed (default 2.5)\n"
+    "  --duration S      simulated seconds (default 60)\n"
+    "  --seed N          seed of the plant's errors and noise (default 1)\n"
+    "  --inner-hz HZ     inner-loop rate, 100 or 1000 (default 100)\n"
+    "  --sensors MODE    realistic (default) | ideal (no quantisation, noise or arm errors)\n"
+    "  --out DIR         write DIR/trace.csv (per tick), DIR/summary.csv and DIR/summary.md\n"
+    "Exit status: 0 when the run ends without a FREEZE, 1 after a FREEZE, 2 on bad usage.\n";
+
+int usageError(const char* msg, const char* arg) {
+  std::fprintf(stderr, "dentibot: %s%s\n\n%s", msg, arg, kUsage);
+  return 2;
+}
 
 bool parseDouble(const char* s, double* out) {
   char* end = nullptr;
@@ -29,19 +42,73 @@ bool parseDouble(const char* s, double* out) {
   return end != s && *end == '\0';
 }
 
-int usageError(const char* msg, const char* arg) {
-  std::fprintf(stderr, "dentibot: %s%s\n\n%s", msg, arg, kUsage);
-  return 2;
+bool makeDirs(const char* path) {
+  char buf[1024];
+  const std::size_t n = std::strlen(path);
+  if (n == 0 || n >= sizeof buf) return false;
+  std::memcpy(buf, path, n + 1);
+  for (std::size_t i = 1; i <= n; ++i) {
+    if (buf[i] == '/' || buf[i] == '\0') {
+      const char c = buf[i];
+      buf[i] = '\0';
+      if (mkdir(buf, 0755) != 0 && errno != EEXIST) return false;
+      buf[i] = c;
+    }
+  }
+  return true;
+}
+
+void writeSummary(std::FILE* csv, std::FILE* md, const firmware::SimRunConfig& c, const firmware::SimRunResult& r) {
+  const double sim_s = static_cast<double>(r.ticks) / c.inner_rate_hz;
+  if (csv != nullptr) {
+    std::fprintf(csv,
+                 "scenario,scheme,speed_mm_s,duration_s,inner_hz,sensors,seed,ticks,rms_error_mm,max_error_mm,"
+                 "rms_rotation_deg,max_rotation_deg,lag_estimate_mm,ptm_failures,verdict,freeze_reason,freeze_time_s,"
+                 "tick_overruns,slips,task_overruns,telemetry_dropped,wall_s,realtime_factor\n");
+    std::uint32_t task_overruns = 0;
+    for (const auto& t : r.executive.tasks) task_overruns += t.overruns;
+    std::fprintf(csv, "%s,%s,%.2f,%.1f,%.0f,%s,%u,%llu,%.4f,%.4f,%.4f,%.4f,%.4f,%u,%s,%s,%.3f,%u,%u,%u,%llu,%.3f,%.1f\n",
+                 firmware::toString(c.scenario), control::toString(c.scheme), c.patient_speed * 1e3, c.duration,
+                 c.inner_rate_hz, c.sensors == firmware::SensorRealism::kIdeal ? "ideal" : "realistic", c.seed,
+                 static_cast<unsigned long long>(r.ticks), r.rms_translation_error * 1e3,
+                 r.max_translation_error * 1e3, control::radToDeg(r.rms_rotation_error),
+                 control::radToDeg(r.max_rotation_error), r.predicted_lag_error * 1e3, r.ptm_failures,
+                 r.verdict == firmware::Verdict::kOk ? "ok" : "freeze", firmware::toString(r.reason), r.freeze_time,
+                 r.executive.tick_overruns, r.executive.slips, task_overruns,
+                 static_cast<unsigned long long>(r.telemetry_dropped), r.wall_seconds, sim_s / r.wall_seconds);
+  }
+  std::FILE* outs[] = {stdout, md};
+  for (std::FILE* f : outs) {
+    if (f == nullptr) continue;
+    if (f == md) std::fprintf(f, "# dentibot sim: summary\n\n");
+    std::fprintf(f, "| quantity | value |\n|---|---|\n");
+    std::fprintf(f, "| scenario, scheme | %s, %s |\n", firmware::toString(c.scenario), control::toString(c.scheme));
+    std::fprintf(f, "| patient speed | %.2f mm/s |\n| simulated | %.1f s at %.0f Hz (%llu ticks) |\n",
+                 c.patient_speed * 1e3, sim_s, c.inner_rate_hz, static_cast<unsigned long long>(r.ticks));
+    std::fprintf(f, "| sensors, seed | %s, %u |\n", c.sensors == firmware::SensorRealism::kIdeal ? "ideal" : "realistic",
+                 c.seed);
+    std::fprintf(f, "| true tracking error (tooth in file frame vs start) | RMS %.3f mm, max %.3f mm |\n",
+                 r.rms_translation_error * 1e3, r.max_translation_error * 1e3);
+    std::fprintf(f, "| true rotation error | RMS %.3f deg, max %.3f deg |\n", control::radToDeg(r.rms_rotation_error),
+                 control::radToDeg(r.max_rotation_error));
+    std::fprintf(f, "| P-loop lag estimate v / k_p | %.3f mm |\n", r.predicted_lag_error * 1e3);
+    std::fprintf(f, "| S3 (error <= 2 mm at every tick) | %s |\n", r.max_translation_error <= 2e-3 ? "met" : "NOT met");
+    std::fprintf(f, "| PTM solves not converged | %u |\n", r.ptm_failures);
+    std::fprintf(f, "| verdict | %s%s%s |\n", r.verdict == firmware::Verdict::kOk ? "ok" : "FREEZE: ",
+                 r.verdict == firmware::Verdict::kOk ? "" : firmware::toString(r.reason), "");
+    std::fprintf(f, "| executive | %u tick overruns, %u slips |\n", r.executive.tick_overruns, r.executive.slips);
+    std::fprintf(f, "| wall clock | %.2f s (%.0f x real time) |\n", r.wall_seconds, sim_s / r.wall_seconds);
+  }
 }
 
 }  // namespace
 
 int main(int argc, char** argv) {
-  dentibot::firmware::TrackingDemoConfig cfg;
+  firmware::SimRunConfig cfg;
   cfg.progress = stdout;
-  const char* trace_path = nullptr;
+  const char* out_dir = nullptr;
   int i = 1;
-  if (i < argc && std::strcmp(argv[i], "demo") == 0) ++i;
+  if (i < argc && std::strcmp(argv[i], "sim") == 0) ++i;
   for (; i < argc; ++i) {
     const char* a = argv[i];
     if (std::strcmp(a, "--help") == 0 || std::strcmp(a, "-h") == 0) {
@@ -49,41 +116,73 @@ int main(int argc, char** argv) {
       return 0;
     }
     if (i + 1 >= argc) return usageError("missing value for ", a);
-    double v = 0.0;
-    if (std::strcmp(a, "--trace") == 0) {
-      trace_path = argv[++i];
-      continue;
-    }
-    if (!parseDouble(argv[i + 1], &v)) return usageError("bad number for ", a);
-    ++i;
-    if (std::strcmp(a, "--speed") == 0 && v > 0 && v <= 50) {
-      cfg.patient_speed = v * 1e-3;
-    } else if (std::strcmp(a, "--duration") == 0 && v > 0) {
-      cfg.duration = v;
-    } else if (std::strcmp(a, "--seed") == 0 && v >= 0) {
-      cfg.seed = static_cast<std::uint32_t>(v);
-    } else if (std::strcmp(a, "--inner-hz") == 0 && v >= 20 && v <= 5000) {
-      cfg.inner_rate_hz = v;
+    const char* v = argv[++i];
+    double x = 0;
+    if (std::strcmp(a, "--out") == 0) {
+      out_dir = v;
+    } else if (std::strcmp(a, "--scenario") == 0) {
+      if (std::strcmp(v, "alignment") == 0) {
+        cfg.scenario = firmware::Scenario::kAlignmentCircle;
+      } else if (std::strcmp(v, "static") == 0) {
+        cfg.scenario = firmware::Scenario::kStatic;
+      } else {
+        return usageError("unknown scenario ", v);
+      }
+    } else if (std::strcmp(a, "--scheme") == 0) {
+      if (std::strcmp(v, "a") == 0) {
+        cfg.scheme = control::ControlScheme::kAdmittanceOnly;
+      } else if (std::strcmp(v, "b") == 0) {
+        cfg.scheme = control::ControlScheme::kAdmittanceFlexibility;
+      } else if (std::strcmp(v, "c") == 0) {
+        cfg.scheme = control::ControlScheme::kHybrid;
+      } else {
+        return usageError("scheme must be a, b or c, not ", v);
+      }
+    } else if (std::strcmp(a, "--sensors") == 0) {
+      if (std::strcmp(v, "ideal") == 0) {
+        cfg.sensors = firmware::SensorRealism::kIdeal;
+      } else if (std::strcmp(v, "realistic") == 0) {
+        cfg.sensors = firmware::SensorRealism::kRealistic;
+      } else {
+        return usageError("sensors must be ideal or realistic, not ", v);
+      }
+    } else if (!parseDouble(v, &x)) {
+      return usageError("bad number for ", a);
+    } else if (std::strcmp(a, "--speed") == 0 && x > 0 && x <= 50) {
+      cfg.patient_speed = x * 1e-3;
+    } else if (std::strcmp(a, "--duration") == 0 && x > 0) {
+      cfg.duration = x;
+    } else if (std::strcmp(a, "--seed") == 0 && x >= 0) {
+      cfg.seed = static_cast<std::uint32_t>(x);
+    } else if (std::strcmp(a, "--inner-hz") == 0 && (x == 100 || x == 1000)) {
+      cfg.inner_rate_hz = x;
     } else {
       return usageError("bad option or value: ", a);
     }
   }
   std::FILE* trace = nullptr;
-  if (trace_path != nullptr) {
-    trace = std::fopen(trace_path, "w");
-    if (trace == nullptr) return usageError("cannot write ", trace_path);
+  std::FILE* csv = nullptr;
+  std::FILE* md = nullptr;
+  if (out_dir != nullptr) {
+    if (!makeDirs(out_dir)) return usageError("cannot create ", out_dir);
+    char path[1100];
+    std::snprintf(path, sizeof path, "%s/trace.csv", out_dir);
+    trace = std::fopen(path, "w");
+    std::snprintf(path, sizeof path, "%s/summary.csv", out_dir);
+    csv = std::fopen(path, "w");
+    std::snprintf(path, sizeof path, "%s/summary.md", out_dir);
+    md = std::fopen(path, "w");
+    if (trace == nullptr || csv == nullptr || md == nullptr) return usageError("cannot write into ", out_dir);
     cfg.trace_csv = trace;
   }
-  std::printf("DentiBot control-core demo: patient at %.2f mm/s on the slanted circle, %.0f s simulated, inner loop %.0f Hz\n",
-              cfg.patient_speed * 1e3, cfg.duration, cfg.inner_rate_hz);
-  const auto r = dentibot::firmware::runTrackingDemo(cfg);
-  if (trace != nullptr) std::fclose(trace);
-  std::printf("\nresult over %u ticks:\n", r.ticks);
-  std::printf("  tracking error (true tooth pose vs recorded): RMS %.3f mm, max %.3f mm; rotation RMS %.3f deg, max %.3f deg\n",
-              r.rms_translation_error * 1e3, r.max_translation_error * 1e3,
-              dentibot::control::radToDeg(r.rms_rotation_error), dentibot::control::radToDeg(r.max_rotation_error));
-  std::printf("  P-loop lag estimate v / k_p = %.3f mm; S3 limit 2 mm: %s\n", r.predicted_lag_error * 1e3,
-              r.max_translation_error <= 2e-3 ? "met" : "NOT met");
-  std::printf("  PTM solves not converged: %u; worst arm Jacobian condition %.1f\n", r.ptm_failures, r.max_condition);
-  return r.max_translation_error <= 2e-3 && r.ptm_failures == 0 ? 0 : 1;
+  std::printf("dentibot sim: %s, scheme %s, patient %.2f mm/s, %.0f s at %.0f Hz, %s sensors, seed %u\n",
+              firmware::toString(cfg.scenario), control::toString(cfg.scheme), cfg.patient_speed * 1e3, cfg.duration,
+              cfg.inner_rate_hz, cfg.sensors == firmware::SensorRealism::kIdeal ? "ideal" : "realistic", cfg.seed);
+  const firmware::SimRunResult r = firmware::runSimulation(cfg);
+  std::printf("\n");
+  writeSummary(csv, md, cfg, r);
+  for (std::FILE* f : {trace, csv, md})
+    if (f != nullptr) std::fclose(f);
+  if (out_dir != nullptr) std::printf("\nwrote %s/trace.csv, summary.csv, summary.md\n", out_dir);
+  return r.verdict == firmware::Verdict::kOk ? 0 : 1;
 }

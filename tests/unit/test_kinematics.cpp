@@ -118,7 +118,9 @@ TEST(TwistMapping, DampedInverseStaysBoundedAtWristSingularity) {
   Twist t;
   t.w = s.T_G_R.R * Vec3(0.0, 0.1, 0.0);  // about flange y: a rotation the aligned wrist cannot make
   const JointVelocitySolution sol = dampedInverse(s.J_G_R, t, DampedInverseConfig{});
-  EXPECT_LT(sol.sigma_min, 1e-9);
+  // sigma_min comes from the eigenvalues of J^T J: its floor is about
+  // sqrt(eps) * sigma_max ~ 1e-8, far below the 0.04 where damping starts.
+  EXPECT_LT(sol.sigma_min, 1e-6);
   EXPECT_GT(sol.damping, 0.0);
   EXPECT_TRUE(sol.qdot.allFinite());
   // With the damping ramp lambda^2 = (1 - (s/eps)^2) lambda_max^2 and

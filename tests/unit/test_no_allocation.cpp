@@ -15,6 +15,7 @@
 #include "dentibot/control/ptm.h"
 #include "dentibot/control/tcp_calibration.h"
 #include "dentibot/control/twist_mapping.h"
+#include "dentibot/firmware/sim_run.h"
 
 namespace {
 std::atomic<long> g_allocations{0};
@@ -130,4 +131,14 @@ TEST(NoAllocation, HybridControllerAllSchemes) {
               g_sink = g_sink + t.v.x();
             }),
             0);
+}
+
+TEST(NoAllocation, WholeSimulatedRunThroughTheExecutive) {
+  // Controller, executive, HAL devices, plant: 10 simulated seconds, no files.
+  dentibot::firmware::SimRunConfig cfg;
+  cfg.duration = 10.0;
+  const long before = g_allocations.load();
+  const auto r = dentibot::firmware::runSimulation(cfg);
+  EXPECT_EQ(g_allocations.load() - before, 0);
+  EXPECT_EQ(r.ticks, 1000u);
 }

@@ -12,7 +12,9 @@
 // radians weigh alike; the damping grows smoothly from 0 as the smallest
 // singular value falls below a threshold (Maciejewski & Klein), so the joint
 // velocities stay bounded at singularities. The result reports the smallest
-// singular value, the condition number and the damping used.
+// singular value, the condition number and the damping used. Singular values
+// come from the eigenvalues of J^T J, so the smallest one is resolved down to
+// about sqrt(machine epsilon) * sigma_max (~1e-8), far below the threshold.
 #pragma once
 
 #include "dentibot/control/meca500_kinematics.h"

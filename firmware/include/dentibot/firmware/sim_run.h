@@ -1,0 +1,51 @@
+// One simulated run: the controller (ControllerApp under the cyclic
+// executive) against the plant (sim/) through the HAL seams, with the
+// simulator owning time. The composition root for `dentibot sim` and the
+// closed-loop tests.
+#pragma once
+
+#include <cstdint>
+#include <cstdio>
+
+#include "dentibot/control/hybrid_controller.h"
+#include "dentibot/firmware/executive.h"
+#include "dentibot/firmware/controller_app.h"
+
+namespace dentibot::firmware {
+
+enum class Scenario : std::uint8_t { kStatic = 0, kAlignmentCircle };
+enum class SensorRealism : std::uint8_t { kIdeal = 0, kRealistic };
+const char* toString(Scenario s);
+
+struct SimRunConfig {
+  Scenario scenario = Scenario::kAlignmentCircle;
+  control::ControlScheme scheme = control::ControlScheme::kHybrid;
+  double patient_speed = 0.0025;  // m/s
+  double duration = 60.0;         // s
+  double inner_rate_hz = 100.0;
+  SensorRealism sensors = SensorRealism::kRealistic;
+  std::uint32_t seed = 1;
+  double open_pot_at = -1.0;      // s: string pot open_pot_channel reads open from then on (-1: never)
+  int open_pot_channel = 0;
+  std::FILE* trace_csv = nullptr;  // per-tick trace (deterministic)
+  std::FILE* progress = nullptr;   // a progress line at most every 0.3 s of wall time
+};
+
+struct SimRunResult {
+  std::uint64_t ticks = 0;
+  double rms_translation_error = 0, max_translation_error = 0;  // m, true tooth pose vs recorded
+  double rms_rotation_error = 0, max_rotation_error = 0;        // rad
+  double predicted_lag_error = 0;                               // m, v / k_p
+  std::uint32_t ptm_failures = 0;
+  Verdict verdict = Verdict::kOk;
+  FreezeReason reason = FreezeReason::kNone;
+  double freeze_time = -1;                                      // s, -1: never
+  double max_joint_speed_after_freeze = 0;                      // rad/s, true, from one tick after the freeze
+  ExecutiveStats executive;
+  std::uint64_t telemetry_dropped = 0;
+  double wall_seconds = 0;
+};
+
+SimRunResult runSimulation(const SimRunConfig& config);
+
+}  // namespace dentibot::firmware

@@ -1,0 +1,137 @@
+#include "dentibot/firmware/controller_app.h"
+
+#include <cmath>
+
+namespace dentibot::firmware {
+
+using namespace control;
+
+const char* toString(FreezeReason r) {
+  switch (r) {
+    case FreezeReason::kNone: return "none";
+    case FreezeReason::kStalePtm: return "stale-ptm";
+    case FreezeReason::kStaleArm: return "stale-arm";
+    case FreezeReason::kPtmSolver: return "ptm-solver";
+    case FreezeReason::kPtmDevice: return "ptm-device";
+    case FreezeReason::kNonFiniteCommand: return "non-finite-command";
+    case FreezeReason::kTimingFault: return "timing-fault";
+  }
+  return "unknown";
+}
+
+ControllerApp::ControllerApp(const ControllerDevices& devices, const ControllerConfig& config)
+    : dev_(devices),
+      cfg_(config),
+      kin_(config.arm),
+      ptm_(ptmPublishedGeometry(), PtmSolver::strokeAt(ptmPublishedGeometry(), ptmNominalPose(), 0.019), config.ptm),
+      ptm_pose_(poseFromTransform(ptmNominalPose())) {}
+
+void ControllerApp::freeze(FreezeReason r) {
+  if (verdict_ == Verdict::kFreeze) return;  // first cause is kept
+  verdict_ = Verdict::kFreeze;
+  reason_ = r;
+}
+
+void ControllerApp::runTask(TaskId task, std::uint64_t tick, std::int64_t now_ns) {
+  switch (task) {
+    case TaskId::kSample: sample(now_ns); break;
+    case TaskId::kEstimate: estimate(); break;
+    case TaskId::kSupervise: supervise(now_ns); break;
+    case TaskId::kDecide: decide(); break;
+    case TaskId::kControl: control(); break;
+    case TaskId::kActuate: actuate(); break;
+    case TaskId::kPublish: publish(tick, now_ns); break;
+  }
+}
+
+void ControllerApp::onTimingFaults(const TimingFaults& faults) {
+  if (faults.any()) freeze(FreezeReason::kTimingFault);
+}
+
+void ControllerApp::sample(std::int64_t now_ns) {
+  (void)now_ns;
+  if (dev_.arm.readJoints(joints_) && joints_.health.ok()) last_joint_ns_ = joints_.health.stamp_ns;
+  const bool fresh = dev_.pots.read(strings_);
+  strings_valid_ = strings_.health.status != hal::DeviceStatus::kInvalid;
+  if (fresh) {
+    last_string_ns_ = strings_.health.stamp_ns;
+    have_strings_ = true;
+  }
+}
+
+void ControllerApp::estimate() {
+  JointVector q;
+  for (int i = 0; i < kArmJoints; ++i) q[i] = joints_.q_rad[static_cast<std::size_t>(i)];
+  arm_state_ = kin_.forwardWithJacobian(q);
+  if (!have_strings_ || !strings_valid_) return;
+  StringLengths l;
+  for (int i = 0; i < kPtmStrings; ++i) l[i] = strings_.length_m[static_cast<std::size_t>(i)];
+  ptm_solution_ = ptm_.forwardKinematics(l, ptm_pose_);
+  if (ptm_solution_.ok()) {
+    ptm_pose_ = ptm_solution_.pose;
+    T_F_P_meas_ = cfg_.geometry.toothInFile(transformFromPose(ptm_pose_));
+    have_estimate_ = true;
+    if (!have_desired_) {  // p_d: recorded when the automated procedure starts
+      T_F_P_desired_ = T_F_P_meas_;
+      have_desired_ = true;
+    }
+  } else {
+    ++ptm_failures_;
+  }
+}
+
+void ControllerApp::supervise(std::int64_t now_ns) {
+  if (now_ns - last_joint_ns_ > cfg_.max_data_age_ns) freeze(FreezeReason::kStaleArm);
+  if (!strings_valid_) freeze(FreezeReason::kPtmDevice);
+  if (now_ns - last_string_ns_ > cfg_.max_data_age_ns) freeze(FreezeReason::kStalePtm);
+  if (have_strings_ && strings_valid_ && !ptm_solution_.ok()) freeze(FreezeReason::kPtmSolver);
+}
+
+void ControllerApp::decide() {
+  // Force sensing is not wired into this loop yet: the file is in free air.
+  outerLoopStep(cfg_.params, cfg_.scheme, OuterLoopInputs{}, hybrid_);
+}
+
+void ControllerApp::control() {
+  command_ready_ = false;
+  if (!have_estimate_ || verdict_ == Verdict::kFreeze) return;
+  const Twist twist_F = innerLoopStep(cfg_.params, cfg_.scheme, InnerLoopInputs{T_F_P_meas_, T_F_P_desired_}, hybrid_);
+  const JointVelocitySolution js =
+      dampedInverse(arm_state_.J_G_R, flangeTwistFromFileTwist(twist_F, arm_state_.T_G_R, cfg_.geometry.T_R_F), cfg_.dls);
+  const SanitizedCommand s =
+      sanitizeJointVelocity(js.qdot, qdot_prev_, cfg_.arm, cfg_.sanitizer, cfg_.params.inner_period);
+  if (s.non_finite) freeze(FreezeReason::kNonFiniteCommand);
+  qdot_cmd_ = s.qdot;
+  command_ready_ = verdict_ == Verdict::kOk;
+  record_.twist_F = twist_F.vector();
+  record_.condition = js.condition;
+  record_.rate_limited = s.rate_limited;
+}
+
+void ControllerApp::actuate() {
+  if (verdict_ == Verdict::kFreeze || !command_ready_) {
+    dev_.arm.stop();
+    qdot_prev_.setZero();
+    return;
+  }
+  std::array<double, 6> v{};
+  for (int i = 0; i < kArmJoints; ++i) v[static_cast<std::size_t>(i)] = qdot_cmd_[i];
+  dev_.arm.commandJointVelocity(v);
+  qdot_prev_ = qdot_cmd_;
+}
+
+void ControllerApp::publish(std::uint64_t tick, std::int64_t now_ns) {
+  record_.tick = tick;
+  record_.t_ns = now_ns;
+  record_.p_meas << T_F_P_meas_.t, rotationVector(T_F_P_meas_.R);
+  record_.error = hybrid_.last_error;
+  record_.qdot = command_ready_ ? qdot_cmd_ : JointVector::Zero();
+  record_.p_adm = hybrid_.outer.p_adm;
+  record_.ptm_status = static_cast<std::uint8_t>(ptm_solution_.status);
+  record_.ptm_iterations = static_cast<std::uint8_t>(ptm_solution_.iterations);
+  record_.verdict = verdict_;
+  record_.reason = reason_;
+  dev_.telemetry.push(&record_, sizeof record_);
+}
+
+}  // namespace dentibot::firmware

@@ -1,0 +1,153 @@
+#include "dentibot/firmware/sim_run.h"
+
+#include <chrono>
+#include <cmath>
+
+#include "dentibot/drivers/string_pot_driver.h"
+#include "dentibot/firmware/telemetry_ring.h"
+#include "dentibot/sim/plant.h"
+
+namespace dentibot::firmware {
+
+using namespace control;
+
+const char* toString(Scenario s) {
+  switch (s) {
+    case Scenario::kStatic: return "static";
+    case Scenario::kAlignmentCircle: return "alignment-circle";
+  }
+  return "unknown";
+}
+
+namespace {
+
+// Working configuration of the arm: flange pointing down, wrist away from q5 = 0.
+JointVector workingPose() {
+  JointVector q;
+  q << 0.0, degToRad(15.0), degToRad(25.0), 0.0, degToRad(50.0), 0.0;
+  return q;
+}
+
+void writeTraceHeader(std::FILE* f) {
+  std::fprintf(f,
+               "t_s,verdict,reason,ptm_status,ptm_iterations,"
+               "true_ex_mm,true_ey_mm,true_ez_mm,true_erx_deg,true_ery_deg,true_erz_deg,"
+               "est_ex_mm,est_ey_mm,est_ez_mm,est_erx_deg,est_ery_deg,est_erz_deg,"
+               "vx_mm_s,vy_mm_s,vz_mm_s,wx_deg_s,wy_deg_s,wz_deg_s,"
+               "qd1_deg_s,qd2_deg_s,qd3_deg_s,qd4_deg_s,qd5_deg_s,qd6_deg_s,condition,rate_limited");
+  for (const TaskSpec& t : kTaskTable) std::fprintf(f, ",%s_ns", t.name);
+  std::fprintf(f, "\n");
+}
+
+}  // namespace
+
+SimRunResult runSimulation(const SimRunConfig& cfg) {
+  const auto wall0 = std::chrono::steady_clock::now();
+  const bool ideal = cfg.sensors == SensorRealism::kIdeal;
+  const double period = 1.0 / cfg.inner_rate_hz;
+
+  // --- Plant (the truth).
+  sim::PlantConfig pc;
+  pc.arm.model = ideal ? meca500R3Nominal() : sim::perturbedArmModel(meca500R3Nominal(), cfg.seed, 0.3e-3, degToRad(0.3));
+  pc.dt = std::fmin(1e-3, period);
+  pc.arm.transport_delay_steps = static_cast<int>(std::lround(period / pc.dt));  // one controller tick
+  pc.q0 = workingPose();
+  pc.T_B_A_start = ptmNominalPose();
+  pc.motion = cfg.scenario == Scenario::kStatic ? sim::PatientMotionKind::kStatic : sim::PatientMotionKind::kSlantedCircle;
+  pc.circle.mean_speed = cfg.patient_speed;
+  const PtmStroke stroke = PtmSolver::strokeAt(ptmPublishedGeometry(), ptmNominalPose(), 0.019);
+  for (std::size_t i = 0; i < 6; ++i) pc.adc.fixed_length_m[i] = stroke.nominal_length[static_cast<int>(i)] - 0.019;
+  pc.adc.resolution_m = ideal ? 0.0 : 0.2e-3;
+  pc.adc.noise_m = ideal ? 0.0 : 0.05e-3;
+  pc.adc.bits = ideal ? 24 : 12;
+  pc.adc.seed = cfg.seed;
+  sim::Plant plant(pc);
+  sim::SimulatedClock clock(plant);
+
+  // --- Devices through the HAL, the real pot driver on the simulated ADC.
+  sim::SimArmPort arm_port(plant, clock);
+  drivers::StringPotCalibration cal;
+  for (std::size_t i = 0; i < 6; ++i) {
+    cal.channel[i].fixed_length_m = pc.adc.fixed_length_m[i];
+    cal.channel[i].metres_per_volt = plant.adc().metresPerVolt();
+  }
+  cal.min_valid_count = 1;  // the end stops read as 0 and full scale
+  cal.max_valid_count = (1 << pc.adc.bits) - 2;
+  drivers::StringPotDriver pots(plant.adc(), cal);
+  SpscRing<ControllerRecord, 64> ring;
+
+  // --- Controller.
+  ControllerConfig cc;
+  cc.scheme = cfg.scheme;
+  cc.params.inner_period = period;
+  cc.max_data_age_ns = static_cast<std::int64_t>(std::llround(2 * period * 1e9));
+  ControllerApp app(ControllerDevices{arm_port, pots, ring}, cc);
+  ExecutiveConfig ec;
+  ec.period_ns = static_cast<std::int64_t>(std::llround(period * 1e9));
+  ec.outer_divider = static_cast<int>(std::lround(cc.params.outer_period / period));
+  CyclicExecutive exec(clock, ec);
+
+  SimRunResult res;
+  res.predicted_lag_error = cfg.patient_speed / cc.params.pd[0].k_p;
+  if (cfg.trace_csv != nullptr) writeTraceHeader(cfg.trace_csv);
+  const Transform T_F_P_start = plant.trueToothInFile();
+  const auto ticks = static_cast<std::uint64_t>(std::llround(cfg.duration / period));
+  double sum_t2 = 0, sum_r2 = 0;
+  auto last_progress = wall0;
+  for (std::uint64_t k = 0; k < ticks; ++k) {
+    if (cfg.open_pot_at >= 0 && plant.time() >= cfg.open_pot_at) plant.adc().setOpenChannel(cfg.open_pot_channel);
+    exec.run(app, 1);
+    // The record of this tick, with the plant's truth at the same instant.
+    ControllerRecord r;
+    bool have = false;
+    while (ring.pop(r)) have = true;
+    if (!have) continue;
+    const Vec6 e = toothPoseError(plant.trueToothInFile(), T_F_P_start);
+    const double et = e.head<3>().norm(), er = e.tail<3>().norm();
+    sum_t2 += et * et;
+    sum_r2 += er * er;
+    res.max_translation_error = std::fmax(res.max_translation_error, et);
+    res.max_rotation_error = std::fmax(res.max_rotation_error, er);
+    ++res.ticks;
+    if (r.verdict == Verdict::kFreeze && res.freeze_time < 0) res.freeze_time = static_cast<double>(r.t_ns) * 1e-9;
+    if (res.freeze_time >= 0 && plant.time() > res.freeze_time + period + 0.2) {
+      // The arm decelerates through its lag; 0.2 s later it must be at rest.
+      res.max_joint_speed_after_freeze = std::fmax(res.max_joint_speed_after_freeze, plant.arm().qdot().cwiseAbs().maxCoeff());
+    }
+    if (cfg.trace_csv != nullptr) {
+      std::FILE* f = cfg.trace_csv;
+      std::fprintf(f, "%.4f,%s,%s,%s,%u", static_cast<double>(r.t_ns) * 1e-9, r.verdict == Verdict::kOk ? "ok" : "freeze",
+                   toString(r.reason), toString(static_cast<PtmStatus>(r.ptm_status)), unsigned(r.ptm_iterations));
+      for (int i = 0; i < 6; ++i) std::fprintf(f, ",%.5f", i < 3 ? e[i] * 1e3 : radToDeg(e[i]));
+      for (int i = 0; i < 6; ++i) std::fprintf(f, ",%.5f", i < 3 ? r.error[i] * 1e3 : radToDeg(r.error[i]));
+      for (int i = 0; i < 6; ++i) std::fprintf(f, ",%.5f", i < 3 ? r.twist_F[i] * 1e3 : radToDeg(r.twist_F[i]));
+      for (int i = 0; i < 6; ++i) std::fprintf(f, ",%.5f", radToDeg(r.qdot[i]));
+      std::fprintf(f, ",%.3f,%d", r.condition, r.rate_limited ? 1 : 0);
+      for (const TaskStats& t : exec.stats().tasks) std::fprintf(f, ",%lld", static_cast<long long>(t.last_ns));
+      std::fprintf(f, "\n");
+    }
+    if (cfg.progress != nullptr) {
+      const auto now = std::chrono::steady_clock::now();
+      if (now - last_progress > std::chrono::milliseconds(300) || k + 1 == ticks) {
+        last_progress = now;
+        std::fprintf(cfg.progress, "  t %7.2f s  %-6s  tracking error %.3f mm %.3f deg  PTM %s\n",
+                     static_cast<double>(r.t_ns) * 1e-9, r.verdict == Verdict::kOk ? "ok" : "FREEZE", et * 1e3,
+                     radToDeg(er), toString(static_cast<PtmStatus>(r.ptm_status)));
+        std::fflush(cfg.progress);
+      }
+    }
+  }
+  if (res.ticks > 0) {
+    res.rms_translation_error = std::sqrt(sum_t2 / static_cast<double>(res.ticks));
+    res.rms_rotation_error = std::sqrt(sum_r2 / static_cast<double>(res.ticks));
+  }
+  res.ptm_failures = app.ptmFailures();
+  res.verdict = app.verdict();
+  res.reason = app.freezeReason();
+  res.executive = exec.stats();
+  res.telemetry_dropped = ring.dropped();
+  res.wall_seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - wall0).count();
+  return res;
+}
+
+}  // namespace dentibot::firmware

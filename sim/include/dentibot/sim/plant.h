@@ -1,0 +1,82 @@
+// The simulated world behind the HAL seams: the arm (its own "true" DH
+// table and tool geometry), the patient's jaw moving with the PTM anchor
+// frame on it, and the string pots' ADC. Advanced in fixed plant steps
+// (1 ms by default) by the simulated clock; the ADC converts every step.
+//
+// Truth for evaluation: the tooth pose in the file frame, T_F_P, from the
+// plant's own geometry, never from the controller's estimate.
+#pragma once
+
+#include <cstdint>
+
+#include "dentibot/control/system_geometry.h"
+#include "dentibot/hal/arm_port.h"
+#include "dentibot/sim/arm_plant.h"
+#include "dentibot/sim/patient_motion.h"
+#include "dentibot/sim/simulated_clock.h"
+#include "dentibot/sim/string_pot_adc.h"
+
+namespace dentibot::sim {
+
+enum class PatientMotionKind : std::uint8_t { kStatic = 0, kSlantedCircle };
+
+struct PlantConfig {
+  ArmPlantConfig arm;                        // arm.model: the plant's true DH table
+  control::JointVector q0 = control::JointVector::Zero();
+  control::SystemGeometry geometry = control::nominalSystemGeometry();  // true tool chain
+  control::Transform T_B_A_start;            // PTM pose at t = 0
+  PatientMotionKind motion = PatientMotionKind::kSlantedCircle;
+  SlantedCircleConfig circle;
+  StringPotAdcConfig adc;
+  double dt = 1e-3;                          // s, plant step
+};
+
+// The nominal arm with deterministic errors of the size a real arm has:
+// link lengths and offsets within +-max_length, angles within +-max_angle.
+control::ArmModel perturbedArmModel(const control::ArmModel& nominal, std::uint64_t seed, double max_length,
+                                    double max_angle);
+
+class Plant final : public Steppable {
+ public:
+  explicit Plant(const PlantConfig& config);
+
+  void advanceTo(hal::TimeNs t_ns) override;
+
+  // Truth at the current plant time.
+  double time() const { return static_cast<double>(t_ns_) * 1e-9; }
+  control::Transform trueToothInFile() const;  // T_F_P
+  control::Transform trueAnchorInBase() const; // T_B_A
+  std::array<double, 6> trueStringLengths() const;
+
+  ArmPlant& arm() { return arm_; }
+  const ArmPlant& arm() const { return arm_; }
+  StringPotAdc& adc() { return adc_; }
+  const PlantConfig& config() const { return config_; }
+
+ private:
+  void sampleSensors();
+  PlantConfig config_;
+  ArmPlant arm_;
+  control::ArmKinematics kin_;
+  SlantedCircleMotion circle_;
+  control::Transform T_G_A0_;
+  StringPotAdc adc_;
+  hal::TimeNs t_ns_ = 0;
+  std::int64_t steps_ = 0;
+};
+
+// hal::ArmPort on the plant: encoder readings in, joint velocity commands out.
+class SimArmPort final : public hal::ArmPort {
+ public:
+  SimArmPort(Plant& plant, const hal::Clock& clock) : plant_(plant), clock_(clock) {}
+  bool readJoints(hal::JointSample& sample) override;
+  bool commandJointVelocity(const std::array<double, 6>& qdot_rad_s) override;
+  bool stop() override;
+
+ private:
+  Plant& plant_;
+  const hal::Clock& clock_;
+  std::uint32_t sequence_ = 0;
+};
+
+}  // namespace dentibot::sim

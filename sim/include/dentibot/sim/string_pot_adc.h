@@ -1,0 +1,50 @@
+// Simulated ADC behind the PTM's string pots: from the true string lengths
+// (set by the plant) to raw counts, as the real ADC delivers them through
+// Linux IIO. Each pot measures the drawn-out length x = l - fixed_length in
+// steps of its resolution (0.2 mm), with uniform noise, over its 38 mm
+// stroke (beyond it the pot is at its end stop); the ADC converts the
+// divider voltage V = V_ref x / stroke with n_bits. Deterministic from a seed.
+#pragma once
+
+#include <array>
+#include <cstdint>
+
+#include "dentibot/hal/adc_channels.h"
+
+namespace dentibot::sim {
+
+struct StringPotAdcConfig {
+  std::array<double, hal::kAdcChannels> fixed_length_m{};  // extension string + retracted pot
+  double stroke_m = 0.038;
+  double resolution_m = 0.2e-3;  // 0 = ideal
+  double noise_m = 0.05e-3;      // uniform +-, 0 = ideal
+  double v_ref = 3.3;
+  int bits = 12;
+  std::uint64_t seed = 1;
+};
+
+class StringPotAdc final : public hal::AdcChannels {
+ public:
+  explicit StringPotAdc(const StringPotAdcConfig& config);
+
+  // Plant side: a new conversion of the true lengths at time t_ns.
+  void convert(const std::array<double, hal::kAdcChannels>& true_length_m, hal::TimeNs t_ns);
+  // Controller side.
+  bool read(hal::AdcSample& sample) override;
+  // Fault injection: the channel reads as an open pot (0 counts) from now on; -1 clears.
+  void setOpenChannel(int channel) { open_channel_ = channel; }
+
+  const StringPotAdcConfig& config() const { return config_; }
+  double voltsPerCount() const;
+  // The calibration a bench would find for this ADC and these pots.
+  double metresPerVolt() const { return config_.stroke_m / config_.v_ref; }
+
+ private:
+  double uniform();
+  StringPotAdcConfig config_;
+  hal::AdcSample latest_;
+  std::uint64_t rng_;
+  int open_channel_ = -1;
+};
+
+}  // namespace dentibot::sim

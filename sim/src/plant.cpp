@@ -1,0 +1,91 @@
+#include "dentibot/sim/plant.h"
+
+#include <cmath>
+
+#include "dentibot/control/ptm.h"
+
+namespace dentibot::sim {
+
+using namespace control;
+
+ArmModel perturbedArmModel(const ArmModel& nominal, std::uint64_t seed, double max_length, double max_angle) {
+  std::uint64_t s = seed * 0xD1B54A32D192ED03ULL + 0x8CB92BA72F3D8DD7ULL;
+  auto u = [&s]() {
+    s ^= s >> 12;
+    s ^= s << 25;
+    s ^= s >> 27;
+    return static_cast<double>((s * 2685821657736338717ULL) >> 11) * (2.0 / 9007199254740992.0) - 1.0;
+  };
+  ArmModel m = nominal;
+  for (auto& r : m.dh) {
+    r.a += max_length * u();
+    r.d += max_length * u();
+    r.alpha += max_angle * u();
+    r.theta_offset += max_angle * u();
+  }
+  return m;
+}
+
+Plant::Plant(const PlantConfig& config)
+    : config_(config),
+      arm_(config.arm, config.q0),
+      kin_(config.arm.model),
+      circle_(config.circle),
+      adc_(config.adc) {
+  T_G_A0_ = kin_.forward(config_.q0) * config_.geometry.T_R_B * config_.T_B_A_start;
+  sampleSensors();
+}
+
+Transform Plant::trueAnchorInBase() const {
+  const double t = time();
+  const Transform D =
+      config_.motion == PatientMotionKind::kSlantedCircle ? circle_.displacement(t) : Transform::identity();
+  const Transform T_G_B = kin_.forward(arm_.q()) * config_.geometry.T_R_B;
+  return T_G_B.inverse() * (T_G_A0_ * D);
+}
+
+Transform Plant::trueToothInFile() const { return config_.geometry.toothInFile(trueAnchorInBase()); }
+
+std::array<double, 6> Plant::trueStringLengths() const {
+  const PtmGeometry g = ptmPublishedGeometry();
+  const Transform T = trueAnchorInBase();
+  std::array<double, 6> l{};
+  for (std::size_t i = 0; i < 6; ++i) l[i] = (T.apply(g.a_A[i]) - g.b_B[i]).norm();
+  return l;
+}
+
+void Plant::sampleSensors() { adc_.convert(trueStringLengths(), t_ns_); }
+
+void Plant::advanceTo(hal::TimeNs t_ns) {
+  const auto step_ns = static_cast<hal::TimeNs>(std::llround(config_.dt * 1e9));
+  while (t_ns_ + step_ns <= t_ns) {
+    arm_.step(time(), config_.dt);
+    ++steps_;
+    t_ns_ = steps_ * step_ns;
+    sampleSensors();
+  }
+}
+
+bool SimArmPort::readJoints(hal::JointSample& sample) {
+  const JointVector q = plant_.arm().encoders();
+  for (int i = 0; i < 6; ++i) sample.q_rad[static_cast<std::size_t>(i)] = q[i];
+  sample.robot_time_us = clock_.now() / 1000;
+  sample.status.activated = true;
+  sample.status.homed = true;
+  sample.status.simulation = true;
+  sample.health.status = hal::DeviceStatus::kOk;
+  sample.health.stamp_ns = clock_.now();
+  sample.health.sequence = ++sequence_;
+  return true;
+}
+
+bool SimArmPort::commandJointVelocity(const std::array<double, 6>& qdot) {
+  JointVector v;
+  for (int i = 0; i < 6; ++i) v[i] = qdot[static_cast<std::size_t>(i)];
+  plant_.arm().command(v, static_cast<double>(clock_.now()) * 1e-9);
+  return true;
+}
+
+bool SimArmPort::stop() { return commandJointVelocity({}); }
+
+}  // namespace dentibot::sim

@@ -1,0 +1,110 @@
+// Closed loop through the executive and the HAL seams against the
+// simulated plant: the P-dominated inner loop's tracking error is its
+// velocity lag v / k_p (ideal sensors, no arm errors), the realistic run
+// tracks with an RMS error well inside S3 at 2.5 mm/s, 1 kHz works, runs are bit-identical for one
+// seed, and a broken pot freezes the controller.
+#include <gtest/gtest.h>
+
+#include <cstdio>
+#include <string>
+
+#include "dentibot/firmware/sim_run.h"
+
+using namespace dentibot::firmware;
+
+namespace {
+std::string traceOf(const SimRunConfig& base) {
+  SimRunConfig c = base;
+  std::FILE* f = std::tmpfile();
+  c.trace_csv = f;
+  runSimulation(c);
+  std::fflush(f);
+  std::rewind(f);
+  std::string s;
+  char buf[4096];
+  std::size_t n;
+  while ((n = std::fread(buf, 1, sizeof buf, f)) > 0) s.append(buf, n);
+  std::fclose(f);
+  return s;
+}
+}  // namespace
+
+TEST(SimClosedLoop, TrackingErrorIsTheVelocityLagOfTheInnerLoop) {
+  SimRunConfig cfg;
+  cfg.duration = 30.0;
+  cfg.sensors = SensorRealism::kIdeal;
+  for (double v : {0.0015, 0.0025}) {
+    cfg.patient_speed = v;
+    const SimRunResult r = runSimulation(cfg);
+    std::printf("v %.1f mm/s: RMS error %.4f mm, v/k_p %.4f mm\n", v * 1e3, r.rms_translation_error * 1e3,
+                r.predicted_lag_error * 1e3);
+    EXPECT_EQ(r.verdict, Verdict::kOk) << toString(r.reason);
+    EXPECT_EQ(r.ptm_failures, 0u);
+    // Path speed varies around its mean (0.95..1.06 over the loop); the arm's
+    // 15 ms lag and one-tick delay and the rotation's share at the tooth add
+    // a few percent.
+    EXPECT_NEAR(r.rms_translation_error, r.predicted_lag_error, 0.10 * r.predicted_lag_error) << "v " << v;
+  }
+}
+
+TEST(SimClosedLoop, RealisticSensorsTrackWellInsideS3OnAverage) {
+  // With the pots' 0.2 mm resolution the PTM estimate carries about 1 mm of
+  // noise at the tooth (docs/ptm: mean tip error 0.97 mm at e = 0.2 mm) and
+  // the loop follows it: the RMS error stays well inside S3, single peaks
+  // can exceed 2 mm (README, `dentibot sim`).
+  SimRunConfig cfg;
+  cfg.duration = 60.0;
+  const SimRunResult r = runSimulation(cfg);
+  std::printf("realistic: RMS %.3f mm, max %.3f mm\n", r.rms_translation_error * 1e3, r.max_translation_error * 1e3);
+  EXPECT_EQ(r.verdict, Verdict::kOk) << toString(r.reason);
+  EXPECT_LT(r.rms_translation_error, 1e-3);
+  EXPECT_EQ(r.executive.tick_overruns, 0u);
+  EXPECT_EQ(r.executive.slips, 0u);
+  EXPECT_EQ(r.telemetry_dropped, 0u);
+}
+
+TEST(SimClosedLoop, OneKilohertzInnerLoopWorks) {
+  SimRunConfig cfg;
+  cfg.duration = 10.0;
+  cfg.inner_rate_hz = 1000.0;
+  cfg.sensors = SensorRealism::kIdeal;
+  const SimRunResult r = runSimulation(cfg);
+  EXPECT_EQ(r.ticks, 10000u);
+  EXPECT_EQ(r.verdict, Verdict::kOk) << toString(r.reason);
+  EXPECT_NEAR(r.rms_translation_error, r.predicted_lag_error, 0.15 * r.predicted_lag_error);
+  EXPECT_EQ(r.executive.tasks[static_cast<int>(TaskId::kDecide)].runs, 200u);  // 20 Hz outer loop
+}
+
+TEST(SimClosedLoop, SameSeedGivesBitIdenticalTrace) {
+  SimRunConfig cfg;
+  cfg.duration = 5.0;
+  cfg.seed = 7;
+  const std::string a = traceOf(cfg), b = traceOf(cfg);
+  EXPECT_GT(a.size(), 10000u);
+  EXPECT_EQ(a, b);
+  cfg.seed = 8;
+  EXPECT_NE(traceOf(cfg), a);
+}
+
+TEST(SimClosedLoop, StaticPatientStaysPut) {
+  SimRunConfig cfg;
+  cfg.duration = 10.0;
+  cfg.scenario = Scenario::kStatic;
+  const SimRunResult r = runSimulation(cfg);
+  EXPECT_EQ(r.verdict, Verdict::kOk);
+  EXPECT_LT(r.max_translation_error, 0.5e-3);
+}
+
+TEST(SimClosedLoop, OpenStringPotFreezesAndStopsTheArm) {
+  SimRunConfig cfg;
+  cfg.duration = 6.0;
+  cfg.open_pot_at = 3.0;
+  cfg.open_pot_channel = 4;
+  const SimRunResult r = runSimulation(cfg);
+  EXPECT_EQ(r.verdict, Verdict::kFreeze);
+  EXPECT_EQ(r.reason, FreezeReason::kPtmDevice);
+  // Detected on the first tick that samples the open pot.
+  EXPECT_GE(r.freeze_time, 3.0);
+  EXPECT_LE(r.freeze_time, 3.0 + 0.0101);
+  EXPECT_LT(r.max_joint_speed_after_freeze, 1e-6);
+}
