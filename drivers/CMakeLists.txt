@@ -1,5 +1,9 @@
 # drivers: protocol codecs and Linux transports of the real devices.
-add_library(dentibot_drivers STATIC src/string_pot_driver.cpp)
+add_library(dentibot_drivers STATIC
+  src/string_pot_driver.cpp
+  src/ati_netcan_codec.cpp
+  src/ati_netcan_driver.cpp
+)
 add_library(dentibot::drivers ALIAS dentibot_drivers)
 target_include_directories(dentibot_drivers PUBLIC include)
 target_link_libraries(dentibot_drivers PUBLIC dentibot::hal)

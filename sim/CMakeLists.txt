@@ -4,8 +4,10 @@ add_library(dentibot_sim STATIC
   src/patient_motion.cpp
   src/string_pot_adc.cpp
   src/plant.cpp
+  src/sim_can.cpp
+  src/ati_board.cpp
 )
 add_library(dentibot::sim ALIAS dentibot_sim)
 target_include_directories(dentibot_sim PUBLIC include)
-target_link_libraries(dentibot_sim PUBLIC dentibot::control dentibot::hal)
+target_link_libraries(dentibot_sim PUBLIC dentibot::control dentibot::hal dentibot::drivers)
 dentibot_product_target(dentibot_sim)

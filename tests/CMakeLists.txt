@@ -13,9 +13,11 @@ add_executable(dentibot_unit_tests
   unit/test_hybrid_controller.cpp
   unit/test_hal.cpp
   unit/test_joint_command_sanitizer.cpp
+  unit/test_ati_codec.cpp
+  unit/test_ati_driver.cpp
   unit/test_sim_closed_loop.cpp
 )
-target_link_libraries(dentibot_unit_tests PRIVATE dentibot::control dentibot::hal dentibot::firmware GTest::gtest_main)
+target_link_libraries(dentibot_unit_tests PRIVATE dentibot::control dentibot::hal dentibot::drivers dentibot::sim dentibot::firmware GTest::gtest_main)
 dentibot_host_target(dentibot_unit_tests)
 gtest_discover_tests(dentibot_unit_tests DISCOVERY_TIMEOUT 60)
 

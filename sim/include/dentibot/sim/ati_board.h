@@ -1,0 +1,53 @@
+// Simulated ATI NETCANOEM board with its transducer: answers the protocol of
+// INTERFACES.md 2 on a hal::CanBus with real frames. Gauge counts come from
+// the true wrench at the sensor origin in {S}: sg = C^-1 (ft * counts per
+// unit) + gauge bias + noise, rounded and clipped to int16 (clipping is
+// saturation). C is stored as float32, as the board sends it.
+#pragma once
+
+#include <array>
+#include <cstdint>
+
+#include "dentibot/control/spatial.h"
+#include "dentibot/drivers/ati_netcan_codec.h"
+#include "dentibot/hal/can_bus.h"
+
+namespace dentibot::sim {
+
+struct AtiBoardConfig {
+  std::uint8_t base_id = drivers::ati::kDefaultBaseId;
+  double newton_per_count = 0.002;        // force resolution of one gauge count (via C)
+  double newton_metre_per_count = 3e-5;   // torque
+  std::array<double, 6> gauge_bias{};     // counts
+  double force_noise = 0.0;               // N, standard deviation per axis
+  double torque_noise = 0.0;              // N*m
+  std::uint16_t status_word = 0;
+  std::uint64_t seed = 1;
+};
+
+class AtiBoard {
+ public:
+  AtiBoard(hal::CanBus& bus, const AtiBoardConfig& config);
+
+  // Plant side: the wrench on the transducer now (about the origin of {S}).
+  void setTrueWrench(const control::Wrench& wrench_S) { wrench_S_ = wrench_S; }
+  // Answer every request waiting on the bus.
+  void process();
+  // The gauges the board would report for a wrench (noise included).
+  std::array<std::int16_t, 6> gaugesFor(const control::Wrench& wrench_S);
+
+  const drivers::ati::Calibration& calibration() const { return cal_; }
+  void setStatusWord(std::uint16_t s) { config_.status_word = s; }
+
+ private:
+  double gaussian();
+  hal::CanBus& bus_;
+  AtiBoardConfig config_;
+  drivers::ati::Calibration cal_;
+  control::Mat6 inverse_;  // of the float32 matrix, counts -> gauges
+  control::Wrench wrench_S_;
+  std::uint64_t rng_;
+  std::uint8_t active_calibration_ = 0;
+};
+
+}  // namespace dentibot::sim
