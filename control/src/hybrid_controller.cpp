@@ -25,6 +25,7 @@ ControlParameters ControlParameters::published() {
   p.flexibility = FileFlexibilityParams{};
   p.inner_period = 0.01;
   p.outer_period = 0.05;
+  p.admittance_deadband << 0.02, 0.02, 0.02, 2e-3, 2e-3, 2e-3;
   return p;
 }
 
@@ -40,7 +41,11 @@ OuterLoopOutput outerLoopStep(const ControlParameters& params, ControlScheme sch
     xi_com[0] += params.k_f_x * out.deflection.delta_x;
     xi_com[1] += params.k_f_y * out.deflection.delta_y;
   }
-  const Vec6 e = in.xi_d - xi_com;
+  Vec6 e = in.xi_d - xi_com;
+  for (int i = 0; i < 6; ++i) {
+    const double band = params.admittance_deadband[i];
+    e[i] = e[i] > band ? e[i] - band : (e[i] < -band ? e[i] + band : 0.0);
+  }
   for (std::size_t i = 0; i < 6; ++i) {
     state.admittance[i] =
         admittanceAxisStep(params.admittance[i], params.outer_period, e[static_cast<int>(i)], state.admittance[i]);

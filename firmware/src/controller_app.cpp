@@ -11,6 +11,8 @@ const char* toString(FreezeReason r) {
     case FreezeReason::kNone: return "none";
     case FreezeReason::kStalePtm: return "stale-ptm";
     case FreezeReason::kStaleArm: return "stale-arm";
+    case FreezeReason::kStaleWrench: return "stale-wrench";
+    case FreezeReason::kWrenchDevice: return "wrench-device";
     case FreezeReason::kPtmSolver: return "ptm-solver";
     case FreezeReason::kPtmDevice: return "ptm-device";
     case FreezeReason::kNonFiniteCommand: return "non-finite-command";
@@ -57,12 +59,27 @@ void ControllerApp::sample(std::int64_t now_ns) {
     last_string_ns_ = strings_.health.stamp_ns;
     have_strings_ = true;
   }
+  if (dev_.wrench.read(wrench_sample_)) {
+    last_wrench_ns_ = wrench_sample_.health.stamp_ns;
+    have_wrench_ = true;
+  }
+  wrench_valid_ = wrench_sample_.health.status != hal::DeviceStatus::kDeviceError &&
+                  wrench_sample_.health.status != hal::DeviceStatus::kInvalid;
+  dev_.wrench.requestSample();
 }
 
 void ControllerApp::estimate() {
   JointVector q;
   for (int i = 0; i < kArmJoints; ++i) q[i] = joints_.q_rad[static_cast<std::size_t>(i)];
   arm_state_ = kin_.forwardWithJacobian(q);
+  if (have_wrench_ && wrench_valid_) {
+    const Wrench raw{Vec3(wrench_sample_.force_S[0], wrench_sample_.force_S[1], wrench_sample_.force_S[2]),
+                     Vec3(wrench_sample_.torque_S[0], wrench_sample_.torque_S[1], wrench_sample_.torque_S[2])};
+    const Wrench w_S = compensateGravity(cfg_.gravity, raw, arm_state_.T_G_R.R);
+    // The identified mounting angle turns {S} about its z axis.
+    const Transform T_F_S = cfg_.geometry.T_R_F.inverse() * Transform::fromParts(cfg_.gravity.R_R_S(), cfg_.geometry.T_R_S.t);
+    wrench_F_ = wrenchToFrame(w_S, T_F_S);
+  }
   if (!have_strings_ || !strings_valid_) return;
   StringLengths l;
   for (int i = 0; i < kPtmStrings; ++i) l[i] = strings_.length_m[static_cast<std::size_t>(i)];
@@ -85,16 +102,20 @@ void ControllerApp::supervise(std::int64_t now_ns) {
   if (!strings_valid_) freeze(FreezeReason::kPtmDevice);
   if (now_ns - last_string_ns_ > cfg_.max_data_age_ns) freeze(FreezeReason::kStalePtm);
   if (have_strings_ && strings_valid_ && !ptm_solution_.ok()) freeze(FreezeReason::kPtmSolver);
+  // The wrench sensor configures itself over the bus first; from its first
+  // sample on, it must stay fresh and healthy.
+  if (have_wrench_ && !wrench_valid_) freeze(FreezeReason::kWrenchDevice);
+  if (have_wrench_ && now_ns - last_wrench_ns_ > cfg_.max_data_age_ns) freeze(FreezeReason::kStaleWrench);
 }
 
 void ControllerApp::decide() {
-  // Force sensing is not wired into this loop yet: the file is in free air.
-  outerLoopStep(cfg_.params, cfg_.scheme, OuterLoopInputs{}, hybrid_);
+  outerLoopStep(cfg_.params, cfg_.scheme, OuterLoopInputs{have_wrench_ ? wrench_F_ : Wrench{}, Vec6::Zero()}, hybrid_);
 }
 
 void ControllerApp::control() {
   command_ready_ = false;
-  if (!have_estimate_ || verdict_ == Verdict::kFreeze) return;
+  // Motion starts once every sensor has delivered.
+  if (!have_estimate_ || !have_wrench_ || verdict_ == Verdict::kFreeze) return;
   const Twist twist_F = innerLoopStep(cfg_.params, cfg_.scheme, InnerLoopInputs{T_F_P_meas_, T_F_P_desired_}, hybrid_);
   const JointVelocitySolution js =
       dampedInverse(arm_state_.J_G_R, flangeTwistFromFileTwist(twist_F, arm_state_.T_G_R, cfg_.geometry.T_R_F), cfg_.dls);
@@ -127,6 +148,7 @@ void ControllerApp::publish(std::uint64_t tick, std::int64_t now_ns) {
   record_.error = hybrid_.last_error;
   record_.qdot = command_ready_ ? qdot_cmd_ : JointVector::Zero();
   record_.p_adm = hybrid_.outer.p_adm;
+  record_.wrench_F = wrench_F_.vector();
   record_.ptm_status = static_cast<std::uint8_t>(ptm_solution_.status);
   record_.ptm_iterations = static_cast<std::uint8_t>(ptm_solution_.iterations);
   record_.verdict = verdict_;

@@ -3,6 +3,7 @@
 #include <chrono>
 #include <cmath>
 
+#include "dentibot/drivers/ati_netcan_driver.h"
 #include "dentibot/drivers/string_pot_driver.h"
 #include "dentibot/firmware/telemetry_ring.h"
 #include "dentibot/sim/plant.h"
@@ -34,7 +35,8 @@ void writeTraceHeader(std::FILE* f) {
                "true_ex_mm,true_ey_mm,true_ez_mm,true_erx_deg,true_ery_deg,true_erz_deg,"
                "est_ex_mm,est_ey_mm,est_ez_mm,est_erx_deg,est_ery_deg,est_erz_deg,"
                "vx_mm_s,vy_mm_s,vz_mm_s,wx_deg_s,wy_deg_s,wz_deg_s,"
-               "qd1_deg_s,qd2_deg_s,qd3_deg_s,qd4_deg_s,qd5_deg_s,qd6_deg_s,condition,rate_limited");
+               "qd1_deg_s,qd2_deg_s,qd3_deg_s,qd4_deg_s,qd5_deg_s,qd6_deg_s,condition,rate_limited,"
+               "f_x_N,f_y_N,f_z_N,tau_x_mNm,tau_y_mNm,tau_z_mNm");
   for (const TaskSpec& t : kTaskTable) std::fprintf(f, ",%s_ns", t.name);
   std::fprintf(f, "\n");
 }
@@ -61,6 +63,13 @@ SimRunResult runSimulation(const SimRunConfig& cfg) {
   pc.adc.noise_m = ideal ? 0.0 : 0.05e-3;
   pc.adc.bits = ideal ? 24 : 12;
   pc.adc.seed = cfg.seed;
+  pc.ati.seed = cfg.seed;
+  if (!ideal) {
+    pc.mount_angle_error = degToRad(2.0);
+    pc.ati.force_noise = 0.003;
+    pc.ati.torque_noise = 0.06e-3;
+    pc.ati.gauge_bias = {180, -240, 95, -60, 310, -150};
+  }
   sim::Plant plant(pc);
   sim::SimulatedClock clock(plant);
 
@@ -74,14 +83,35 @@ SimRunResult runSimulation(const SimRunConfig& cfg) {
   cal.min_valid_count = 1;  // the end stops read as 0 and full scale
   cal.max_valid_count = (1 << pc.adc.bits) - 2;
   drivers::StringPotDriver pots(plant.adc(), cal);
+  drivers::AtiNetCanDriver wrench(plant.canHostSide(), clock, drivers::AtiDriverConfig{});
   SpscRing<ControllerRecord, 64> ring;
 
   // --- Controller.
   ControllerConfig cc;
   cc.scheme = cfg.scheme;
+  // Start-up gravity calibration (SPEC 4.2): readings of the board in free
+  // air at a dozen arm orientations around the working pose, identified by
+  // least squares; the controller keeps only what it identified.
+  {
+    std::array<GravitySample, 12> samples;
+    const ArmKinematics nominal(meca500R3Nominal());
+    for (std::size_t j = 0; j < samples.size(); ++j) {
+      JointVector q = pc.q0;
+      q[3] += degToRad(40.0) * std::sin(1.3 * static_cast<double>(j));
+      q[4] += degToRad(35.0) * std::cos(0.9 * static_cast<double>(j));
+      q[5] += degToRad(60.0) * std::sin(2.1 * static_cast<double>(j) + 0.4);
+      const Mat3 R_true = ArmKinematics(pc.arm.model).forward(q).R;
+      const auto sg = plant.atiBoard().gaugesFor(plant.gravityWrenchAt(R_true));
+      std::array<double, 6> ft{};
+      drivers::ati::gaugesToWrench(plant.atiBoard().calibration(), sg, {}, ft);
+      samples[j] = GravitySample{nominal.forward(q).R, Wrench{Vec3(ft[0], ft[1], ft[2]), Vec3(ft[3], ft[4], ft[5])}};
+    }
+    const GravityIdentification id = identifyGravity(samples, cc.geometry.T_R_S.R);
+    if (id.ok()) cc.gravity = id.params;
+  }
   cc.params.inner_period = period;
   cc.max_data_age_ns = static_cast<std::int64_t>(std::llround(2 * period * 1e9));
-  ControllerApp app(ControllerDevices{arm_port, pots, ring}, cc);
+  ControllerApp app(ControllerDevices{arm_port, pots, wrench, ring}, cc);
   ExecutiveConfig ec;
   ec.period_ns = static_cast<std::int64_t>(std::llround(period * 1e9));
   ec.outer_divider = static_cast<int>(std::lround(cc.params.outer_period / period));
@@ -110,6 +140,10 @@ SimRunResult runSimulation(const SimRunConfig& cfg) {
     res.max_rotation_error = std::fmax(res.max_rotation_error, er);
     ++res.ticks;
     if (r.verdict == Verdict::kFreeze && res.freeze_time < 0) res.freeze_time = static_cast<double>(r.t_ns) * 1e-9;
+    if (static_cast<double>(r.t_ns) * 1e-9 > 0.5) {  // after the sensor's start-up
+      res.max_free_air_force = std::fmax(res.max_free_air_force, r.wrench_F.head<3>().norm());
+      res.max_free_air_torque = std::fmax(res.max_free_air_torque, r.wrench_F.tail<3>().norm());
+    }
     if (res.freeze_time >= 0 && plant.time() > res.freeze_time + period + 0.2) {
       // The arm decelerates through its lag; 0.2 s later it must be at rest.
       res.max_joint_speed_after_freeze = std::fmax(res.max_joint_speed_after_freeze, plant.arm().qdot().cwiseAbs().maxCoeff());
@@ -123,6 +157,7 @@ SimRunResult runSimulation(const SimRunConfig& cfg) {
       for (int i = 0; i < 6; ++i) std::fprintf(f, ",%.5f", i < 3 ? r.twist_F[i] * 1e3 : radToDeg(r.twist_F[i]));
       for (int i = 0; i < 6; ++i) std::fprintf(f, ",%.5f", radToDeg(r.qdot[i]));
       std::fprintf(f, ",%.3f,%d", r.condition, r.rate_limited ? 1 : 0);
+      for (int i = 0; i < 6; ++i) std::fprintf(f, ",%.5f", i < 3 ? r.wrench_F[i] : r.wrench_F[i] * 1e3);
       for (const TaskStats& t : exec.stats().tasks) std::fprintf(f, ",%lld", static_cast<long long>(t.last_ns));
       std::fprintf(f, "\n");
     }
@@ -146,6 +181,7 @@ SimRunResult runSimulation(const SimRunConfig& cfg) {
   res.reason = app.freezeReason();
   res.executive = exec.stats();
   res.telemetry_dropped = ring.dropped();
+  res.wrench_reinits = wrench.reinits();
   res.wall_seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - wall0).count();
   return res;
 }

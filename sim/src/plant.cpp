@@ -31,7 +31,8 @@ Plant::Plant(const PlantConfig& config)
       arm_(config.arm, config.q0),
       kin_(config.arm.model),
       circle_(config.circle),
-      adc_(config.adc) {
+      adc_(config.adc),
+      board_(can_.deviceSide(), config.ati) {
   T_G_A0_ = kin_.forward(config_.q0) * config_.geometry.T_R_B * config_.T_B_A_start;
   sampleSensors();
 }
@@ -54,7 +55,19 @@ std::array<double, 6> Plant::trueStringLengths() const {
   return l;
 }
 
-void Plant::sampleSensors() { adc_.convert(trueStringLengths(), t_ns_); }
+Mat3 Plant::trueR_R_S() const { return config_.geometry.T_R_S.R * rotZ(config_.mount_angle_error); }
+
+Wrench Plant::gravityWrenchAt(const Mat3& R_G_R) const {
+  const Vec3 w_G(0.0, 0.0, -config_.handpiece_mass * 9.80665);
+  const Vec3 f_S = (R_G_R * trueR_R_S()).transpose() * w_G;
+  return Wrench{f_S, config_.handpiece_centroid_S.cross(f_S)};
+}
+
+void Plant::sampleSensors() {
+  adc_.convert(trueStringLengths(), t_ns_);
+  board_.setTrueWrench(gravityWrenchAt(kin_.forward(arm_.q()).R));
+  board_.process();
+}
 
 void Plant::advanceTo(hal::TimeNs t_ns) {
   const auto step_ns = static_cast<hal::TimeNs>(std::llround(config_.dt * 1e9));

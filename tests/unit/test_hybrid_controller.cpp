@@ -7,7 +7,12 @@
 using namespace dentibot::control;
 
 namespace {
-const ControlParameters kP = ControlParameters::published();
+// The SPEC 7 equations as published: without the input dead-band (tested on its own below).
+const ControlParameters kP = [] {
+  ControlParameters p = ControlParameters::published();
+  p.admittance_deadband.setZero();
+  return p;
+}();
 
 // Runs the outer loop to steady state with a constant wrench.
 OuterLoopOutput settle(ControlScheme scheme, const Wrench& w, const Vec6& xi_d, HybridState& s) {
@@ -112,4 +117,25 @@ TEST(HybridController, InsertionForceDrivesTheFileIn) {
   const OuterLoopOutput a = settle(ControlScheme::kHybrid, contact, xi_d, s);
   const OuterLoopOutput b = outerLoopStep(kP, ControlScheme::kHybrid, OuterLoopInputs{contact, xi_d}, s);
   EXPECT_NEAR(b.p_adm[2], a.p_adm[2], 1e-15);
+}
+
+TEST(HybridController, DeadbandRemovesNoiseAndShiftsLargerInputs) {
+  const ControlParameters p = ControlParameters::published();
+  // 0.015 N lateral, below the 0.02 N band: the file does not move.
+  HybridState s;
+  for (int k = 0; k < 200; ++k)
+    outerLoopStep(p, ControlScheme::kAdmittanceOnly, OuterLoopInputs{Wrench{Vec3(0.015, 0, 0), Vec3::Zero()}, Vec6::Zero()}, s);
+  EXPECT_EQ(s.outer.v_adm.norm(), 0.0);
+  EXPECT_EQ(s.outer.p_adm.norm(), 0.0);
+  // 0.2 N: the band is subtracted, v = 0.8 (0.2 - 0.02) / 40 = 3.6 mm/s.
+  HybridState s2;
+  for (int k = 0; k < 200; ++k)
+    outerLoopStep(p, ControlScheme::kAdmittanceOnly, OuterLoopInputs{Wrench{Vec3(0.2, 0, 0), Vec3::Zero()}, Vec6::Zero()}, s2);
+  EXPECT_NEAR(s2.outer.v_adm[0], 0.8 * 0.18 / 40.0, 1e-12);
+  // Insertion: 0.4 N desired in free air drives at 1.6 (0.4 - 0.02) / 40.
+  HybridState s3;
+  Vec6 xi_d = Vec6::Zero();
+  xi_d[2] = 0.4;
+  for (int k = 0; k < 200; ++k) outerLoopStep(p, ControlScheme::kHybrid, OuterLoopInputs{Wrench{}, xi_d}, s3);
+  EXPECT_NEAR(s3.outer.v_adm[2], 1.6 * 0.38 / 40.0, 1e-12);
 }

@@ -8,6 +8,9 @@
 #include <cstdio>
 #include <string>
 
+#include <cmath>
+
+#include "dentibot/control/system_geometry.h"
 #include "dentibot/firmware/sim_run.h"
 
 using namespace dentibot::firmware;
@@ -107,4 +110,26 @@ TEST(SimClosedLoop, OpenStringPotFreezesAndStopsTheArm) {
   EXPECT_GE(r.freeze_time, 3.0);
   EXPECT_LE(r.freeze_time, 3.0 + 0.0101);
   EXPECT_LT(r.max_joint_speed_after_freeze, 1e-6);
+}
+
+TEST(SimClosedLoop, FreeAirWrenchIsZeroAfterGravityCompensation) {
+  // The board reports the handpiece's weight through its gauges (with bias,
+  // noise and a 2 deg mounting error); the controller identified weight,
+  // mounting angle, bias and centroid at start-up. In free air the
+  // compensated force must stay below the flexibility compensator's 0.03 N
+  // threshold while the arm follows the patient.
+  SimRunConfig cfg;
+  cfg.duration = 20.0;
+  const SimRunResult r = runSimulation(cfg);
+  std::printf("free air: max |f| %.4f N, max |tau| %.4f mN*m\n", r.max_free_air_force,
+              r.max_free_air_torque * 1e3);
+  EXPECT_EQ(r.verdict, Verdict::kOk) << toString(r.reason);
+  EXPECT_EQ(r.wrench_reinits, 0u);
+  EXPECT_LT(r.max_free_air_force, 0.03);
+  // The moment at {F} carries the force noise times the 108 mm lever from
+  // {S}: with the board's noise (0.003 N, 0.06 mN*m per axis) the 5-sigma
+  // norm is |t_F_S| 5 sqrt(3) 0.003 + 5 sqrt(3) 0.06e-3 = 3.3 mN*m.
+  const double lever = dentibot::control::nominalSystemGeometry().T_F_S().t.norm();
+  EXPECT_NEAR(lever, 0.108, 1e-12);
+  EXPECT_LT(r.max_free_air_torque, lever * 5 * std::sqrt(3.0) * 0.003 + 5 * std::sqrt(3.0) * 0.06e-3);
 }

@@ -10,7 +10,7 @@
 // - Outer loop (period T_outer):
 //     delta     = fileDeflection(xi_s)                 (schemes b, c)
 //     xi_com    = xi_s + [k_f delta_x, k_f delta_y, 0, 0, 0, 0]
-//     p_adm     = C_adm(z) (xi_d - xi_com)             (admittance_filter.h)
+//     p_adm     = C_adm(z) deadband(xi_d - xi_com)     (admittance_filter.h)
 //   p_adm is the compliant displacement of the file in {F}: a load pushing
 //   the tissue along +x moves the file along -x.
 // - Inner loop (period T_inner), scheme (c): the file must move by the pose
@@ -47,6 +47,11 @@ struct ControlParameters {
   FileFlexibilityParams flexibility;
   double inner_period;  // s
   double outer_period;  // s
+  // Continuous dead-band on the admittance input (xi_d - xi_com), per axis:
+  // |e| below it gives 0, above it e - sign(e) * band. Keeps the pure
+  // integrator of the mass-damper from drifting on sensor noise and
+  // calibration residue in free air (our choice, docs/control-gains.md).
+  Vec6 admittance_deadband;  // N (x, y, z), N*m (phi, psi, theta)
 
   // SPEC 7 gains in SI units (docs/control-gains.md): k_f 0.8 N/mm = 800 N/m.
   static ControlParameters published();

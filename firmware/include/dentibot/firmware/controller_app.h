@@ -1,8 +1,10 @@
 // The controller's tasks, run by the cyclic executive (executive.h) against
 // devices seen only through their HAL interfaces:
-//   sample    joint encoders (ArmPort), string lengths (StringPots)
+//   sample    joint encoders (ArmPort), string lengths (StringPots), the
+//             latest wrench (WrenchSensor) and the request for the next one
 //   estimate  PTM forward kinematics (warm start), tooth pose in {F}, arm
-//             kinematics from the encoders
+//             kinematics from the encoders, gravity compensation and the
+//             wrench moved to {F}
 //   supervise data age, solver status, timing faults -> verdict; a FREEZE
 //             latches until reset
 //   decide    (outer loop) flexibility compensator + admittance
@@ -15,6 +17,7 @@
 
 #include <cstdint>
 
+#include "dentibot/control/gravity_compensation.h"
 #include "dentibot/control/hybrid_controller.h"
 #include "dentibot/control/joint_command_sanitizer.h"
 #include "dentibot/control/ptm.h"
@@ -24,6 +27,7 @@
 #include "dentibot/hal/arm_port.h"
 #include "dentibot/hal/string_pots.h"
 #include "dentibot/hal/telemetry_sink.h"
+#include "dentibot/hal/wrench_sensor.h"
 
 namespace dentibot::firmware {
 
@@ -33,6 +37,8 @@ enum class FreezeReason : std::uint8_t {
   kNone = 0,
   kStalePtm,        // no fresh string lengths for more than max_data_age
   kStaleArm,
+  kStaleWrench,
+  kWrenchDevice,    // board status word error or saturated gauge
   kPtmSolver,       // forward kinematics not converged
   kPtmDevice,       // pot/ADC reading invalid (open, shorted, end stop)
   kNonFiniteCommand,
@@ -43,6 +49,7 @@ const char* toString(FreezeReason reason);
 struct ControllerDevices {
   hal::ArmPort& arm;
   hal::StringPots& pots;
+  hal::WrenchSensor& wrench;
   hal::TelemetrySink& telemetry;
 };
 
@@ -54,6 +61,7 @@ struct ControllerConfig {
   control::DampedInverseConfig dls;
   control::SanitizerConfig sanitizer;
   control::PtmSolverConfig ptm;
+  control::GravityParams gravity;  // identified at start-up (SPEC 4.2)
   std::int64_t max_data_age_ns = 20'000'000;  // 2 ticks at 100 Hz
 };
 
@@ -66,6 +74,7 @@ struct ControllerRecord {
   control::Vec6 twist_F = control::Vec6::Zero();
   control::JointVector qdot = control::JointVector::Zero();
   control::Vec6 p_adm = control::Vec6::Zero();
+  control::Vec6 wrench_F = control::Vec6::Zero();  // compensated contact wrench on the file [N, N*m]
   std::uint8_t ptm_status = 0;
   std::uint8_t ptm_iterations = 0;
   Verdict verdict = Verdict::kOk;
@@ -110,6 +119,12 @@ class ControllerApp {
   std::int64_t last_string_ns_ = 0;
   std::int64_t last_joint_ns_ = 0;
   bool have_strings_ = false;
+
+  hal::WrenchSample wrench_sample_;
+  bool have_wrench_ = false;
+  bool wrench_valid_ = true;
+  std::int64_t last_wrench_ns_ = 0;
+  control::Wrench wrench_F_;
 
   control::PoseVector ptm_pose_;
   control::PtmSolution ptm_solution_;

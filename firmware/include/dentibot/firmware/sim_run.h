@@ -41,6 +41,9 @@ struct SimRunResult {
   FreezeReason reason = FreezeReason::kNone;
   double freeze_time = -1;                                      // s, -1: never
   double max_joint_speed_after_freeze = 0;                      // rad/s, true, from one tick after the freeze
+  double max_free_air_force = 0;   // N, |compensated force in {F}| after 0.5 s
+  double max_free_air_torque = 0;  // N*m
+  std::uint32_t wrench_reinits = 0;
   ExecutiveStats executive;
   std::uint64_t telemetry_dropped = 0;
   double wall_seconds = 0;

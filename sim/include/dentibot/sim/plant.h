@@ -12,6 +12,8 @@
 #include "dentibot/control/system_geometry.h"
 #include "dentibot/hal/arm_port.h"
 #include "dentibot/sim/arm_plant.h"
+#include "dentibot/sim/ati_board.h"
+#include "dentibot/sim/sim_can.h"
 #include "dentibot/sim/patient_motion.h"
 #include "dentibot/sim/simulated_clock.h"
 #include "dentibot/sim/string_pot_adc.h"
@@ -28,6 +30,12 @@ struct PlantConfig {
   PatientMotionKind motion = PatientMotionKind::kSlantedCircle;
   SlantedCircleConfig circle;
   StringPotAdcConfig adc;
+  AtiBoardConfig ati;
+  // The handpiece on the sensor: its weight, centroid in {S} and the true
+  // mounting of {S} on the flange (nominal * Rz(mount_angle_error)).
+  double handpiece_mass = 0.40;              // kg
+  control::Vec3 handpiece_centroid_S = control::Vec3(0.0005, -0.0003, 0.045);  // m
+  double mount_angle_error = 0.0;            // rad, about z of {S}
   double dt = 1e-3;                          // s, plant step
 };
 
@@ -51,10 +59,26 @@ class Plant final : public Steppable {
   ArmPlant& arm() { return arm_; }
   const ArmPlant& arm() const { return arm_; }
   StringPotAdc& adc() { return adc_; }
+  AtiBoard& atiBoard() { return board_; }
+  hal::CanBus& canHostSide() { return can_.hostSide(); }
+  // The true wrench on the transducer (about the origin of {S}, in {S}) at
+  // arm orientation R_G_R with no contact: the handpiece's weight.
+  control::Wrench gravityWrenchAt(const control::Mat3& R_G_R) const;
+  control::Mat3 trueR_R_S() const;
   const PlantConfig& config() const { return config_; }
 
  private:
   void sampleSensors();
+  // The plant's time as a clock (stamps on the simulated bus).
+  class PlantTime final : public hal::Clock {
+   public:
+    explicit PlantTime(const hal::TimeNs& t) : t_(t) {}
+    hal::TimeNs now() const override { return t_; }
+    bool sleepUntil(hal::TimeNs) override { return false; }
+
+   private:
+    const hal::TimeNs& t_;
+  };
   PlantConfig config_;
   ArmPlant arm_;
   control::ArmKinematics kin_;
@@ -62,6 +86,9 @@ class Plant final : public Steppable {
   control::Transform T_G_A0_;
   StringPotAdc adc_;
   hal::TimeNs t_ns_ = 0;
+  PlantTime time_{t_ns_};
+  SimCanLink can_{time_};
+  AtiBoard board_;
   std::int64_t steps_ = 0;
 };
 
