@@ -6,6 +6,8 @@ add_library(dentibot_sim STATIC
   src/plant.cpp
   src/sim_can.cpp
   src/ati_board.cpp
+  src/canal_model.cpp
+  src/file_contact.cpp
 )
 add_library(dentibot::sim ALIAS dentibot_sim)
 target_include_directories(dentibot_sim PUBLIC include)

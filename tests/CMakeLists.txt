@@ -15,6 +15,7 @@ add_executable(dentibot_unit_tests
   unit/test_joint_command_sanitizer.cpp
   unit/test_ati_codec.cpp
   unit/test_ati_driver.cpp
+  unit/test_canal_contact.cpp
   unit/test_sim_closed_loop.cpp
 )
 target_link_libraries(dentibot_unit_tests PRIVATE dentibot::control dentibot::hal dentibot::drivers dentibot::sim dentibot::firmware GTest::gtest_main)

@@ -1,0 +1,56 @@
+// Contact of an endodontic file with the canal wall. The file is a
+// cantilever clamped at the origin of {F} (top of the working part, SPEC 6)
+// and straight when unloaded; stations along its working part that lie
+// inside the canal are checked against the canal's radius: where the gap
+// between file and wall is used up, the wall pushes the file back towards
+// the canal's path. The contact forces f_i >= 0 satisfy, at every station in
+// contact, that the file's deflection w_i = sum_j G_ij F_j takes it back to
+// the wall (G: cantilever influence coefficients a^2 (3b - a) / (6 E I),
+// a = min(s_i, s_j), b = max), solved by projected Gauss-Seidel with a fixed
+// number of sweeps. Returns the wrench on the file about the origin of {F}.
+//
+// Units: m, N, N*m.
+#pragma once
+
+#include <array>
+
+#include "dentibot/control/spatial.h"
+#include "dentibot/sim/canal_model.h"
+
+namespace dentibot::sim {
+
+struct EndoFile {
+  double working_length = 0.016;   // m
+  double tip_diameter = 0.3e-3;    // m
+  double base_diameter = 1.2e-3;   // m, at the top of the working part
+  double youngs_modulus = 80e9;    // Pa (NiTi)
+  double bending_diameter = 0.6e-3;  // m, the SPEC 6 effective diameter for I
+  double radiusAt(double s) const;   // s from the origin of {F} towards the tip
+};
+
+// The canal's radius against depth, tabulated once (arc length is an
+// integral; contact runs every plant step).
+class CanalProfile {
+ public:
+  static constexpr int kSamples = 129;
+  explicit CanalProfile(const CanalModel& canal);
+  const CanalModel& canal() const { return canal_; }
+  double apexDepth() const { return apex_depth_; }
+  double radiusAtDepth(double z) const;
+
+ private:
+  CanalModel canal_;
+  double apex_depth_;
+  std::array<double, kSamples> radius_{};
+};
+
+struct FileContact {
+  control::Wrench wrench_F;            // on the file, about the origin of {F}, in {F}
+  control::Vec3 tip_deflection_F = control::Vec3::Zero();
+  int stations_in_contact = 0;
+  double max_penetration = 0.0;        // m, before deflection
+};
+
+FileContact fileCanalContact(const CanalProfile& canal, const EndoFile& file, const control::Transform& T_P_F);
+
+}  // namespace dentibot::sim

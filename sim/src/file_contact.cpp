@@ -1,0 +1,84 @@
+#include "dentibot/sim/file_contact.h"
+
+#include <algorithm>
+#include <cmath>
+
+namespace dentibot::sim {
+
+using namespace control;
+
+double EndoFile::radiusAt(double s) const {
+  const double f = std::clamp(s / working_length, 0.0, 1.0);
+  return 0.5 * (base_diameter + f * (tip_diameter - base_diameter));
+}
+
+CanalProfile::CanalProfile(const CanalModel& canal) : canal_(canal), apex_depth_(canal.apexDepth()) {
+  for (int i = 0; i < kSamples; ++i) {
+    radius_[static_cast<std::size_t>(i)] = canal_.radiusAtDepth(apex_depth_ * i / (kSamples - 1));
+  }
+}
+
+double CanalProfile::radiusAtDepth(double z) const {
+  const double u = std::clamp(z / apex_depth_, 0.0, 1.0) * (kSamples - 1);
+  const int i = std::min(kSamples - 2, static_cast<int>(u));
+  const double f = u - i;
+  return radius_[static_cast<std::size_t>(i)] * (1 - f) + radius_[static_cast<std::size_t>(i + 1)] * f;
+}
+
+FileContact fileCanalContact(const CanalProfile& canal, const EndoFile& file, const Transform& T_P_F) {
+  constexpr int kStations = 16;
+  const double d = file.bending_diameter;
+  const double EI = file.youngs_modulus * kPi * d * d * d * d / 64.0;
+  std::array<double, kStations> s{}, delta{}, f{};
+  std::array<Vec3, kStations> n{};
+  std::array<int, kStations> idx{};
+  int m = 0;
+  FileContact out;
+  for (int i = 0; i < kStations; ++i) {
+    const double si = file.working_length * (i + 1) / kStations;
+    const Vec3 p = T_P_F.apply(Vec3(0, 0, si));
+    if (p.z() <= 0.0 || p.z() > canal.apexDepth()) continue;  // outside the tooth or past the apex
+    const Vec3 c = canal.canal().centre(p.z());
+    Vec3 off(p.x() - c.x(), p.y() - c.y(), 0.0);
+    const double gap = canal.radiusAtDepth(p.z()) - file.radiusAt(si);
+    const double r = off.norm();
+    if (r <= gap || r < 1e-12) continue;
+    const auto k = static_cast<std::size_t>(m);
+    s[k] = si;
+    delta[k] = r - gap;
+    n[k] = off / r;
+    idx[k] = i;
+    out.max_penetration = std::max(out.max_penetration, delta[k]);
+    ++m;
+  }
+  out.stations_in_contact = m;
+  if (m == 0) return out;
+  auto G = [EI](double a, double b) {
+    const double lo = std::min(a, b), hi = std::max(a, b);
+    return lo * lo * (3 * hi - lo) / (6 * EI);
+  };
+  for (int sweep = 0; sweep < 40; ++sweep) {
+    for (int i = 0; i < m; ++i) {
+      const auto ki = static_cast<std::size_t>(i);
+      double w = 0.0;  // deflection at i along -n_i from all forces
+      for (int j = 0; j < m; ++j) {
+        const auto kj = static_cast<std::size_t>(j);
+        w += G(s[ki], s[kj]) * f[kj] * n[kj].dot(n[ki]);
+      }
+      f[ki] = std::max(0.0, f[ki] + (delta[ki] - w) / G(s[ki], s[ki]));
+    }
+  }
+  // Forces act on the file along -n (towards the path), in {P}; wrench in {F}.
+  const Mat3 R_F_P = T_P_F.R.transpose();
+  for (int i = 0; i < m; ++i) {
+    const auto k = static_cast<std::size_t>(i);
+    const Vec3 F_F = R_F_P * (-f[k] * n[k]);
+    out.wrench_F.f += F_F;
+    out.wrench_F.tau += Vec3(0, 0, s[k]).cross(F_F);
+    out.tip_deflection_F += G(file.working_length, s[k]) * F_F;
+  }
+  (void)idx;
+  return out;
+}
+
+}  // namespace dentibot::sim
