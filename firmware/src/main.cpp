@@ -9,6 +9,7 @@
 
 #include "dentibot/control/spatial.h"
 #include "dentibot/firmware/sim_run.h"
+#include "dentibot/sim/canal_model.h"
 
 namespace {
 
@@ -28,6 +29,8 @@ const char* kUsage =
     "  --seed N          seed of the plant's errors and noise (default 1)\n"
     "  --inner-hz HZ     inner-loop rate, 100 or 1000 (default 100)\n"
     "  --sensors MODE    realistic (default) | ideal (no quantisation, noise or arm errors)\n"
+    "  --canal MODEL     none (default: file in free air) | A1..A5 | B1..B5: the file sits in that canal\n"
+    "  --depth MM        insertion depth of the file tip in the canal (default 6)\n"
     "  --out DIR         write DIR/trace.csv (per tick), DIR/summary.csv and DIR/summary.md\n"
     "Exit status: 0 when the run ends without a FREEZE, 1 after a FREEZE, 2 on bad usage.\n";
 
@@ -93,6 +96,10 @@ void writeSummary(std::FILE* csv, std::FILE* md, const firmware::SimRunConfig& c
                  control::radToDeg(r.max_rotation_error));
     std::fprintf(f, "| P-loop lag estimate v / k_p | %.3f mm |\n", r.predicted_lag_error * 1e3);
     std::fprintf(f, "| S3 (error <= 2 mm at every tick) | %s |\n", r.max_translation_error <= 2e-3 ? "met" : "NOT met");
+    std::fprintf(f, "| canal | %s |\n", c.canal != nullptr ? c.canal->name : "none (free air)");
+    std::fprintf(f, "| mean abs contact wrench on the file | %.4f %.4f %.4f N, %.3f %.3f %.3f mN*m |\n",
+                 r.mean_abs_wrench[0], r.mean_abs_wrench[1], r.mean_abs_wrench[2], r.mean_abs_wrench[3] * 1e3,
+                 r.mean_abs_wrench[4] * 1e3, r.mean_abs_wrench[5] * 1e3);
     std::fprintf(f, "| PTM solves not converged | %u |\n", r.ptm_failures);
     std::fprintf(f, "| verdict | %s%s%s |\n", r.verdict == firmware::Verdict::kOk ? "ok" : "FREEZE: ",
                  r.verdict == firmware::Verdict::kOk ? "" : firmware::toString(r.reason), "");
@@ -138,6 +145,12 @@ int main(int argc, char** argv) {
       } else {
         return usageError("scheme must be a, b or c, not ", v);
       }
+    } else if (std::strcmp(a, "--canal") == 0) {
+      if (std::strcmp(v, "none") == 0) {
+        cfg.canal = nullptr;
+      } else if ((cfg.canal = sim::findCanalModel(v)) == nullptr) {
+        return usageError("unknown canal model ", v);
+      }
     } else if (std::strcmp(a, "--sensors") == 0) {
       if (std::strcmp(v, "ideal") == 0) {
         cfg.sensors = firmware::SensorRealism::kIdeal;
@@ -150,6 +163,8 @@ int main(int argc, char** argv) {
       return usageError("bad number for ", a);
     } else if (std::strcmp(a, "--speed") == 0 && x > 0 && x <= 50) {
       cfg.patient_speed = x * 1e-3;
+    } else if (std::strcmp(a, "--depth") == 0 && x > 0 && x <= 15) {
+      cfg.insertion_depth = x * 1e-3;
     } else if (std::strcmp(a, "--duration") == 0 && x > 0) {
       cfg.duration = x;
     } else if (std::strcmp(a, "--seed") == 0 && x >= 0) {

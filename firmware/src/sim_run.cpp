@@ -55,6 +55,16 @@ SimRunResult runSimulation(const SimRunConfig& cfg) {
   pc.arm.transport_delay_steps = static_cast<int>(std::lround(period / pc.dt));  // one controller tick
   pc.q0 = workingPose();
   pc.T_B_A_start = ptmNominalPose();
+  // The tooth: canal entrance insertion_depth above the nominal file tip,
+  // canal axis along the file (what 3-D imaging gives the controller too).
+  if (cfg.canal != nullptr) {
+    const Transform T_B_A = ptmNominalPose();
+    Mat3 R_B_F;
+    R_B_F << 1.0, 0.0, 0.0, 0.0, -1.0, 0.0, 0.0, 0.0, -1.0;
+    const Transform T_B_P = Transform::fromParts(R_B_F, T_B_A.t + Vec3(0.0, 0.0, cfg.insertion_depth));
+    pc.geometry.T_A_P = T_B_A.inverse() * T_B_P;
+    pc.canal = cfg.canal;
+  }
   pc.motion = cfg.scenario == Scenario::kStatic ? sim::PatientMotionKind::kStatic : sim::PatientMotionKind::kSlantedCircle;
   pc.circle.mean_speed = cfg.patient_speed;
   const PtmStroke stroke = PtmSolver::strokeAt(ptmPublishedGeometry(), ptmNominalPose(), 0.019);
@@ -89,6 +99,7 @@ SimRunResult runSimulation(const SimRunConfig& cfg) {
   // --- Controller.
   ControllerConfig cc;
   cc.scheme = cfg.scheme;
+  cc.geometry.T_A_P = pc.geometry.T_A_P;
   // Start-up gravity calibration (SPEC 4.2): readings of the board in free
   // air at a dozen arm orientations around the working pose, identified by
   // least squares; the controller keeps only what it identified.
@@ -123,6 +134,7 @@ SimRunResult runSimulation(const SimRunConfig& cfg) {
   const Transform T_F_P_start = plant.trueToothInFile();
   const auto ticks = static_cast<std::uint64_t>(std::llround(cfg.duration / period));
   double sum_t2 = 0, sum_r2 = 0;
+  std::array<double, 6> sum_axis2{}, sum_abs_w{};
   auto last_progress = wall0;
   for (std::uint64_t k = 0; k < ticks; ++k) {
     if (cfg.open_pot_at >= 0 && plant.time() >= cfg.open_pot_at) plant.adc().setOpenChannel(cfg.open_pot_channel);
@@ -136,6 +148,12 @@ SimRunResult runSimulation(const SimRunConfig& cfg) {
     const double et = e.head<3>().norm(), er = e.tail<3>().norm();
     sum_t2 += et * et;
     sum_r2 += er * er;
+    const Vec6 w = plant.contact().wrench_F.vector();
+    for (std::size_t i = 0; i < 6; ++i) {
+      sum_axis2[i] += e[static_cast<int>(i)] * e[static_cast<int>(i)];
+      sum_abs_w[i] += std::fabs(w[static_cast<int>(i)]);
+      res.max_abs_wrench[i] = std::fmax(res.max_abs_wrench[i], std::fabs(w[static_cast<int>(i)]));
+    }
     res.max_translation_error = std::fmax(res.max_translation_error, et);
     res.max_rotation_error = std::fmax(res.max_rotation_error, er);
     ++res.ticks;
@@ -175,6 +193,10 @@ SimRunResult runSimulation(const SimRunConfig& cfg) {
   if (res.ticks > 0) {
     res.rms_translation_error = std::sqrt(sum_t2 / static_cast<double>(res.ticks));
     res.rms_rotation_error = std::sqrt(sum_r2 / static_cast<double>(res.ticks));
+    for (std::size_t i = 0; i < 6; ++i) {
+      res.rms_axis_error[i] = std::sqrt(sum_axis2[i] / static_cast<double>(res.ticks));
+      res.mean_abs_wrench[i] = sum_abs_w[i] / static_cast<double>(res.ticks);
+    }
   }
   res.ptm_failures = app.ptmFailures();
   res.verdict = app.verdict();

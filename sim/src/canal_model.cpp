@@ -88,6 +88,7 @@ double CanalModel::depthAtArcLength(double s) const {
 
 double CanalModel::radiusAtDepth(double z) const {
   const double L = length_mm * 1e-3;
+  if (!(L > 0)) return entrance_radius_mm * 1e-3;
   const double s = z <= 0 ? 0.0 : arcLengthTo(z);
   const double f = std::fmin(1.0, s / L);
   return (entrance_radius_mm + f * (apex_radius_mm - entrance_radius_mm)) * 1e-3;

@@ -19,6 +19,7 @@ CanalProfile::CanalProfile(const CanalModel& canal) : canal_(canal), apex_depth_
 }
 
 double CanalProfile::radiusAtDepth(double z) const {
+  if (!(apex_depth_ > 0)) return radius_[0];
   const double u = std::clamp(z / apex_depth_, 0.0, 1.0) * (kSamples - 1);
   const int i = std::min(kSamples - 2, static_cast<int>(u));
   const double f = u - i;

@@ -32,7 +32,8 @@ Plant::Plant(const PlantConfig& config)
       kin_(config.arm.model),
       circle_(config.circle),
       adc_(config.adc),
-      board_(can_.deviceSide(), config.ati) {
+      board_(can_.deviceSide(), config.ati),
+      profile_(config.canal != nullptr ? *config.canal : CanalModel{}) {
   T_G_A0_ = kin_.forward(config_.q0) * config_.geometry.T_R_B * config_.T_B_A_start;
   sampleSensors();
 }
@@ -65,7 +66,18 @@ Wrench Plant::gravityWrenchAt(const Mat3& R_G_R) const {
 
 void Plant::sampleSensors() {
   adc_.convert(trueStringLengths(), t_ns_);
-  board_.setTrueWrench(gravityWrenchAt(kin_.forward(arm_.q()).R));
+  const Transform T_G_R = kin_.forward(arm_.q());
+  Wrench w_S = gravityWrenchAt(T_G_R.R);
+  if (config_.canal != nullptr) {
+    // The file in the tooth: T_P_F from the true chain, contact wrench at {F}
+    // moved to the sensor origin.
+    const Transform T_P_F = trueToothInFile().inverse();
+    contact_ = fileCanalContact(profile_, config_.file, T_P_F);
+    const Transform T_S_F = Transform::fromParts(trueR_R_S(), config_.geometry.T_R_S.t).inverse() * config_.geometry.T_R_F;
+    w_S.f += T_S_F.R * contact_.wrench_F.f;
+    w_S.tau += T_S_F.R * contact_.wrench_F.tau + T_S_F.t.cross(T_S_F.R * contact_.wrench_F.f);
+  }
+  board_.setTrueWrench(w_S);
   board_.process();
 }
 

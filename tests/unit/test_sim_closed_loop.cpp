@@ -133,3 +133,18 @@ TEST(SimClosedLoop, FreeAirWrenchIsZeroAfterGravityCompensation) {
   EXPECT_NEAR(lever, 0.108, 1e-12);
   EXPECT_LT(r.max_free_air_torque, lever * 5 * std::sqrt(3.0) * 0.003 + 5 * std::sqrt(3.0) * 0.06e-3);
 }
+
+TEST(SimClosedLoop, FileInACanalWithIdealSensorsTracksWithSmallContactForces) {
+  // Scheme c, file 6 mm deep in canal B3, patient on the alignment circle:
+  // with exact measurements the file stays near the canal's path and the
+  // wall forces stay small.
+  SimRunConfig cfg;
+  cfg.duration = 20.0;
+  cfg.sensors = SensorRealism::kIdeal;
+  cfg.canal = dentibot::sim::findCanalModel("B3");
+  ASSERT_NE(cfg.canal, nullptr);
+  const SimRunResult r = runSimulation(cfg);
+  EXPECT_EQ(r.verdict, Verdict::kOk) << toString(r.reason);
+  EXPECT_LT(r.max_translation_error, 1e-3);
+  EXPECT_LT(r.mean_abs_wrench[0] + r.mean_abs_wrench[1], 0.05);
+}

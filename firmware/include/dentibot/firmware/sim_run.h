@@ -10,6 +10,7 @@
 #include "dentibot/control/hybrid_controller.h"
 #include "dentibot/firmware/executive.h"
 #include "dentibot/firmware/controller_app.h"
+#include "dentibot/sim/canal_model.h"
 
 namespace dentibot::firmware {
 
@@ -25,6 +26,8 @@ struct SimRunConfig {
   double inner_rate_hz = 100.0;
   SensorRealism sensors = SensorRealism::kRealistic;
   std::uint32_t seed = 1;
+  const sim::CanalModel* canal = nullptr;  // none: file in free air
+  double insertion_depth = 0.006;          // m, file tip below the canal entrance at the start
   double open_pot_at = -1.0;      // s: string pot open_pot_channel reads open from then on (-1: never)
   int open_pot_channel = 0;
   std::FILE* trace_csv = nullptr;  // per-tick trace (deterministic)
@@ -41,6 +44,9 @@ struct SimRunResult {
   FreezeReason reason = FreezeReason::kNone;
   double freeze_time = -1;                                      // s, -1: never
   double max_joint_speed_after_freeze = 0;                      // rad/s, true, from one tick after the freeze
+  std::array<double, 6> rms_axis_error{};    // true tooth-pose error per axis: m (x, y, z), rad (rotation vector)
+  std::array<double, 6> mean_abs_wrench{};   // true contact wrench on the file per axis, N and N*m
+  std::array<double, 6> max_abs_wrench{};
   double max_free_air_force = 0;   // N, |compensated force in {F}| after 0.5 s
   double max_free_air_torque = 0;  // N*m
   std::uint32_t wrench_reinits = 0;

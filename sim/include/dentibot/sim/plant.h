@@ -13,6 +13,7 @@
 #include "dentibot/hal/arm_port.h"
 #include "dentibot/sim/arm_plant.h"
 #include "dentibot/sim/ati_board.h"
+#include "dentibot/sim/file_contact.h"
 #include "dentibot/sim/sim_can.h"
 #include "dentibot/sim/patient_motion.h"
 #include "dentibot/sim/simulated_clock.h"
@@ -36,6 +37,9 @@ struct PlantConfig {
   double handpiece_mass = 0.40;              // kg
   control::Vec3 handpiece_centroid_S = control::Vec3(0.0005, -0.0003, 0.045);  // m
   double mount_angle_error = 0.0;            // rad, about z of {S}
+  // The canal in the tooth ({P}, geometry.T_A_P); none: the file in free air.
+  const CanalModel* canal = nullptr;
+  EndoFile file;
   double dt = 1e-3;                          // s, plant step
 };
 
@@ -65,6 +69,8 @@ class Plant final : public Steppable {
   // arm orientation R_G_R with no contact: the handpiece's weight.
   control::Wrench gravityWrenchAt(const control::Mat3& R_G_R) const;
   control::Mat3 trueR_R_S() const;
+  // The file's contact with the canal now (zero wrench without a canal).
+  const FileContact& contact() const { return contact_; }
   const PlantConfig& config() const { return config_; }
 
  private:
@@ -89,6 +95,8 @@ class Plant final : public Steppable {
   PlantTime time_{t_ns_};
   SimCanLink can_{time_};
   AtiBoard board_;
+  CanalProfile profile_;
+  FileContact contact_;
   std::int64_t steps_ = 0;
 };
 
