@@ -31,6 +31,7 @@ const char* kUsage =
     "  --sensors MODE    realistic (default) | ideal (no quantisation, noise or arm errors)\n"
     "  --canal MODEL     none (default: file in free air) | A1..A5 | B1..B5: the file sits in that canal\n"
     "  --depth MM        insertion depth of the file tip in the canal (default 6)\n"
+    "  --kf N_PER_MM     flexibility compensator gain k_f on x and y (default 0.8, as published)\n"
     "  --out DIR         write DIR/trace.csv (per tick), DIR/summary.csv and DIR/summary.md\n"
     "Exit status: 0 when the run ends without a FREEZE, 1 after a FREEZE, 2 on bad usage.\n";
 
@@ -163,6 +164,8 @@ int main(int argc, char** argv) {
       return usageError("bad number for ", a);
     } else if (std::strcmp(a, "--speed") == 0 && x > 0 && x <= 50) {
       cfg.patient_speed = x * 1e-3;
+    } else if (std::strcmp(a, "--kf") == 0 && x >= 0 && x <= 10) {
+      cfg.k_f = x * 1e3;
     } else if (std::strcmp(a, "--depth") == 0 && x > 0 && x <= 15) {
       cfg.insertion_depth = x * 1e-3;
     } else if (std::strcmp(a, "--duration") == 0 && x > 0) {

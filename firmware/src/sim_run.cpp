@@ -100,6 +100,7 @@ SimRunResult runSimulation(const SimRunConfig& cfg) {
   ControllerConfig cc;
   cc.scheme = cfg.scheme;
   cc.geometry.T_A_P = pc.geometry.T_A_P;
+  if (cfg.k_f >= 0) cc.params.k_f_x = cc.params.k_f_y = cfg.k_f;
   // Start-up gravity calibration (SPEC 4.2): readings of the board in free
   // air at a dozen arm orientations around the working pose, identified by
   // least squares; the controller keeps only what it identified.

@@ -54,8 +54,9 @@ FileContact fileCanalContact(const CanalProfile& canal, const EndoFile& file, co
   }
   out.stations_in_contact = m;
   if (m == 0) return out;
-  auto G = [EI](double a, double b) {
-    const double lo = std::min(a, b), hi = std::max(a, b);
+  const double c = file.neck_length;
+  auto G = [EI, c](double a, double b) {
+    const double lo = std::min(a, b) + c, hi = std::max(a, b) + c;
     return lo * lo * (3 * hi - lo) / (6 * EI);
   };
   for (int sweep = 0; sweep < 40; ++sweep) {

@@ -52,9 +52,10 @@ TEST(FileContact, CentredFileInAStraightCanalFeelsNothing) {
 
 TEST(FileContact, TipAgainstTheWallIsTheCantileverForce) {
   // Only the tip station inside the canal (1 mm deep): a single contact at
-  // s = 16 mm. Shift the file by x0 so the tip penetrates the wall by delta:
-  // the wall pushes it back with F = 3 E I delta / l^3 along -x, the moment
-  // about {F} is l x F, and the tip deflection is -delta.
+  // s = 16 mm, L = 16 + 5 mm from the chuck. Shift the file by x0 so the tip
+  // penetrates the wall by delta: the wall pushes it back with
+  // F = 3 E I delta / L^3 along -x, the moment about {F} is l x F, and the
+  // tip deflection is -delta.
   const double r_canal = 0.5e-3;
   const CanalProfile canal(straightCanal(r_canal * 1e3));
   const EndoFile file;
@@ -65,7 +66,8 @@ TEST(FileContact, TipAgainstTheWallIsTheCantileverForce) {
   ASSERT_EQ(c.stations_in_contact, 1);
   const double d = file.bending_diameter;
   const double EI = file.youngs_modulus * control::kPi * std::pow(d, 4) / 64.0;
-  const double F = 3 * EI * delta / (l * l * l);
+  const double L = l + file.neck_length;
+  const double F = 3 * EI * delta / (L * L * L);
   EXPECT_NEAR(c.wrench_F.f.x(), -F, 1e-9);
   EXPECT_NEAR(c.wrench_F.f.y(), 0.0, 1e-15);
   EXPECT_NEAR(c.wrench_F.tau.y(), -l * F, 1e-12);  // (0,0,l) x (-F,0,0) = (0, -lF, 0)

@@ -1,12 +1,12 @@
 // Contact of an endodontic file with the canal wall. The file is a
-// cantilever clamped at the origin of {F} (top of the working part, SPEC 6)
-// and straight when unloaded; stations along its working part that lie
+// cantilever clamped in the handpiece's chuck, neck_length above the origin
+// of {F} (the top of the working part), and straight when unloaded; stations along its working part that lie
 // inside the canal are checked against the canal's radius: where the gap
 // between file and wall is used up, the wall pushes the file back towards
 // the canal's path. The contact forces f_i >= 0 satisfy, at every station in
 // contact, that the file's deflection w_i = sum_j G_ij F_j takes it back to
 // the wall (G: cantilever influence coefficients a^2 (3b - a) / (6 E I),
-// a = min(s_i, s_j), b = max), solved by projected Gauss-Seidel with a fixed
+// a, b the smaller and larger distance of the two stations from the chuck), solved by projected Gauss-Seidel with a fixed
 // number of sweeps. Returns the wrench on the file about the origin of {F}.
 //
 // Units: m, N, N*m.
@@ -25,6 +25,7 @@ struct EndoFile {
   double base_diameter = 1.2e-3;   // m, at the top of the working part
   double youngs_modulus = 80e9;    // Pa (NiTi)
   double bending_diameter = 0.6e-3;  // m, the SPEC 6 effective diameter for I
+  double neck_length = 0.005;      // m, from the chuck to the origin of {F} (21 mm file, 16 mm working part)
   double radiusAt(double s) const;   // s from the origin of {F} towards the tip
 };
 
