@@ -26,7 +26,8 @@ double CanalProfile::radiusAtDepth(double z) const {
   return radius_[static_cast<std::size_t>(i)] * (1 - f) + radius_[static_cast<std::size_t>(i + 1)] * f;
 }
 
-FileContact fileCanalContact(const CanalProfile& canal, const EndoFile& file, const Transform& T_P_F) {
+FileContact fileCanalContact(const CanalProfile& canal, const EndoFile& file, const Transform& T_P_F,
+                             double axial_velocity) {
   constexpr int kStations = 16;
   const double d = file.bending_diameter;
   const double EI = file.youngs_modulus * kPi * d * d * d * d / 64.0;
@@ -79,6 +80,10 @@ FileContact fileCanalContact(const CanalProfile& canal, const EndoFile& file, co
     out.wrench_F.tau += Vec3(0, 0, s[k]).cross(F_F);
     out.tip_deflection_F += G(file.working_length, s[k]) * F_F;
   }
+  // Axial friction on the file, along -z_F when it slides towards the tip.
+  double normal = 0.0;
+  for (int i = 0; i < m; ++i) normal += f[static_cast<std::size_t>(i)];
+  out.wrench_F.f.z() += -file.friction * normal * std::tanh(axial_velocity / file.slip_velocity);
   (void)idx;
   return out;
 }

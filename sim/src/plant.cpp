@@ -72,7 +72,11 @@ void Plant::sampleSensors() {
     // The file in the tooth: T_P_F from the true chain, contact wrench at {F}
     // moved to the sensor origin.
     const Transform T_P_F = trueToothInFile().inverse();
-    contact_ = fileCanalContact(profile_, config_.file, T_P_F);
+    // Axial sliding of the file in the canal since the last step.
+    const Vec3 tip_P = T_P_F.apply(Vec3(0, 0, config_.file.working_length));
+    const double v_axial = steps_ > 0 ? (tip_P.z() - prev_tip_depth_) / config_.dt : 0.0;
+    prev_tip_depth_ = tip_P.z();
+    contact_ = fileCanalContact(profile_, config_.file, T_P_F, v_axial);
     const Transform T_S_F = Transform::fromParts(trueR_R_S(), config_.geometry.T_R_S.t).inverse() * config_.geometry.T_R_F;
     w_S.f += T_S_F.R * contact_.wrench_F.f;
     w_S.tau += T_S_F.R * contact_.wrench_F.tau + T_S_F.t.cross(T_S_F.R * contact_.wrench_F.f);

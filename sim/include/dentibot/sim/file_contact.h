@@ -26,6 +26,8 @@ struct EndoFile {
   double youngs_modulus = 80e9;    // Pa (NiTi)
   double bending_diameter = 0.6e-3;  // m, the SPEC 6 effective diameter for I
   double neck_length = 0.005;      // m, from the chuck to the origin of {F} (21 mm file, 16 mm working part)
+  double friction = 0.3;           // wall friction coefficient (NiTi on dentin/resin, our choice)
+  double slip_velocity = 1e-4;     // m/s, regularisation of Coulomb friction: mu N tanh(v / v_slip)
   double radiusAt(double s) const;   // s from the origin of {F} towards the tip
 };
 
@@ -52,6 +54,9 @@ struct FileContact {
   double max_penetration = 0.0;        // m, before deflection
 };
 
-FileContact fileCanalContact(const CanalProfile& canal, const EndoFile& file, const control::Transform& T_P_F);
+// axial_velocity: of the file along its own axis relative to the canal (m/s,
+// + towards the tip); friction opposes it in proportion to the wall forces.
+FileContact fileCanalContact(const CanalProfile& canal, const EndoFile& file, const control::Transform& T_P_F,
+                             double axial_velocity = 0.0);
 
 }  // namespace dentibot::sim

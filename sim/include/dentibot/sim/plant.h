@@ -97,6 +97,7 @@ class Plant final : public Steppable {
   AtiBoard board_;
   CanalProfile profile_;
   FileContact contact_;
+  double prev_tip_depth_ = 0.0;
   std::int64_t steps_ = 0;
 };
 
