@@ -18,7 +18,10 @@ endfunction()
 # Sanitizers for the host-asan preset: applied to every target so that the
 # instrumented runtime sees all code.
 set(DENTIBOT_SANITIZE "" CACHE STRING "Sanitizers to enable, e.g. address,undefined")
+# UBSan's vptr check needs RTTI, which the product code is built without:
+# it stays off (every other undefined-behaviour check stays on).
 if(DENTIBOT_SANITIZE)
-  add_compile_options(-fsanitize=${DENTIBOT_SANITIZE} -fno-omit-frame-pointer -fno-sanitize-recover=all)
-  add_link_options(-fsanitize=${DENTIBOT_SANITIZE})
+  add_compile_options(-fsanitize=${DENTIBOT_SANITIZE} -fno-sanitize=vptr -fno-omit-frame-pointer
+                      -fno-sanitize-recover=all)
+  add_link_options(-fsanitize=${DENTIBOT_SANITIZE} -fno-sanitize=vptr)
 endif()
