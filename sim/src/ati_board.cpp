@@ -37,22 +37,11 @@ AtiBoard::AtiBoard(hal::CanBus& bus, const AtiBoardConfig& config)
   inverse_ = C.inverse();
 }
 
-double AtiBoard::gaussian() {
-  auto u = [this]() {
-    rng_ ^= rng_ >> 12;
-    rng_ ^= rng_ << 25;
-    rng_ ^= rng_ >> 27;
-    return (static_cast<double>((rng_ * 2685821657736338717ULL) >> 11) + 0.5) * (1.0 / 9007199254740992.0);
-  };
-  const double a = u(), b = u();
-  return std::sqrt(-2.0 * std::log(a)) * std::cos(2.0 * control::kPi * b);
-}
-
 std::array<std::int16_t, 6> AtiBoard::gaugesFor(const control::Wrench& w) {
   control::Vec6 counts;
   for (int i = 0; i < 3; ++i) {
-    counts[i] = (w.f[i] + config_.force_noise * gaussian()) * cal_.counts_per_force;
-    counts[i + 3] = (w.tau[i] + config_.torque_noise * gaussian()) * cal_.counts_per_torque;
+    counts[i] = (w.f[i] + config_.force_noise * rng_.gaussian()) * cal_.counts_per_force;
+    counts[i + 3] = (w.tau[i] + config_.torque_noise * rng_.gaussian()) * cal_.counts_per_torque;
   }
   const control::Vec6 g = inverse_ * counts;
   std::array<std::int16_t, 6> sg{};

@@ -3,19 +3,15 @@
 #include <cmath>
 
 #include "dentibot/control/ptm.h"
+#include "dentibot/sim/xorshift.h"
 
 namespace dentibot::sim {
 
 using namespace control;
 
 ArmModel perturbedArmModel(const ArmModel& nominal, std::uint64_t seed, double max_length, double max_angle) {
-  std::uint64_t s = seed * 0xD1B54A32D192ED03ULL + 0x8CB92BA72F3D8DD7ULL;
-  auto u = [&s]() {
-    s ^= s >> 12;
-    s ^= s << 25;
-    s ^= s >> 27;
-    return static_cast<double>((s * 2685821657736338717ULL) >> 11) * (2.0 / 9007199254740992.0) - 1.0;
-  };
+  Xorshift64Star rng(seed * 0xD1B54A32D192ED03ULL + 0x8CB92BA72F3D8DD7ULL);
+  auto u = [&rng]() { return rng.uniformSigned(); };
   ArmModel m = nominal;
   for (auto& r : m.dh) {
     r.a += max_length * u();

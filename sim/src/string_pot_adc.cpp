@@ -12,19 +12,11 @@ StringPotAdc::StringPotAdc(const StringPotAdcConfig& config)
 
 double StringPotAdc::voltsPerCount() const { return config_.v_ref / static_cast<double>((1 << config_.bits) - 1); }
 
-double StringPotAdc::uniform() {
-  rng_ ^= rng_ >> 12;
-  rng_ ^= rng_ << 25;
-  rng_ ^= rng_ >> 27;
-  const std::uint64_t r = rng_ * 2685821657736338717ULL;
-  return static_cast<double>(r >> 11) * (2.0 / 9007199254740992.0) - 1.0;
-}
-
 void StringPotAdc::convert(const std::array<double, hal::kAdcChannels>& l, hal::TimeNs t_ns) {
   const double max_count = static_cast<double>((1 << config_.bits) - 1);
   for (std::size_t i = 0; i < hal::kAdcChannels; ++i) {
     double x = l[i] - config_.fixed_length_m[i];
-    if (config_.noise_m > 0) x += config_.noise_m * uniform();
+    if (config_.noise_m > 0) x += config_.noise_m * rng_.uniformSigned();
     if (config_.resolution_m > 0) x = std::round(x / config_.resolution_m) * config_.resolution_m;
     x = std::clamp(x, 0.0, config_.stroke_m);  // end stops
     const double v = config_.v_ref * x / config_.stroke_m;

@@ -11,6 +11,7 @@
 #include "dentibot/control/spatial.h"
 #include "dentibot/drivers/ati_netcan_codec.h"
 #include "dentibot/hal/can_bus.h"
+#include "dentibot/sim/xorshift.h"
 
 namespace dentibot::sim {
 
@@ -40,13 +41,12 @@ class AtiBoard {
   void setStatusWord(std::uint16_t s) { config_.status_word = s; }
 
  private:
-  double gaussian();
   hal::CanBus& bus_;
   AtiBoardConfig config_;
   drivers::ati::Calibration cal_;
   control::Mat6 inverse_;  // of the float32 matrix, counts -> gauges
   control::Wrench wrench_S_;
-  std::uint64_t rng_;
+  Xorshift64Star rng_;
   std::uint8_t active_calibration_ = 0;
 };
 

@@ -10,6 +10,7 @@
 #include <cstdint>
 
 #include "dentibot/hal/adc_channels.h"
+#include "dentibot/sim/xorshift.h"
 
 namespace dentibot::sim {
 
@@ -40,10 +41,9 @@ class StringPotAdc final : public hal::AdcChannels {
   double metresPerVolt() const { return config_.stroke_m / config_.v_ref; }
 
  private:
-  double uniform();
   StringPotAdcConfig config_;
   hal::AdcSample latest_;
-  std::uint64_t rng_;
+  Xorshift64Star rng_;
   int open_channel_ = -1;
 };
 
