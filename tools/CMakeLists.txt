@@ -1,11 +1,3 @@
-add_executable(dentibot-calc
-  dentibot-calc/main.cpp
-  dentibot-calc/ptm_nominal_report.cpp
-)
-target_link_libraries(dentibot-calc PRIVATE dentibot::control)
-dentibot_host_target(dentibot-calc)
-install(TARGETS dentibot-calc RUNTIME DESTINATION bin)
-
 # PTM design analyses: a library (tested in tests/) and the program.
 add_library(dentibot_ptm_analysis STATIC ptm-analysis/ptm_analysis.cpp)
 target_include_directories(dentibot_ptm_analysis PUBLIC ptm-analysis)
@@ -16,3 +8,12 @@ add_executable(dentibot-ptm-analysis ptm-analysis/main.cpp)
 target_link_libraries(dentibot-ptm-analysis PRIVATE dentibot_ptm_analysis)
 dentibot_host_target(dentibot-ptm-analysis)
 install(TARGETS dentibot-ptm-analysis RUNTIME DESTINATION bin)
+
+# The bench calculator (its ptm-nominal report shares the analyses' geometry code).
+add_executable(dentibot-calc
+  dentibot-calc/main.cpp
+  dentibot-calc/ptm_nominal_report.cpp
+)
+target_link_libraries(dentibot-calc PRIVATE dentibot::control dentibot_ptm_analysis)
+dentibot_host_target(dentibot-calc)
+install(TARGETS dentibot-calc RUNTIME DESTINATION bin)

@@ -32,6 +32,7 @@ const char* kUsage =
     "  --canal MODEL     none (default: file in free air) | A1..A5 | B1..B5: the file sits in that canal\n"
     "  --depth MM        insertion depth of the file tip in the canal (default 6)\n"
     "  --kf N_PER_MM     flexibility compensator gain k_f on x and y (default 0.8, as published)\n"
+    "  --deadband on|off admittance input dead-band (default on; off: the published filter alone)\n"
     "  --out DIR         write DIR/trace.csv (per tick), DIR/summary.csv and DIR/summary.md\n"
     "Exit status: 0 when the run ends without a FREEZE, 1 after a FREEZE, 2 on bad usage.\n";
 
@@ -145,6 +146,14 @@ int main(int argc, char** argv) {
         cfg.scheme = control::ControlScheme::kHybrid;
       } else {
         return usageError("scheme must be a, b or c, not ", v);
+      }
+    } else if (std::strcmp(a, "--deadband") == 0) {
+      if (std::strcmp(v, "on") == 0) {
+        cfg.admittance_deadband = true;
+      } else if (std::strcmp(v, "off") == 0) {
+        cfg.admittance_deadband = false;
+      } else {
+        return usageError("deadband must be on or off, not ", v);
       }
     } else if (std::strcmp(a, "--canal") == 0) {
       if (std::strcmp(v, "none") == 0) {

@@ -58,15 +58,9 @@ SimRunResult runSimulation(const SimRunConfig& cfg) {
   // The tooth: canal entrance insertion_depth above the nominal file tip,
   // canal axis along the file (what 3-D imaging gives the controller too).
   if (cfg.canal != nullptr) {
-    const Transform T_B_A = ptmNominalPose();
-    Mat3 R_B_F;
-    R_B_F << 1.0, 0.0, 0.0, 0.0, -1.0, 0.0, 0.0, 0.0, -1.0;
-    const Transform T_B_P = Transform::fromParts(R_B_F, T_B_A.t + Vec3(0.0, 0.0, cfg.insertion_depth));
-    pc.geometry.T_A_P = T_B_A.inverse() * T_B_P;
+    pc.geometry = nominalSystemGeometry(cfg.insertion_depth);
     pc.canal = cfg.canal;
   }
-  pc.motion = cfg.scenario == Scenario::kStatic ? sim::PatientMotionKind::kStatic : sim::PatientMotionKind::kSlantedCircle;
-  pc.circle.mean_speed = cfg.patient_speed;
   const PtmStroke stroke = PtmSolver::strokeAt(ptmPublishedGeometry(), ptmNominalPose(), 0.019);
   for (std::size_t i = 0; i < 6; ++i) pc.adc.fixed_length_m[i] = stroke.nominal_length[static_cast<int>(i)] - 0.019;
   pc.adc.resolution_m = ideal ? 0.0 : 0.2e-3;
@@ -99,8 +93,9 @@ SimRunResult runSimulation(const SimRunConfig& cfg) {
   // --- Controller.
   ControllerConfig cc;
   cc.scheme = cfg.scheme;
-  cc.geometry.T_A_P = pc.geometry.T_A_P;
+  cc.geometry = pc.geometry;
   if (cfg.k_f >= 0) cc.params.k_f_x = cc.params.k_f_y = cfg.k_f;
+  if (!cfg.admittance_deadband) cc.params.admittance_deadband.setZero();
   // Start-up gravity calibration (SPEC 4.2): readings of the board in free
   // air at a dozen arm orientations around the working pose, identified by
   // least squares; the controller keeps only what it identified.

@@ -8,7 +8,7 @@
 #include <random>
 
 #include "dentibot/control/ptm_workspace.h"
-#include "dentibot/control/segment_distance.h"
+#include "ptm_analysis.h"
 
 namespace dentibot::tools {
 
@@ -22,14 +22,6 @@ Eigen::Matrix<double, 6, 6> scaledJacobian(const PtmSolver& s, const Transform& 
   PtmJacobian J = s.lengthJacobian(poseFromTransform(T), nullptr);
   for (int c = 3; c < 6; ++c) J.col(c) /= kAngleScale;
   return J;
-}
-
-double minClearance(const PtmGeometry& g, const Transform& T) {
-  double m = 1e9;
-  for (std::size_t i = 0; i < 6; ++i)
-    for (std::size_t j = i + 1; j < 6; ++j)
-      m = std::min(m, segmentDistance(g.b_B[i], T.apply(g.a_A[i]), g.b_B[j], T.apply(g.a_A[j])).distance);
-  return m;
 }
 
 }  // namespace
@@ -68,7 +60,7 @@ PtmNominalReport evaluatePtmNominal(const Transform& N, std::uint32_t seed) {
               r.min_sigma = std::min(r.min_sigma, svd.singularValues()[5]);
               r.max_sigma = std::max(r.max_sigma, svd.singularValues()[0]);
               if (J.determinant() * det0 <= 0.0) r.det_sign_constant = false;
-              r.min_clearance_m = std::min(r.min_clearance_m, minClearance(g, T));
+              r.min_clearance_m = std::min(r.min_clearance_m, ptm_analysis::minStringClearance(g, T));
             }
 
   // Newton from 20 mm away (random direction), at the nominal pose and at

@@ -30,6 +30,9 @@ struct SystemGeometry {
   Transform toothInFile(const Transform& T_B_A) const { return T_F_B() * T_B_A * T_A_P; }
 };
 
-SystemGeometry nominalSystemGeometry();
+// canal_entrance_above_tip: how far the canal entrance (origin of {P}) lies
+// above the nominal file tip along the file axis, i.e. the insertion depth
+// of the file at the start (0: the tooth frame on the tip).
+SystemGeometry nominalSystemGeometry(double canal_entrance_above_tip = 0.0);
 
 }  // namespace dentibot::control

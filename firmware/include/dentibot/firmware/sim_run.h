@@ -29,6 +29,7 @@ struct SimRunConfig {
   const sim::CanalModel* canal = nullptr;  // none: file in free air
   double insertion_depth = 0.006;          // m, file tip below the canal entrance at the start
   double k_f = -1.0;                       // N/m, flexibility gain on x and y; < 0: the published 800 N/m
+  bool admittance_deadband = true;         // false: the published admittance without the input dead-band
   double open_pot_at = -1.0;      // s: string pot open_pot_channel reads open from then on (-1: never)
   int open_pot_channel = 0;
   std::FILE* trace_csv = nullptr;  // per-tick trace (deterministic)
