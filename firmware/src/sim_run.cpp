@@ -61,6 +61,8 @@ SimRunResult runSimulation(const SimRunConfig& cfg) {
     pc.geometry = nominalSystemGeometry(cfg.insertion_depth);
     pc.canal = cfg.canal;
   }
+  pc.motion = cfg.scenario == Scenario::kStatic ? sim::PatientMotionKind::kStatic : sim::PatientMotionKind::kSlantedCircle;
+  pc.circle.mean_speed = cfg.patient_speed;
   const PtmStroke stroke = PtmSolver::strokeAt(ptmPublishedGeometry(), ptmNominalPose(), 0.019);
   for (std::size_t i = 0; i < 6; ++i) pc.adc.fixed_length_m[i] = stroke.nominal_length[static_cast<int>(i)] - 0.019;
   pc.adc.resolution_m = ideal ? 0.0 : 0.2e-3;
