@@ -17,15 +17,16 @@ add_executable(dentibot_unit_tests
   unit/test_ati_driver.cpp
   unit/test_canal_contact.cpp
   unit/test_sim_closed_loop.cpp
+  unit/test_patient_motion.cpp
 )
 target_link_libraries(dentibot_unit_tests PRIVATE dentibot::control dentibot::hal dentibot::drivers dentibot::sim dentibot::firmware GTest::gtest_main)
 dentibot_host_target(dentibot_unit_tests)
 gtest_discover_tests(dentibot_unit_tests DISCOVERY_TIMEOUT 60)
 
-# The PTM design analyses (a host tool library).
+# The host tools' libraries: PTM design analyses, experiments.
 if(DENTIBOT_BUILD_TOOLS)
-  add_executable(dentibot_tool_tests unit/test_ptm_analysis.cpp)
-  target_link_libraries(dentibot_tool_tests PRIVATE dentibot_ptm_analysis GTest::gtest_main)
+  add_executable(dentibot_tool_tests unit/test_ptm_analysis.cpp unit/test_experiments.cpp)
+  target_link_libraries(dentibot_tool_tests PRIVATE dentibot_ptm_analysis dentibot_experiments GTest::gtest_main)
   dentibot_host_target(dentibot_tool_tests)
   gtest_discover_tests(dentibot_tool_tests DISCOVERY_TIMEOUT 60)
 endif()

@@ -17,3 +17,15 @@ add_executable(dentibot-calc
 target_link_libraries(dentibot-calc PRIVATE dentibot::control dentibot_ptm_analysis)
 dentibot_host_target(dentibot-calc)
 install(TARGETS dentibot-calc RUNTIME DESTINATION bin)
+
+# The evaluation protocols of SPEC 11.1-11.3 in simulation: a library (tested
+# in tests/) and the program.
+add_library(dentibot_experiments STATIC experiments/experiments.cpp)
+target_include_directories(dentibot_experiments PUBLIC experiments)
+target_link_libraries(dentibot_experiments PUBLIC dentibot::firmware)
+dentibot_host_target(dentibot_experiments)
+
+add_executable(dentibot-experiments experiments/main.cpp)
+target_link_libraries(dentibot-experiments PRIVATE dentibot_experiments)
+dentibot_host_target(dentibot-experiments)
+install(TARGETS dentibot-experiments RUNTIME DESTINATION bin)

@@ -99,9 +99,13 @@ void ControllerApp::estimate() {
 
 void ControllerApp::supervise(std::int64_t now_ns) {
   if (now_ns - last_joint_ns_ > cfg_.max_data_age_ns) freeze(FreezeReason::kStaleArm);
-  if (!strings_valid_) freeze(FreezeReason::kPtmDevice);
-  if (now_ns - last_string_ns_ > cfg_.max_data_age_ns) freeze(FreezeReason::kStalePtm);
-  if (have_strings_ && strings_valid_ && !ptm_solution_.ok()) freeze(FreezeReason::kPtmSolver);
+  // Schemes (a) and (b) run without the PTM (SPEC 7): its readings neither
+  // steer nor stop them.
+  if (usesPtm()) {
+    if (!strings_valid_) freeze(FreezeReason::kPtmDevice);
+    if (now_ns - last_string_ns_ > cfg_.max_data_age_ns) freeze(FreezeReason::kStalePtm);
+    if (have_strings_ && strings_valid_ && !ptm_solution_.ok()) freeze(FreezeReason::kPtmSolver);
+  }
   // The wrench sensor configures itself over the bus first; from its first
   // sample on, it must stay fresh and healthy.
   if (have_wrench_ && !wrench_valid_) freeze(FreezeReason::kWrenchDevice);
@@ -115,7 +119,7 @@ void ControllerApp::decide() {
 void ControllerApp::control() {
   command_ready_ = false;
   // Motion starts once every sensor has delivered.
-  if (!have_estimate_ || !have_wrench_ || verdict_ == Verdict::kFreeze) return;
+  if ((usesPtm() && !have_estimate_) || !have_wrench_ || verdict_ == Verdict::kFreeze) return;
   const Twist twist_F = innerLoopStep(cfg_.params, cfg_.scheme, InnerLoopInputs{T_F_P_meas_, T_F_P_desired_}, hybrid_);
   const JointVelocitySolution js =
       dampedInverse(arm_state_.J_G_R, flangeTwistFromFileTwist(twist_F, arm_state_.T_G_R, cfg_.geometry.T_R_F), cfg_.dls);

@@ -19,19 +19,23 @@ const char* kUsage =
     "usage: dentibot [sim] [options]\n"
     "\n"
     "sim (default): the controller under its cyclic executive against the\n"
-    "simulated plant (arm, patient, string pots through their ADC), the\n"
-    "simulator owning time. The file is in free air: force sensing, canal and\n"
-    "file contact are not part of this plant yet.\n"
-    "  --scenario NAME   alignment (default: the slanted circle of SPEC 11.3) | static\n"
+    "simulated plant (arm, patient, string pots through their ADC, the ATI\n"
+    "board on a simulated CAN link, the file in free air or in a canal), the\n"
+    "simulator owning time.\n"
+    "  --scenario NAME   alignment (default: the slanted circle of SPEC 11.3) | static |\n"
+    "                    ramp (the 1-D platform of SPEC 11.1: --speed along x of the file\n"
+    "                    frame for 10 s from t = 1 s) | random (bounded by --speed, 1 deg/s)\n"
     "  --scheme a|b|c    control scheme (default c; a and b react to contact only)\n"
     "  --speed MM_S      mean patient speed (default 2.5)\n"
     "  --duration S      simulated seconds (default 60)\n"
     "  --seed N          seed of the plant's errors and noise (default 1)\n"
     "  --inner-hz HZ     inner-loop rate, 100 or 1000 (default 100)\n"
     "  --sensors MODE    realistic (default) | ideal (no quantisation, noise or arm errors)\n"
-    "  --canal MODEL     none (default: file in free air) | A1..A5 | B1..B5: the file sits in that canal\n"
+    "  --canal MODEL     none (default: file in free air) | A1..A5 | B1..B5 | L1 (straight hole of\n"
+    "                    the 1-D platform): the file sits in that canal\n"
     "  --depth MM        insertion depth of the file tip in the canal (default 6)\n"
     "  --kf N_PER_MM     flexibility compensator gain k_f on x and y (default 0.8, as published)\n"
+    "  --ka K            admittance gain k_a on x and y (default 0.8, as published)\n"
     "  --deadband on|off admittance input dead-band (default on; off: the published filter alone)\n"
     "  --out DIR         write DIR/trace.csv (per tick), DIR/summary.csv and DIR/summary.md\n"
     "Exit status: 0 when the run ends without a FREEZE, 1 after a FREEZE, 2 on bad usage.\n";
@@ -134,6 +138,10 @@ int main(int argc, char** argv) {
         cfg.scenario = firmware::Scenario::kAlignmentCircle;
       } else if (std::strcmp(v, "static") == 0) {
         cfg.scenario = firmware::Scenario::kStatic;
+      } else if (std::strcmp(v, "ramp") == 0) {
+        cfg.scenario = firmware::Scenario::kLinearRamp;
+      } else if (std::strcmp(v, "random") == 0) {
+        cfg.scenario = firmware::Scenario::kRandom;
       } else {
         return usageError("unknown scenario ", v);
       }
@@ -175,7 +183,9 @@ int main(int argc, char** argv) {
       cfg.patient_speed = x * 1e-3;
     } else if (std::strcmp(a, "--kf") == 0 && x >= 0 && x <= 10) {
       cfg.k_f = x * 1e3;
-    } else if (std::strcmp(a, "--depth") == 0 && x > 0 && x <= 15) {
+    } else if (std::strcmp(a, "--ka") == 0 && x >= 0 && x <= 10) {
+      cfg.k_a_lateral = x;
+    } else if (std::strcmp(a, "--depth") == 0 && x >= 0 && x <= 15) {
       cfg.insertion_depth = x * 1e-3;
     } else if (std::strcmp(a, "--duration") == 0 && x > 0) {
       cfg.duration = x;

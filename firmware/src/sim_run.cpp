@@ -16,6 +16,8 @@ const char* toString(Scenario s) {
   switch (s) {
     case Scenario::kStatic: return "static";
     case Scenario::kAlignmentCircle: return "alignment-circle";
+    case Scenario::kLinearRamp: return "linear-ramp";
+    case Scenario::kRandom: return "random";
   }
   return "unknown";
 }
@@ -43,6 +45,29 @@ void writeTraceHeader(std::FILE* f) {
 
 }  // namespace
 
+sim::StringPotAdcConfig simulatedPotAdc(SensorRealism sensors, std::uint32_t seed) {
+  const bool ideal = sensors == SensorRealism::kIdeal;
+  sim::StringPotAdcConfig adc;
+  const PtmStroke stroke = PtmSolver::strokeAt(ptmPublishedGeometry(), ptmNominalPose(), 0.019);
+  for (std::size_t i = 0; i < 6; ++i) adc.fixed_length_m[i] = stroke.nominal_length[static_cast<int>(i)] - 0.019;
+  adc.resolution_m = ideal ? 0.0 : 0.2e-3;
+  adc.noise_m = ideal ? 0.0 : 0.05e-3;
+  adc.bits = ideal ? 24 : 12;
+  adc.seed = seed;
+  return adc;
+}
+
+drivers::StringPotCalibration potCalibrationFor(const sim::StringPotAdc& adc) {
+  drivers::StringPotCalibration cal;
+  for (std::size_t i = 0; i < 6; ++i) {
+    cal.channel[i].fixed_length_m = adc.config().fixed_length_m[i];
+    cal.channel[i].metres_per_volt = adc.metresPerVolt();
+  }
+  cal.min_valid_count = 1;  // the end stops read as 0 and full scale
+  cal.max_valid_count = (1 << adc.config().bits) - 2;
+  return cal;
+}
+
 SimRunResult runSimulation(const SimRunConfig& cfg) {
   const auto wall0 = std::chrono::steady_clock::now();
   const bool ideal = cfg.sensors == SensorRealism::kIdeal;
@@ -61,14 +86,22 @@ SimRunResult runSimulation(const SimRunConfig& cfg) {
     pc.geometry = nominalSystemGeometry(cfg.insertion_depth);
     pc.canal = cfg.canal;
   }
-  pc.motion = cfg.scenario == Scenario::kStatic ? sim::PatientMotionKind::kStatic : sim::PatientMotionKind::kSlantedCircle;
+  switch (cfg.scenario) {
+    case Scenario::kStatic: pc.motion = sim::PatientMotionKind::kStatic; break;
+    case Scenario::kAlignmentCircle: pc.motion = sim::PatientMotionKind::kSlantedCircle; break;
+    case Scenario::kLinearRamp: pc.motion = sim::PatientMotionKind::kLinearRamp; break;
+    case Scenario::kRandom: pc.motion = sim::PatientMotionKind::kRandom; break;
+  }
   pc.circle.mean_speed = cfg.patient_speed;
-  const PtmStroke stroke = PtmSolver::strokeAt(ptmPublishedGeometry(), ptmNominalPose(), 0.019);
-  for (std::size_t i = 0; i < 6; ++i) pc.adc.fixed_length_m[i] = stroke.nominal_length[static_cast<int>(i)] - 0.019;
-  pc.adc.resolution_m = ideal ? 0.0 : 0.2e-3;
-  pc.adc.noise_m = ideal ? 0.0 : 0.05e-3;
-  pc.adc.bits = ideal ? 24 : 12;
-  pc.adc.seed = cfg.seed;
+  // The 1-D platform pushes along x of the file frame: that direction in
+  // the platform's frame {A} at rest.
+  pc.ramp.direction_A = (pc.geometry.T_F_B().R * pc.T_B_A_start.R).transpose() * Vec3::UnitX();
+  pc.ramp.speed = cfg.patient_speed;
+  pc.ramp.start = cfg.ramp_start;
+  pc.ramp.duration = cfg.ramp_duration;
+  pc.random.max_speed = cfg.patient_speed;
+  pc.random.seed = cfg.seed;
+  pc.adc = simulatedPotAdc(cfg.sensors, cfg.seed);
   pc.ati.seed = cfg.seed;
   if (!ideal) {
     pc.mount_angle_error = degToRad(2.0);
@@ -81,14 +114,7 @@ SimRunResult runSimulation(const SimRunConfig& cfg) {
 
   // --- Devices through the HAL, the real pot driver on the simulated ADC.
   sim::SimArmPort arm_port(plant, clock);
-  drivers::StringPotCalibration cal;
-  for (std::size_t i = 0; i < 6; ++i) {
-    cal.channel[i].fixed_length_m = pc.adc.fixed_length_m[i];
-    cal.channel[i].metres_per_volt = plant.adc().metresPerVolt();
-  }
-  cal.min_valid_count = 1;  // the end stops read as 0 and full scale
-  cal.max_valid_count = (1 << pc.adc.bits) - 2;
-  drivers::StringPotDriver pots(plant.adc(), cal);
+  drivers::StringPotDriver pots(plant.adc(), potCalibrationFor(plant.adc()));
   drivers::AtiNetCanDriver wrench(plant.canHostSide(), clock, drivers::AtiDriverConfig{});
   SpscRing<ControllerRecord, 64> ring;
 
@@ -97,6 +123,7 @@ SimRunResult runSimulation(const SimRunConfig& cfg) {
   cc.scheme = cfg.scheme;
   cc.geometry = pc.geometry;
   if (cfg.k_f >= 0) cc.params.k_f_x = cc.params.k_f_y = cfg.k_f;
+  if (cfg.k_a_lateral >= 0) cc.params.admittance[0].k_a = cc.params.admittance[1].k_a = cfg.k_a_lateral;
   if (!cfg.admittance_deadband) cc.params.admittance_deadband.setZero();
   // Start-up gravity calibration (SPEC 4.2): readings of the board in free
   // air at a dozen arm orientations around the working pose, identified by

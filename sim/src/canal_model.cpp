@@ -34,7 +34,7 @@ constexpr CanalModel make(const char* n, double len, double r0, double r1, doubl
   return m;
 }
 
-constexpr std::array<CanalModel, 10> kModels{{
+constexpr std::array<CanalModel, 11> kModels{{
     make("A1", 10.7, 0.45, 0.10, 0.0080, 0.00030, 0.0020),
     make("A2", 11.2, 0.48, 0.12, 0.0070, 0.00045, -0.0030),
     make("A3", 11.6, 0.50, 0.10, 0.0095, 0.00020, 0.0015),
@@ -45,6 +45,9 @@ constexpr std::array<CanalModel, 10> kModels{{
     make("B3", 12.0, 0.75, 0.30, 0.0020, 0.00012, 0.0012),
     make("B4", 13.5, 0.68, 0.18, 0.0035, 0.00008, -0.0008),
     make("B5", 15.0, 0.74, 0.22, 0.0015, 0.00010, 0.0020),
+    // The linear platform's block of the parameter experiments (SPEC 11.1):
+    // a straight conical hole as deep as the file's working part.
+    make("L1", 16.0, 0.75, 0.30, 0.0, 0.0, 0.0),
 }};
 
 }  // namespace

@@ -27,6 +27,8 @@ Plant::Plant(const PlantConfig& config)
       arm_(config.arm, config.q0),
       kin_(config.arm.model),
       circle_(config.circle),
+      ramp_(config.ramp),
+      random_(config.random),
       adc_(config.adc),
       board_(can_.deviceSide(), config.ati),
       profile_(config.canal != nullptr ? *config.canal : CanalModel{}) {
@@ -34,10 +36,18 @@ Plant::Plant(const PlantConfig& config)
   sampleSensors();
 }
 
+Transform Plant::patientDisplacement(double t) const {
+  switch (config_.motion) {
+    case PatientMotionKind::kStatic: return Transform::identity();
+    case PatientMotionKind::kSlantedCircle: return circle_.displacement(t);
+    case PatientMotionKind::kLinearRamp: return ramp_.displacement(t);
+    case PatientMotionKind::kRandom: return random_.displacement(t);
+  }
+  return Transform::identity();
+}
+
 Transform Plant::trueAnchorInBase() const {
-  const double t = time();
-  const Transform D =
-      config_.motion == PatientMotionKind::kSlantedCircle ? circle_.displacement(t) : Transform::identity();
+  const Transform D = patientDisplacement(time());
   const Transform T_G_B = kin_.forward(arm_.q()) * config_.geometry.T_R_B;
   return T_G_B.inverse() * (T_G_A0_ * D);
 }

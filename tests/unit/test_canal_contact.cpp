@@ -32,7 +32,7 @@ TEST(CanalModel, PathAndArcLength) {
   const CanalModel* a1 = findCanalModel("A1");
   ASSERT_NE(a1, nullptr);
   EXPECT_NEAR(a1->arcLengthTo(a1->apexDepth()), 0.0107, 1e-9);
-  EXPECT_EQ(canalModelCount(), 10);
+  EXPECT_EQ(canalModelCount(), 11);
   CanalModel parsed;
   ASSERT_TRUE(parseCanalModel("X9 11.0 0.6 0.2  0 0 0 0 0.01 0 0  0 0 0 0 0 0 0", parsed));
   EXPECT_STREQ(parsed.name, "X9");

@@ -148,3 +148,72 @@ TEST(SimClosedLoop, FileInACanalWithIdealSensorsTracksWithSmallContactForces) {
   EXPECT_LT(r.max_translation_error, 1e-3);
   EXPECT_LT(r.mean_abs_wrench[0] + r.mean_abs_wrench[1], 0.05);
 }
+
+TEST(SimClosedLoop, HybridSchemeTracksTheToothInTheCanalWithinS3) {
+  // Scheme c, the file 6 mm deep in B3, realistic sensors, the patient at the
+  // S3 speed. With the flexibility gain at 0 the wall contact stays stable
+  // (docs/experiments/README.md has the published-gain runs, which are not).
+  SimRunConfig cfg;
+  cfg.duration = 60.0;
+  cfg.canal = dentibot::sim::findCanalModel("B3");
+  cfg.k_f = 0.0;
+  const SimRunResult r = runSimulation(cfg);
+  EXPECT_EQ(r.verdict, Verdict::kOk) << toString(r.reason);
+  EXPECT_LT(r.rms_translation_error, 2e-3);
+  EXPECT_LT(r.rms_rotation_error, dentibot::control::degToRad(1.0));
+  EXPECT_EQ(r.executive.tick_overruns, 0u);
+  EXPECT_EQ(r.executive.slips, 0u);
+  for (const auto& t : r.executive.tasks) EXPECT_EQ(t.overruns, 0u) << t.runs;
+}
+
+TEST(SimClosedLoop, AdmittanceOnlyNeitherFollowsTheRotationNorKeepsUp) {
+  // Scheme a reacts to contact only: the file is narrower than the canal
+  // entrance, so the jaw's 5 deg sinusoids are not followed, and the
+  // translation lags far beyond S3; scheme c on the same run follows both.
+  SimRunConfig cfg;
+  cfg.duration = 60.0;
+  cfg.canal = dentibot::sim::findCanalModel("B3");
+  cfg.scheme = dentibot::control::ControlScheme::kAdmittanceOnly;
+  const SimRunResult a = runSimulation(cfg);
+  EXPECT_EQ(a.verdict, Verdict::kOk) << toString(a.reason);
+  // The patient's rotation alone: three 5 deg sinusoids, RMS about 5 deg.
+  EXPECT_GT(a.rms_rotation_error, dentibot::control::degToRad(3.0));
+  EXPECT_GT(a.rms_translation_error, 2e-3);
+  cfg.scheme = dentibot::control::ControlScheme::kHybrid;
+  cfg.k_f = 0.0;
+  const SimRunResult c = runSimulation(cfg);
+  EXPECT_LT(c.rms_rotation_error, a.rms_rotation_error / 4);
+  EXPECT_LT(c.rms_translation_error, a.rms_translation_error / 4);
+}
+
+TEST(SimClosedLoop, SchemesWithoutThePtmIgnoreItsFaults) {
+  // (a) and (b) run without the PTM: an open pot neither steers nor stops them.
+  SimRunConfig cfg;
+  cfg.duration = 6.0;
+  cfg.scheme = dentibot::control::ControlScheme::kAdmittanceFlexibility;
+  cfg.open_pot_at = 3.0;
+  cfg.open_pot_channel = 2;
+  const SimRunResult r = runSimulation(cfg);
+  EXPECT_EQ(r.verdict, Verdict::kOk) << toString(r.reason);
+}
+
+TEST(SimClosedLoop, AdmittanceFollowsTheLinearPlatform) {
+  // SPEC 11.1: the platform ramps at 13.3 mm/s for 10 s with the file 6 mm
+  // deep in the straight hole L1; the robot follows through the admittance
+  // with the published compensator. It travels the platform's 133 mm and
+  // stays within a few mm of it; without the contact it would not move.
+  SimRunConfig cfg;
+  cfg.scenario = Scenario::kLinearRamp;
+  cfg.scheme = dentibot::control::ControlScheme::kAdmittanceFlexibility;
+  cfg.patient_speed = 13.3e-3;
+  cfg.duration = 15.0;
+  cfg.canal = dentibot::sim::findCanalModel("L1");
+  cfg.insertion_depth = 6e-3;
+  const SimRunResult r = runSimulation(cfg);
+  EXPECT_EQ(r.verdict, Verdict::kOk) << toString(r.reason);
+  EXPECT_LT(r.max_translation_error, 5e-3);
+  EXPECT_GT(r.max_abs_wrench[0], 0.1);  // the platform pushed the file
+  cfg.canal = nullptr;                   // free air: nothing pushes, the arm stays
+  const SimRunResult free_air = runSimulation(cfg);
+  EXPECT_NEAR(free_air.max_translation_error, 133e-3, 1e-3);
+}

@@ -106,6 +106,7 @@ class ControllerApp {
   void actuate();
   void publish(std::uint64_t tick, std::int64_t now_ns);
   void freeze(FreezeReason r);
+  bool usesPtm() const { return cfg_.scheme == control::ControlScheme::kHybrid; }
 
   ControllerDevices dev_;
   ControllerConfig cfg_;

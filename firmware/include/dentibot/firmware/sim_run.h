@@ -10,11 +10,17 @@
 #include "dentibot/control/hybrid_controller.h"
 #include "dentibot/firmware/executive.h"
 #include "dentibot/firmware/controller_app.h"
+#include "dentibot/drivers/string_pot_driver.h"
 #include "dentibot/sim/canal_model.h"
+#include "dentibot/sim/string_pot_adc.h"
 
 namespace dentibot::firmware {
 
-enum class Scenario : std::uint8_t { kStatic = 0, kAlignmentCircle };
+// kAlignmentCircle: the slanted circle of SPEC 11.3 at patient_speed;
+// kLinearRamp: the 1-D platform of SPEC 11.1, a ramp at patient_speed along
+// x of {F} for ramp_duration seconds from ramp_start; kRandom: random motion
+// bounded by patient_speed and 1 deg/s (seeded).
+enum class Scenario : std::uint8_t { kStatic = 0, kAlignmentCircle, kLinearRamp, kRandom };
 enum class SensorRealism : std::uint8_t { kIdeal = 0, kRealistic };
 const char* toString(Scenario s);
 
@@ -23,12 +29,15 @@ struct SimRunConfig {
   control::ControlScheme scheme = control::ControlScheme::kHybrid;
   double patient_speed = 0.0025;  // m/s
   double duration = 60.0;         // s
+  double ramp_start = 1.0;        // s (kLinearRamp)
+  double ramp_duration = 10.0;    // s (kLinearRamp)
   double inner_rate_hz = 100.0;
   SensorRealism sensors = SensorRealism::kRealistic;
   std::uint32_t seed = 1;
   const sim::CanalModel* canal = nullptr;  // none: file in free air
   double insertion_depth = 0.006;          // m, file tip below the canal entrance at the start
   double k_f = -1.0;                       // N/m, flexibility gain on x and y; < 0: the published 800 N/m
+  double k_a_lateral = -1.0;               // admittance gain k_a on x and y; < 0: the published 0.8
   bool admittance_deadband = true;         // false: the published admittance without the input dead-band
   double open_pot_at = -1.0;      // s: string pot open_pot_channel reads open from then on (-1: never)
   int open_pot_channel = 0;
@@ -58,5 +67,12 @@ struct SimRunResult {
 };
 
 SimRunResult runSimulation(const SimRunConfig& config);
+
+// The PTM's pots and ADC as the simulation builds them: retracted at the
+// nominal pose minus 19 mm (the middle of the 38 mm stroke), 0.2 mm
+// resolution, +-0.05 mm noise and 12 bits when realistic; and the
+// calibration the bench would give the real pot driver for them.
+sim::StringPotAdcConfig simulatedPotAdc(SensorRealism sensors, std::uint32_t seed);
+drivers::StringPotCalibration potCalibrationFor(const sim::StringPotAdc& adc);
 
 }  // namespace dentibot::firmware

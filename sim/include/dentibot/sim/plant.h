@@ -21,7 +21,7 @@
 
 namespace dentibot::sim {
 
-enum class PatientMotionKind : std::uint8_t { kStatic = 0, kSlantedCircle };
+enum class PatientMotionKind : std::uint8_t { kStatic = 0, kSlantedCircle, kLinearRamp, kRandom };
 
 struct PlantConfig {
   ArmPlantConfig arm;                        // arm.model: the plant's true DH table
@@ -30,6 +30,8 @@ struct PlantConfig {
   control::Transform T_B_A_start;            // PTM pose at t = 0
   PatientMotionKind motion = PatientMotionKind::kSlantedCircle;
   SlantedCircleConfig circle;
+  LinearRampConfig ramp;
+  RandomMotionConfig random;
   StringPotAdcConfig adc;
   AtiBoardConfig ati;
   // The handpiece on the sensor: its weight, centroid in {S} and the true
@@ -88,7 +90,10 @@ class Plant final : public Steppable {
   PlantConfig config_;
   ArmPlant arm_;
   control::ArmKinematics kin_;
+  control::Transform patientDisplacement(double t) const;
   SlantedCircleMotion circle_;
+  LinearRampMotion ramp_;
+  RandomMotion random_;
   control::Transform T_G_A0_;
   StringPotAdc adc_;
   hal::TimeNs t_ns_ = 0;

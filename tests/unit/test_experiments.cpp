@@ -1,0 +1,69 @@
+// dentibot-experiments' library: the alignment CSV has the agreed columns
+// and one row per scheme and speed; with ideal pots the PTM accuracy runs
+// recover the true pose.
+#include <gtest/gtest.h>
+
+#include <sstream>
+#include <string>
+#include <vector>
+
+#include "experiments.h"
+
+using namespace dentibot;
+using namespace dentibot::experiments;
+
+namespace {
+std::vector<std::string> split(const std::string& s, char sep) {
+  std::vector<std::string> out;
+  std::string cell;
+  std::istringstream in(s);
+  while (std::getline(in, cell, sep)) out.push_back(cell);
+  return out;
+}
+}  // namespace
+
+TEST(Experiments, AlignmentCsvHasOneRowPerSchemeAndSpeedWithTheAgreedColumns) {
+  AlignmentOptions o;
+  o.duration = 1.0;
+  const std::vector<ClosedLoopRun> runs = runAlignment(o, nullptr);
+  ASSERT_EQ(runs.size(), 9u);
+  std::ostringstream csv;
+  writeAlignmentCsv(csv, runs);
+  const std::vector<std::string> lines = split(csv.str(), '\n');
+  ASSERT_EQ(lines.size(), 10u);
+  const std::vector<std::string> want = {"scheme",    "speed_mm_s", "e_x_mm",    "e_y_mm",    "e_z_mm",
+                                         "e_phi_deg", "e_psi_deg",  "e_theta_deg", "f_x_N",   "f_y_N",
+                                         "f_z_N",     "tau_x_mNm",  "tau_y_mNm", "tau_z_mNm"};
+  const std::vector<std::string> header = split(lines[0], ',');
+  ASSERT_GE(header.size(), want.size());
+  for (std::size_t i = 0; i < want.size(); ++i) EXPECT_EQ(header[i], want[i]);
+  const char* schemes[] = {"a", "b", "c"};
+  const char* speeds[] = {"1.5", "2.0", "2.5"};
+  for (std::size_t k = 0; k < 9; ++k) {
+    const std::vector<std::string> row = split(lines[k + 1], ',');
+    ASSERT_EQ(row.size(), header.size()) << lines[k + 1];
+    EXPECT_EQ(row[0], schemes[k / 3]);
+    EXPECT_EQ(row[1], speeds[k % 3]);
+    // The errors are the run's own: x, y, z RMS combine to the total.
+    double sum2 = 0;
+    for (int i = 2; i < 5; ++i) sum2 += std::stod(row[static_cast<std::size_t>(i)]) * std::stod(row[static_cast<std::size_t>(i)]);
+    EXPECT_NEAR(std::sqrt(sum2), runs[k].result.rms_translation_error * 1e3, 1e-3);
+  }
+}
+
+TEST(Experiments, IdealPotsGiveThePtmTruthOnEveryMotion) {
+  PtmAccuracyOptions o;
+  o.sensors = firmware::SensorRealism::kIdeal;
+  const std::vector<PtmAccuracyRow> rows = runPtmAccuracy(o, nullptr);
+  ASSERT_EQ(rows.size(), 8u);
+  for (const PtmAccuracyRow& r : rows) {
+    EXPECT_EQ(r.failures, 0) << r.motion;
+    EXPECT_GT(r.samples, 1000) << r.motion;
+    // 24-bit ADC over the 38 mm stroke: 2.3 nm per count.
+    EXPECT_LT(r.max_position_error_mm, 1e-3) << r.motion;
+    EXPECT_LT(r.max_orientation_error_deg, 1e-2) << r.motion;
+  }
+  o.sensors = firmware::SensorRealism::kRealistic;
+  const std::vector<PtmAccuracyRow> real = runPtmAccuracy(o, nullptr);
+  for (const PtmAccuracyRow& r : real) EXPECT_GT(r.mean_position_error_mm, 0.05) << r.motion;
+}

@@ -1,0 +1,357 @@
+#include "experiments.h"
+
+#include <cmath>
+#include <cstdio>
+#include <iomanip>
+#include <sstream>
+
+#include "dentibot/control/ptm.h"
+#include "dentibot/control/ptm_workspace.h"
+
+namespace dentibot::experiments {
+
+using namespace control;
+
+namespace {
+
+std::string fixed(double v, int digits) {
+  std::ostringstream s;
+  s << std::fixed << std::setprecision(digits) << v;
+  return s.str();
+}
+
+const char* verdictName(firmware::Verdict v) { return v == firmware::Verdict::kOk ? "ok" : "freeze"; }
+
+std::string freezeCell(const firmware::SimRunResult& r) {
+  if (r.verdict == firmware::Verdict::kOk) return "ok";
+  return std::string("FREEZE at ") + fixed(r.freeze_time, 2) + " s (" + firmware::toString(r.reason) + ")";
+}
+
+std::string tracePath(const std::string& dir, const std::string& label) {
+  return dir.empty() ? std::string() : dir + "/" + label + ".csv";
+}
+
+}  // namespace
+
+ClosedLoopRun runClosedLoop(const std::string& label, const firmware::SimRunConfig& config,
+                            const std::string& trace_path) {
+  ClosedLoopRun run;
+  run.label = label;
+  run.config = config;
+  std::FILE* trace = nullptr;
+  if (!trace_path.empty()) {
+    trace = std::fopen(trace_path.c_str(), "w");
+    if (trace != nullptr) run.trace_path = trace_path;
+  }
+  run.config.trace_csv = trace;
+  run.config.progress = nullptr;
+  run.result = firmware::runSimulation(run.config);
+  run.config.trace_csv = nullptr;
+  if (trace != nullptr) std::fclose(trace);
+  return run;
+}
+
+// ------------------------------------------------------------ alignment
+
+std::vector<ClosedLoopRun> runAlignment(const AlignmentOptions& o, const Progress& progress) {
+  std::vector<ClosedLoopRun> runs;
+  const sim::CanalModel* canal = o.canal != nullptr ? o.canal : sim::findCanalModel("B3");
+  const std::size_t total = o.schemes.size() * o.speeds.size();
+  for (const ControlScheme scheme : o.schemes) {
+    for (const double v : o.speeds) {
+      firmware::SimRunConfig c;
+      c.scenario = firmware::Scenario::kAlignmentCircle;
+      c.scheme = scheme;
+      c.patient_speed = v;
+      c.duration = o.duration;
+      c.sensors = o.sensors;
+      c.seed = o.seed;
+      c.canal = canal;
+      c.insertion_depth = o.depth;
+      c.k_f = o.k_f;
+      const std::string label = std::string("alignment_") + toString(scheme) + "_" + fixed(v * 1e3, 1);
+      runs.push_back(runClosedLoop(label, c, tracePath(o.trace_dir, label)));
+      const firmware::SimRunResult& r = runs.back().result;
+      if (progress) {
+        progress("[" + std::to_string(runs.size()) + "/" + std::to_string(total) + "] scheme " + toString(scheme) +
+                 ", " + fixed(v * 1e3, 1) + " mm/s: RMS " + fixed(r.rms_translation_error * 1e3, 3) + " mm, " +
+                 fixed(radToDeg(r.rms_rotation_error), 3) + " deg, " + freezeCell(r));
+      }
+    }
+  }
+  return runs;
+}
+
+const char* const kAlignmentCsvHeader =
+    "scheme,speed_mm_s,e_x_mm,e_y_mm,e_z_mm,e_phi_deg,e_psi_deg,e_theta_deg,"
+    "f_x_N,f_y_N,f_z_N,tau_x_mNm,tau_y_mNm,tau_z_mNm,"
+    "rms_error_mm,max_error_mm,rms_rotation_deg,max_rotation_deg,verdict,freeze_reason,freeze_time_s,"
+    "canal,depth_mm,k_f_N_mm,sensors,seed,duration_s";
+
+void writeAlignmentCsv(std::ostream& out, const std::vector<ClosedLoopRun>& runs) {
+  out << kAlignmentCsvHeader << "\n";
+  for (const ClosedLoopRun& run : runs) {
+    const firmware::SimRunConfig& c = run.config;
+    const firmware::SimRunResult& r = run.result;
+    out << toString(c.scheme) << "," << fixed(c.patient_speed * 1e3, 1);
+    for (int i = 0; i < 6; ++i) out << "," << fixed(i < 3 ? r.rms_axis_error[i] * 1e3 : radToDeg(r.rms_axis_error[i]), 4);
+    for (int i = 0; i < 6; ++i) out << "," << fixed(i < 3 ? r.mean_abs_wrench[i] : r.mean_abs_wrench[i] * 1e3, 4);
+    const double k_f = c.k_f >= 0 ? c.k_f : ControlParameters::published().k_f_x;
+    out << "," << fixed(r.rms_translation_error * 1e3, 4) << "," << fixed(r.max_translation_error * 1e3, 4) << ","
+        << fixed(radToDeg(r.rms_rotation_error), 4) << "," << fixed(radToDeg(r.max_rotation_error), 4) << ","
+        << verdictName(r.verdict) << "," << firmware::toString(r.reason) << "," << fixed(r.freeze_time, 3) << ","
+        << (c.canal != nullptr ? c.canal->name : "none") << "," << fixed(c.insertion_depth * 1e3, 1) << ","
+        << fixed(k_f * 1e-3, 2) << "," << (c.sensors == firmware::SensorRealism::kIdeal ? "ideal" : "realistic")
+        << "," << c.seed << "," << fixed(c.duration, 1) << "\n";
+  }
+}
+
+void writeAlignmentMarkdown(std::ostream& out, const std::vector<ClosedLoopRun>& runs) {
+  out << "| scheme | speed [mm/s] | e_x [mm] | e_y [mm] | e_z [mm] | e_phi [deg] | e_psi [deg] | e_theta [deg] "
+         "| \\|f_x\\| [N] | \\|f_y\\| [N] | \\|f_z\\| [N] | \\|tau_x\\| [mN·m] | \\|tau_y\\| [mN·m] | \\|tau_z\\| [mN·m] "
+         "| RMS / max [mm] | run |\n";
+  out << "|---|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|---|\n";
+  for (const ClosedLoopRun& run : runs) {
+    const firmware::SimRunResult& r = run.result;
+    out << "| " << toString(run.config.scheme) << " | " << fixed(run.config.patient_speed * 1e3, 1);
+    for (int i = 0; i < 6; ++i) out << " | " << fixed(i < 3 ? r.rms_axis_error[i] * 1e3 : radToDeg(r.rms_axis_error[i]), 3);
+    for (int i = 0; i < 6; ++i) out << " | " << fixed(i < 3 ? r.mean_abs_wrench[i] : r.mean_abs_wrench[i] * 1e3, 3);
+    out << " | " << fixed(r.rms_translation_error * 1e3, 2) << " / " << fixed(r.max_translation_error * 1e3, 2) << " | "
+        << freezeCell(r) << " |\n";
+  }
+}
+
+// ------------------------------------------------------------ params
+
+std::vector<ParamsRun> runParams(const ParamsOptions& o, const Progress& progress) {
+  struct Case {
+    const char* sweep;
+    double k_a, k_f_N_mm, depth_mm;
+  };
+  std::vector<Case> cases;
+  for (const double k_a : {1.60, 1.44, 1.28, 1.12, 0.96, 0.80, 0.64}) cases.push_back({"ka", k_a, 1.0, 12.0});
+  for (const double k_f : {0.0, 0.2, 0.4, 0.6, 0.8, 1.0, 1.2}) cases.push_back({"kf", 0.8, k_f, 0.0});
+  const double k_f_published = ControlParameters::published().k_f_x * 1e-3;
+  for (const double d : {12.0, 9.0, 6.0, 3.0, 0.0}) {
+    cases.push_back({"depth", 0.8, 0.0, d});
+    cases.push_back({"depth", 0.8, k_f_published, d});
+  }
+  std::vector<ParamsRun> runs;
+  for (const Case& k : cases) {
+    firmware::SimRunConfig c;
+    c.scenario = firmware::Scenario::kLinearRamp;
+    c.scheme = ControlScheme::kAdmittanceFlexibility;
+    c.patient_speed = o.ramp_speed;
+    c.ramp_start = 1.0;
+    c.ramp_duration = o.ramp_duration;
+    c.duration = o.duration;
+    c.sensors = o.sensors;
+    c.seed = o.seed;
+    c.canal = sim::findCanalModel("L1");
+    c.insertion_depth = k.depth_mm > 0 ? k.depth_mm * 1e-3 : o.touch_depth;
+    c.k_a_lateral = k.k_a;
+    c.k_f = k.k_f_N_mm * 1e3;
+    ParamsRun p;
+    p.sweep = k.sweep;
+    p.k_a = k.k_a;
+    p.k_f_N_mm = k.k_f_N_mm;
+    p.depth_mm = k.depth_mm;
+    const std::string label = std::string("params_") + k.sweep + "_ka" + fixed(k.k_a, 2) + "_kf" + fixed(k.k_f_N_mm, 1) +
+                              "_d" + fixed(k.depth_mm, 0);
+    p.run = runClosedLoop(label, c, tracePath(o.trace_dir, label));
+    runs.push_back(p);
+    if (progress) {
+      progress("[" + std::to_string(runs.size()) + "/" + std::to_string(cases.size()) + "] " + k.sweep + ": k_a " +
+               fixed(k.k_a, 2) + ", k_f " + fixed(k.k_f_N_mm, 1) + " N/mm, depth " + fixed(k.depth_mm, 0) +
+               " mm: RMS " + fixed(p.run.result.rms_translation_error * 1e3, 3) + " mm, " + freezeCell(p.run.result));
+    }
+  }
+  return runs;
+}
+
+const char* const kParamsCsvHeader =
+    "sweep,k_a,k_f_N_mm,depth_mm,run_depth_mm,rms_distance_mm,max_distance_mm,rms_rotation_deg,max_rotation_deg,"
+    "max_f_x_N,max_f_y_N,verdict,freeze_reason,freeze_time_s,ramp_mm_s,seed";
+
+void writeParamsCsv(std::ostream& out, const std::vector<ParamsRun>& runs) {
+  out << kParamsCsvHeader << "\n";
+  for (const ParamsRun& p : runs) {
+    const firmware::SimRunResult& r = p.run.result;
+    out << p.sweep << "," << fixed(p.k_a, 2) << "," << fixed(p.k_f_N_mm, 2) << "," << fixed(p.depth_mm, 1) << ","
+        << fixed(p.run.config.insertion_depth * 1e3, 1) << "," << fixed(r.rms_translation_error * 1e3, 4) << ","
+        << fixed(r.max_translation_error * 1e3, 4) << "," << fixed(radToDeg(r.rms_rotation_error), 4) << ","
+        << fixed(radToDeg(r.max_rotation_error), 4) << "," << fixed(r.max_abs_wrench[0], 4) << ","
+        << fixed(r.max_abs_wrench[1], 4) << "," << verdictName(r.verdict) << "," << firmware::toString(r.reason)
+        << "," << fixed(r.freeze_time, 3) << "," << fixed(p.run.config.patient_speed * 1e3, 2) << ","
+        << p.run.config.seed << "\n";
+  }
+}
+
+void writeParamsMarkdown(std::ostream& out, const std::vector<ParamsRun>& runs) {
+  const char* titles[][2] = {{"ka", "k_a sweep (k_f = 1 N/mm, 12 mm deep)"},
+                             {"kf", "k_f sweep (k_a = 0.8, depth 0)"},
+                             {"depth", "insertion depth, without (k_f = 0) and with the compensator"}};
+  for (const auto& t : titles) {
+    out << "### " << t[1] << "\n\n";
+    out << "| k_a | k_f [N/mm] | depth [mm] | RMS distance [mm] | max distance [mm] | RMS rotation [deg] | max "
+           "\\|f_x\\| [N] | run |\n|---:|---:|---:|---:|---:|---:|---:|---|\n";
+    for (const ParamsRun& p : runs) {
+      if (p.sweep != t[0]) continue;
+      const firmware::SimRunResult& r = p.run.result;
+      out << "| " << fixed(p.k_a, 2) << " | " << fixed(p.k_f_N_mm, 1) << " | " << fixed(p.depth_mm, 0) << " | "
+          << fixed(r.rms_translation_error * 1e3, 3) << " | " << fixed(r.max_translation_error * 1e3, 3) << " | "
+          << fixed(radToDeg(r.rms_rotation_error), 2) << " | " << fixed(r.max_abs_wrench[0], 3) << " | "
+          << freezeCell(r) << " |\n";
+    }
+    out << "\n";
+  }
+}
+
+// ------------------------------------------------------------ ptm-accuracy
+
+namespace {
+
+struct AnchorMotion {
+  const char* name;
+  double duration;                                   // s
+  std::function<Transform(const Transform&, double)> pose;  // (nominal T_B_A, t) -> T_B_A
+};
+
+// 0 -> +a -> -a -> 0 at constant speed v.
+double triangle(double t, double a, double v) {
+  const double q = a / v;  // time for one amplitude
+  if (t < q) return v * t;
+  if (t < 3 * q) return a - v * (t - q);
+  return -a + v * std::fmin(t - 3 * q, q);
+}
+
+std::vector<AnchorMotion> anchorMotions() {
+  const double v = 2.5e-3, a = 7.5e-3;
+  const double T_stroke = 4 * a / v;
+  const S1Workspace ws;
+  const double r_h = 0.5 * ws.diameter, turns = 2.0;
+  const double loop = 2 * kPi * r_h * turns;
+  const double T_helix = std::hypot(loop, ws.height) / v;
+  const double amp = degToRad(6.0), w = 2 * kPi / 15.0, T_sin = 30.0;
+  auto sinus = [amp, w](double t) { return amp * std::sin(w * t); };
+  return {
+      {"stroke_x", T_stroke, [=](const Transform& N, double t) {
+         const double d = triangle(t, a, v);
+         return s1WorkspacePose(N, 0, std::fabs(d), d < 0 ? kPi : 0.0, 0, 0, 0);
+       }},
+      {"stroke_y", T_stroke, [=](const Transform& N, double t) {
+         const double d = triangle(t, a, v);
+         return s1WorkspacePose(N, 0, std::fabs(d), d < 0 ? -0.5 * kPi : 0.5 * kPi, 0, 0, 0);
+       }},
+      {"stroke_z", T_stroke, [=](const Transform& N, double t) {
+         return s1WorkspacePose(N, triangle(t, a, v), 0, 0, 0, 0, 0);
+       }},
+      {"helix_s1", T_helix, [=](const Transform& N, double t) {
+         const double u = t / T_helix;
+         return s1WorkspacePose(N, -0.5 * ws.height + u * ws.height, r_h, 2 * kPi * turns * u, 0, 0, 0);
+       }},
+      {"sin_roll", T_sin, [=](const Transform& N, double t) { return s1WorkspacePose(N, 0, 0, 0, sinus(t), 0, 0); }},
+      {"sin_pitch", T_sin, [=](const Transform& N, double t) { return s1WorkspacePose(N, 0, 0, 0, 0, sinus(t), 0); }},
+      {"sin_yaw", T_sin, [=](const Transform& N, double t) { return s1WorkspacePose(N, 0, 0, 0, 0, 0, sinus(t)); }},
+      {"sin_all", T_sin, [=](const Transform& N, double t) {
+         return s1WorkspacePose(N, 0, 0, 0, sinus(t), sinus(t), sinus(t));
+       }},
+  };
+}
+
+}  // namespace
+
+std::vector<PtmAccuracyRow> runPtmAccuracy(const PtmAccuracyOptions& o, const Progress& progress) {
+  const PtmGeometry g = ptmPublishedGeometry();
+  const Transform N = ptmNominalPose();
+  const PtmSolver solver(g, PtmSolver::strokeAt(g, N, 0.019), PtmSolverConfig{});
+  std::vector<PtmAccuracyRow> rows;
+  const auto motions = anchorMotions();
+  for (const AnchorMotion& m : motions) {
+    sim::StringPotAdc adc(firmware::simulatedPotAdc(o.sensors, o.seed));
+    drivers::StringPotDriver pots(adc, firmware::potCalibrationFor(adc));
+    PtmAccuracyRow row;
+    row.motion = m.name;
+    std::FILE* trace = nullptr;
+    if (!o.trace_dir.empty()) {
+      row.trace_path = o.trace_dir + "/ptm_" + m.name + ".csv";
+      trace = std::fopen(row.trace_path.c_str(), "w");
+      if (trace != nullptr) std::fprintf(trace, "t_s,x_mm,y_mm,z_mm,e_x_mm,e_y_mm,e_z_mm,e_pos_mm,e_ori_deg,status\n");
+    }
+    PoseVector guess = poseFromTransform(N);
+    const long n = std::lround(m.duration * o.rate_hz);
+    for (long k = 0; k <= n; ++k) {
+      const double t = static_cast<double>(k) / o.rate_hz;
+      const Transform T_true = m.pose(N, t);
+      const StringLengths l_true = solver.inverseKinematics(T_true);
+      std::array<double, 6> lengths{};
+      for (std::size_t i = 0; i < 6; ++i) lengths[i] = l_true[static_cast<int>(i)];
+      adc.convert(lengths, static_cast<hal::TimeNs>(std::llround(t * 1e9)));
+      hal::StringLengthSample s;
+      pots.read(s);
+      ++row.samples;
+      StringLengths l_meas;
+      for (int i = 0; i < 6; ++i) l_meas[i] = s.length_m[static_cast<std::size_t>(i)];
+      const PtmSolution sol = s.health.ok() ? solver.forwardKinematics(l_meas, guess) : PtmSolution{};
+      if (!sol.ok()) {
+        ++row.failures;
+        continue;
+      }
+      guess = sol.pose;
+      const Transform T_est = transformFromPose(sol.pose);
+      const Vec3 e = T_est.t - T_true.t;
+      const double e_ori = rotationVector(T_est.R * T_true.R.transpose()).norm();
+      for (int i = 0; i < 3; ++i) row.mean_abs_error_mm[static_cast<std::size_t>(i)] += std::fabs(e[i]) * 1e3;
+      row.mean_position_error_mm += e.norm() * 1e3;
+      row.max_position_error_mm = std::fmax(row.max_position_error_mm, e.norm() * 1e3);
+      row.mean_orientation_error_deg += radToDeg(e_ori);
+      row.max_orientation_error_deg = std::fmax(row.max_orientation_error_deg, radToDeg(e_ori));
+      if (trace != nullptr) {
+        const Vec3 d = (T_true.t - N.t) * 1e3;
+        std::fprintf(trace, "%.3f,%.4f,%.4f,%.4f,%.5f,%.5f,%.5f,%.5f,%.5f,%s\n", t, d.x(), d.y(), d.z(), e.x() * 1e3,
+                     e.y() * 1e3, e.z() * 1e3, e.norm() * 1e3, radToDeg(e_ori), toString(sol.status));
+      }
+    }
+    if (trace != nullptr) std::fclose(trace);
+    const double ok = static_cast<double>(row.samples - row.failures);
+    if (ok > 0) {
+      for (double& v : row.mean_abs_error_mm) v /= ok;
+      row.mean_position_error_mm /= ok;
+      row.mean_orientation_error_deg /= ok;
+    }
+    rows.push_back(row);
+    if (progress) {
+      progress("[" + std::to_string(rows.size()) + "/" + std::to_string(motions.size()) + "] " + row.motion +
+               ": mean " + fixed(row.mean_position_error_mm, 3) + " mm, " + fixed(row.mean_orientation_error_deg, 3) +
+               " deg, " + std::to_string(row.failures) + " failed solves");
+    }
+  }
+  return rows;
+}
+
+const char* const kPtmAccuracyCsvHeader =
+    "motion,samples,failures,mean_e_x_mm,mean_e_y_mm,mean_e_z_mm,mean_position_error_mm,max_position_error_mm,"
+    "mean_orientation_error_deg,max_orientation_error_deg";
+
+void writePtmAccuracyCsv(std::ostream& out, const std::vector<PtmAccuracyRow>& rows) {
+  out << kPtmAccuracyCsvHeader << "\n";
+  for (const PtmAccuracyRow& r : rows) {
+    out << r.motion << "," << r.samples << "," << r.failures;
+    for (double v : r.mean_abs_error_mm) out << "," << fixed(v, 4);
+    out << "," << fixed(r.mean_position_error_mm, 4) << "," << fixed(r.max_position_error_mm, 4) << ","
+        << fixed(r.mean_orientation_error_deg, 4) << "," << fixed(r.max_orientation_error_deg, 4) << "\n";
+  }
+}
+
+void writePtmAccuracyMarkdown(std::ostream& out, const std::vector<PtmAccuracyRow>& rows) {
+  out << "| motion | samples | failed | mean \\|e_x\\| [mm] | mean \\|e_y\\| [mm] | mean \\|e_z\\| [mm] | mean / max "
+         "position [mm] | mean / max orientation [deg] |\n|---|---:|---:|---:|---:|---:|---:|---:|\n";
+  for (const PtmAccuracyRow& r : rows) {
+    out << "| " << r.motion << " | " << r.samples << " | " << r.failures;
+    for (double v : r.mean_abs_error_mm) out << " | " << fixed(v, 3);
+    out << " | " << fixed(r.mean_position_error_mm, 3) << " / " << fixed(r.max_position_error_mm, 3) << " | "
+        << fixed(r.mean_orientation_error_deg, 3) << " / " << fixed(r.max_orientation_error_deg, 3) << " |\n";
+  }
+}
+
+}  // namespace dentibot::experiments

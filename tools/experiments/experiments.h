@@ -1,0 +1,114 @@
+// The paper's evaluation protocols (SPEC 11.1-11.3) run in simulation: the
+// controller under its executive against the plant (firmware/sim_run.h),
+// or, for the PTM accuracy, the pot/ADC chain and the PTM solver against
+// known anchor motions. Each experiment returns one row per run; the
+// writers turn rows into CSV and Markdown. Host tool code.
+#pragma once
+
+#include <array>
+#include <functional>
+#include <ostream>
+#include <string>
+#include <vector>
+
+#include "dentibot/firmware/sim_run.h"
+
+namespace dentibot::experiments {
+
+using Progress = std::function<void(const std::string&)>;
+
+// One closed-loop run: its configuration, result and (optional) trace file.
+struct ClosedLoopRun {
+  std::string label;
+  firmware::SimRunConfig config;
+  firmware::SimRunResult result;
+  std::string trace_path;  // empty: no trace written
+};
+
+// Runs config, writing the per-tick trace to trace_path when not empty.
+ClosedLoopRun runClosedLoop(const std::string& label, const firmware::SimRunConfig& config,
+                            const std::string& trace_path);
+
+// ------------------------------------------------------------ alignment
+// SPEC 11.3: schemes (a), (b), (c) x mean patient speeds, the file sitting
+// `depth` into the canal, the jaw on the slanted circle.
+struct AlignmentOptions {
+  std::vector<control::ControlScheme> schemes{control::ControlScheme::kAdmittanceOnly,
+                                              control::ControlScheme::kAdmittanceFlexibility,
+                                              control::ControlScheme::kHybrid};
+  std::vector<double> speeds{0.0015, 0.0020, 0.0025};  // m/s
+  double duration = 60.0;                               // s per run
+  double depth = 0.006;                                 // m
+  const sim::CanalModel* canal = nullptr;               // nullptr: B3
+  double k_f = -1.0;                                    // N/m; < 0: published
+  std::uint32_t seed = 1;
+  firmware::SensorRealism sensors = firmware::SensorRealism::kRealistic;
+  std::string trace_dir;  // empty: no traces
+};
+
+std::vector<ClosedLoopRun> runAlignment(const AlignmentOptions& options, const Progress& progress);
+
+// The CSV's columns: the fixed set first, then run details.
+extern const char* const kAlignmentCsvHeader;
+void writeAlignmentCsv(std::ostream& out, const std::vector<ClosedLoopRun>& runs);
+void writeAlignmentMarkdown(std::ostream& out, const std::vector<ClosedLoopRun>& runs);
+
+// ------------------------------------------------------------ params
+// SPEC 11.1, the 1-D linear platform: a ramp at 13.3 mm/s for 10 s along x
+// of {F} against the file in the straight hole L1, the robot following
+// through the admittance controller with the flexibility compensator
+// (scheme b, no PTM). Three sweeps:
+//   ka     k_a (x, y) 1.60 .. 0.64 with k_f = 1 N/mm, 12 mm deep
+//   kf     k_f 0 .. 1.2 N/mm with k_a = 0.8 at depth 0
+//   depth  12, 9, 6, 3, 0 mm, without (k_f = 0) and with (published k_f)
+// Depth 0 ("only the tip touching") runs with the tip 1 mm in the hole:
+// the contact model needs a station of the file inside the block.
+struct ParamsOptions {
+  double ramp_speed = 13.3e-3;  // m/s
+  double ramp_duration = 10.0;  // s
+  double duration = 15.0;       // s per run (ramp from 1 s)
+  double touch_depth = 1e-3;    // m, what depth 0 runs as
+  std::uint32_t seed = 1;
+  firmware::SensorRealism sensors = firmware::SensorRealism::kRealistic;
+  std::string trace_dir;
+};
+
+struct ParamsRun {
+  std::string sweep;  // ka, kf, depth
+  double k_a = 0, k_f_N_mm = 0, depth_mm = 0;
+  ClosedLoopRun run;
+};
+
+std::vector<ParamsRun> runParams(const ParamsOptions& options, const Progress& progress);
+extern const char* const kParamsCsvHeader;
+void writeParamsCsv(std::ostream& out, const std::vector<ParamsRun>& runs);
+void writeParamsMarkdown(std::ostream& out, const std::vector<ParamsRun>& runs);
+
+// ------------------------------------------------------------ ptm-accuracy
+// SPEC 11.2: the PTM base fixed, the anchor moved along known motions (15 mm
+// strokes along x, y, z of {B} at 2.5 mm/s, a helix spanning the S1
+// cylinder, 6 deg / 15 s sinusoids on roll, pitch, yaw and all three);
+// string lengths through the simulated pots and ADC, the real pot driver and
+// the warm-started PTM solver at 100 Hz; errors against the true pose.
+struct PtmAccuracyOptions {
+  std::uint32_t seed = 1;
+  firmware::SensorRealism sensors = firmware::SensorRealism::kRealistic;
+  double rate_hz = 100.0;
+  std::string trace_dir;
+};
+
+struct PtmAccuracyRow {
+  std::string motion;
+  long samples = 0, failures = 0;
+  std::array<double, 3> mean_abs_error_mm{};  // x, y, z of {B}
+  double mean_position_error_mm = 0, max_position_error_mm = 0;
+  double mean_orientation_error_deg = 0, max_orientation_error_deg = 0;  // angle of R_est R_true^T
+  std::string trace_path;
+};
+
+std::vector<PtmAccuracyRow> runPtmAccuracy(const PtmAccuracyOptions& options, const Progress& progress);
+extern const char* const kPtmAccuracyCsvHeader;
+void writePtmAccuracyCsv(std::ostream& out, const std::vector<PtmAccuracyRow>& rows);
+void writePtmAccuracyMarkdown(std::ostream& out, const std::vector<PtmAccuracyRow>& rows);
+
+}  // namespace dentibot::experiments

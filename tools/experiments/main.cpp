@@ -1,0 +1,288 @@
+// dentibot-experiments: the evaluation protocols of SPEC 11.1-11.3 run in
+// simulation; each writes CSV, a Markdown table and PNG plots (gnuplot)
+// into --out DIR, with the per-run traces in DIR/traces/.
+#include <cstdio>
+#include <cstdlib>
+#include <fstream>
+#include <iostream>
+#include <sstream>
+#include <string>
+#include <vector>
+
+#include "experiments.h"
+
+using namespace dentibot;
+using namespace dentibot::experiments;
+
+namespace {
+
+const char* kUsage = R"(usage: dentibot-experiments COMMAND --out DIR [options]
+
+Commands:
+  alignment     SPEC 11.3: schemes a, b, c x patient speeds 1.5, 2.0, 2.5 mm/s on the
+                slanted circle, the file sitting in the canal; alignment.csv (one row
+                per scheme and speed: RMS error per axis, mean |wrench| per axis),
+                alignment.md, alignment_*.png
+  params        SPEC 11.1: the 1-D platform ramp (13.3 mm/s for 10 s) against the
+                file in the straight hole L1: k_a sweep at 12 mm, k_f sweep at depth 0,
+                depths 12/9/6/3/0 mm without and with the compensator; params.csv,
+                params.md, params_*.png
+  ptm-accuracy  SPEC 11.2: 15 mm strokes per axis, a helix spanning S1, 6 deg / 15 s
+                sinusoids; the simulated pots, ADC, pot driver and PTM solver against
+                the true anchor pose; ptm_accuracy.csv, .md, .png
+  all           the three above into DIR
+
+Options:
+  --out DIR          output folder (created)
+  --seed N           seed of the plant's errors and noise (default 1)
+  --sensors MODE     realistic (default) | ideal
+  --duration S       alignment: simulated seconds per run (default 60)
+  --canal MODEL      alignment: the canal (default B3)
+  --depth MM         alignment: insertion depth of the file (default 6)
+  --kf N_PER_MM      alignment: flexibility gain (default 0.8, as published)
+  --no-plots         skip gnuplot
+  --help
+)";
+
+struct Options {
+  std::string cmd, out;
+  std::uint32_t seed = 1;
+  firmware::SensorRealism sensors = firmware::SensorRealism::kRealistic;
+  double duration = 60.0, depth_mm = 6.0, kf_N_mm = -1.0;
+  const sim::CanalModel* canal = nullptr;
+  bool plots = true;
+};
+
+[[noreturn]] void fail(const std::string& m) {
+  std::cerr << "dentibot-experiments: " << m << "\n(see --help)\n";
+  std::exit(2);
+}
+
+double number(const std::string& flag, const char* v) {
+  char* end = nullptr;
+  const double x = std::strtod(v, &end);
+  if (end == v || *end != '\0') fail("bad number for " + flag + ": " + v);
+  return x;
+}
+
+Options parse(int argc, char** argv) {
+  Options o;
+  if (argc < 2) fail("missing command");
+  o.cmd = argv[1];
+  if (o.cmd == "--help" || o.cmd == "-h") {
+    std::cout << kUsage;
+    std::exit(0);
+  }
+  for (int i = 2; i < argc; ++i) {
+    const std::string a = argv[i];
+    if (a == "--help") {
+      std::cout << kUsage;
+      std::exit(0);
+    }
+    if (a == "--no-plots") {
+      o.plots = false;
+      continue;
+    }
+    if (i + 1 >= argc) fail("missing value for " + a);
+    const char* v = argv[++i];
+    if (a == "--out") {
+      o.out = v;
+    } else if (a == "--seed") {
+      o.seed = static_cast<std::uint32_t>(number(a, v));
+    } else if (a == "--sensors") {
+      const std::string s = v;
+      if (s == "ideal") {
+        o.sensors = firmware::SensorRealism::kIdeal;
+      } else if (s != "realistic") {
+        fail("sensors must be ideal or realistic");
+      }
+    } else if (a == "--duration") {
+      o.duration = number(a, v);
+      if (!(o.duration > 0)) fail("duration must be positive");
+    } else if (a == "--depth") {
+      o.depth_mm = number(a, v);
+      if (!(o.depth_mm > 0 && o.depth_mm <= 15)) fail("depth must be in (0, 15] mm");
+    } else if (a == "--kf") {
+      o.kf_N_mm = number(a, v);
+      if (!(o.kf_N_mm >= 0 && o.kf_N_mm <= 10)) fail("kf must be in [0, 10] N/mm");
+    } else if (a == "--canal") {
+      if ((o.canal = sim::findCanalModel(v)) == nullptr) fail(std::string("unknown canal model ") + v);
+    } else {
+      fail("unknown option " + a);
+    }
+  }
+  if (o.out.empty()) fail("--out DIR is required");
+  if (o.cmd != "alignment" && o.cmd != "params" && o.cmd != "ptm-accuracy" && o.cmd != "all") {
+    fail("unknown command " + o.cmd);
+  }
+  return o;
+}
+
+void writeFile(const Options& o, const std::string& name, const std::string& text) {
+  std::ofstream f(o.out + "/" + name);
+  if (!f) fail("cannot write " + o.out + "/" + name);
+  f << text;
+}
+
+void gnuplot(const Options& o, const std::string& script_name, const std::string& script) {
+  writeFile(o, script_name, script);
+  if (!o.plots) return;
+  const std::string cmd = "cd '" + o.out + "' && gnuplot '" + script_name + "'";
+  if (std::system(cmd.c_str()) != 0) std::cerr << "warning: gnuplot failed on " << script_name << "\n";
+}
+
+Progress printer() {
+  return [](const std::string& line) {
+    std::cout << "  " << line << "\n" << std::flush;
+  };
+}
+
+std::string commandLine(const Options& o, const std::string& cmd) {
+  std::ostringstream s;
+  s << "dentibot-experiments " << cmd << " --out " << o.out;
+  if (o.seed != 1) s << " --seed " << o.seed;
+  if (o.sensors == firmware::SensorRealism::kIdeal) s << " --sensors ideal";
+  if (cmd == "alignment") {
+    if (o.duration != 60.0) s << " --duration " << o.duration;
+    if (o.canal != nullptr) s << " --canal " << o.canal->name;
+    if (o.depth_mm != 6.0) s << " --depth " << o.depth_mm;
+    if (o.kf_N_mm >= 0) s << " --kf " << o.kf_N_mm;
+  }
+  return s.str();
+}
+
+// Trace columns (firmware/src/sim_run.cpp): 1 t, 6-8 true translation error
+// [mm], 9-11 true rotation error [deg], 32-34 force [N].
+const char* kTranslationNorm = "(sqrt($6**2+$7**2+$8**2))";
+const char* kRotationNorm = "(sqrt($9**2+$10**2+$11**2))";
+
+void alignment(const Options& o) {
+  AlignmentOptions a;
+  a.duration = o.duration;
+  a.depth = o.depth_mm * 1e-3;
+  a.canal = o.canal;
+  a.k_f = o.kf_N_mm >= 0 ? o.kf_N_mm * 1e3 : -1.0;
+  a.seed = o.seed;
+  a.sensors = o.sensors;
+  a.trace_dir = o.out + "/traces";
+  std::cout << "alignment: " << a.schemes.size() * a.speeds.size() << " runs of " << a.duration << " s\n";
+  const std::vector<ClosedLoopRun> runs = runAlignment(a, printer());
+  std::ostringstream csv, md;
+  writeAlignmentCsv(csv, runs);
+  writeFile(o, "alignment.csv", csv.str());
+  md << "# Robot-patient alignment (SPEC 11.3), simulated\n\n`" << commandLine(o, "alignment") << "`\n\n"
+     << "Canal " << runs.front().config.canal->name << ", file " << o.depth_mm << " mm deep, "
+     << (o.sensors == firmware::SensorRealism::kIdeal ? "ideal" : "realistic") << " sensors, seed " << o.seed << ", "
+     << o.duration << " s per run. Errors: RMS of the true tooth-pose error in {F} per axis (rotation "
+     << "vector components for phi, psi, theta); forces: mean |contact wrench| on the file per axis, from the "
+     << "plant.\n\n";
+  writeAlignmentMarkdown(md, runs);
+  writeFile(o, "alignment.md", md.str());
+  std::ostringstream gp;
+  gp << "set terminal pngcairo size 1500,900\nset datafile separator ','\nset key top left\nset grid\n";
+  for (const char* what : {"translation", "rotation"}) {
+    const bool tr = std::string(what) == "translation";
+    gp << "set output 'alignment_" << what << ".png'\nset multiplot layout 1,3 title 'Alignment: true "
+       << what << " error'\n";
+    for (const char* scheme : {"a", "b", "c"}) {
+      gp << "set title 'scheme " << scheme << "'\nset xlabel 't [s]'\nset ylabel '" << (tr ? "[mm]" : "[deg]")
+         << "'\nplot ";
+      bool first = true;
+      for (const ClosedLoopRun& r : runs) {
+        if (std::string(control::toString(r.config.scheme)) != scheme || r.trace_path.empty()) continue;
+        gp << (first ? "" : ", ") << "'traces/" << r.label << ".csv' every 5 using 1:"
+           << (tr ? kTranslationNorm : kRotationNorm) << " with lines title '" << r.config.patient_speed * 1e3
+           << " mm/s'";
+        first = false;
+      }
+      gp << "\n";
+    }
+    gp << "unset multiplot\n";
+  }
+  gnuplot(o, "alignment.gp", gp.str());
+}
+
+void params(const Options& o) {
+  ParamsOptions p;
+  p.seed = o.seed;
+  p.sensors = o.sensors;
+  p.trace_dir = o.out + "/traces";
+  std::cout << "params: the 1-D ramp, three sweeps\n";
+  const std::vector<ParamsRun> runs = runParams(p, printer());
+  std::ostringstream csv, md;
+  writeParamsCsv(csv, runs);
+  writeFile(o, "params.csv", csv.str());
+  md << "# Control parameter selection (SPEC 11.1), simulated\n\n`" << commandLine(o, "params") << "`\n\n"
+     << "The 1-D platform ramps at " << p.ramp_speed * 1e3 << " mm/s for " << p.ramp_duration
+     << " s from t = 1 s along x of {F}; the file sits in the straight hole L1 and the robot follows through "
+     << "the admittance controller with the flexibility compensator (scheme b, no PTM). Distance: RMS over the "
+     << p.duration << " s run of the true translation between the file and its start pose on the platform. "
+     << "Depth 0 runs with the tip " << p.touch_depth * 1e3 << " mm in the hole.\n\n";
+  writeParamsMarkdown(md, runs);
+  writeFile(o, "params.md", md.str());
+  std::ostringstream gp;
+  gp << "set terminal pngcairo size 1200,700\nset datafile separator ','\nset key top left\nset grid\n"
+     << "set xlabel 't [s]'\nset ylabel 'distance robot-platform [mm]'\n";
+  auto plot = [&](const std::string& sweep, const std::string& title, auto&& label) {
+    gp << "set output 'params_" << sweep << ".png'\nset title '" << title << "'\nplot ";
+    bool first = true;
+    for (const ParamsRun& r : runs) {
+      if (r.sweep != sweep || r.run.trace_path.empty()) continue;
+      gp << (first ? "" : ", ") << "'traces/" << r.run.label << ".csv' every 2 using 1:" << kTranslationNorm
+         << " with lines title '" << label(r) << "'";
+      first = false;
+    }
+    gp << "\n";
+  };
+  plot("ka", "k_a sweep, k_f = 1 N/mm, 12 mm deep", [](const ParamsRun& r) { return "k_a " + std::to_string(r.k_a).substr(0, 4); });
+  plot("kf", "k_f sweep, k_a = 0.8, depth 0",
+       [](const ParamsRun& r) { return "k_f " + std::to_string(r.k_f_N_mm).substr(0, 3) + " N/mm"; });
+  plot("depth", "insertion depth, k_f = 0 and published", [](const ParamsRun& r) {
+    return std::to_string(static_cast<int>(r.depth_mm)) + " mm, k_f " + std::to_string(r.k_f_N_mm).substr(0, 3);
+  });
+  gnuplot(o, "params.gp", gp.str());
+}
+
+void ptmAccuracy(const Options& o) {
+  PtmAccuracyOptions p;
+  p.seed = o.seed;
+  p.sensors = o.sensors;
+  p.trace_dir = o.out + "/traces";
+  std::cout << "ptm-accuracy: strokes, helix and sinusoids\n";
+  const std::vector<PtmAccuracyRow> rows = runPtmAccuracy(p, printer());
+  std::ostringstream csv, md;
+  writePtmAccuracyCsv(csv, rows);
+  writeFile(o, "ptm_accuracy.csv", csv.str());
+  md << "# PTM accuracy (SPEC 11.2), simulated\n\n`" << commandLine(o, "ptm-accuracy") << "`\n\n"
+     << "The anchor moves on known motions around the nominal pose; string lengths go through the simulated pots "
+     << "and ADC (" << (o.sensors == firmware::SensorRealism::kIdeal ? "ideal" : "0.2 mm resolution, +-0.05 mm noise, 12 bits")
+     << "), the pot driver and the warm-started PTM solver at " << p.rate_hz
+     << " Hz. Errors against the true pose (the lab's reference, the arm's encoders, adds the arm's own "
+     << "accuracy); translation per axis of {B}; orientation as the angle of R_est R_true^T.\n\n";
+  writePtmAccuracyMarkdown(md, rows);
+  writeFile(o, "ptm_accuracy.md", md.str());
+  std::ostringstream gp;
+  gp << "set terminal pngcairo size 1600,800\nset datafile separator ','\nset grid\nset key top left\n"
+     << "set output 'ptm_accuracy.png'\nset multiplot layout 2,4 title 'PTM estimate error against the true pose'\n";
+  for (const PtmAccuracyRow& r : rows) {
+    if (r.trace_path.empty()) continue;
+    gp << "set title '" << r.motion << "'\nset xlabel 't [s]'\nset ylabel 'mm, deg'\nplot 'traces/ptm_" << r.motion
+       << ".csv' every 5 using 1:8 with lines title 'position [mm]', '' every 5 using 1:9 with lines title "
+          "'orientation [deg]'\n";
+  }
+  gp << "unset multiplot\n";
+  gnuplot(o, "ptm_accuracy.gp", gp.str());
+}
+
+}  // namespace
+
+int main(int argc, char** argv) {
+  const Options o = parse(argc, argv);
+  const std::string mk = "mkdir -p '" + o.out + "/traces'";
+  if (std::system(mk.c_str()) != 0) fail("cannot create " + o.out);
+  if (o.cmd == "alignment" || o.cmd == "all") alignment(o);
+  if (o.cmd == "params" || o.cmd == "all") params(o);
+  if (o.cmd == "ptm-accuracy" || o.cmd == "all") ptmAccuracy(o);
+  std::cout << "wrote " << o.out << "\n";
+  return 0;
+}
