@@ -3,6 +3,9 @@ add_library(dentibot_drivers STATIC
   src/string_pot_driver.cpp
   src/ati_netcan_codec.cpp
   src/ati_netcan_driver.cpp
+  src/meca500_protocol.cpp
+  src/meca500_driver.cpp
+  src/tcp_message_channel.cpp
 )
 add_library(dentibot::drivers ALIAS dentibot_drivers)
 target_include_directories(dentibot_drivers PUBLIC include)

@@ -8,6 +8,8 @@ add_library(dentibot_sim STATIC
   src/ati_board.cpp
   src/canal_model.cpp
   src/file_contact.cpp
+  src/sim_message_link.cpp
+  src/meca500_emulator.cpp
 )
 add_library(dentibot::sim ALIAS dentibot_sim)
 target_include_directories(dentibot_sim PUBLIC include)

@@ -18,6 +18,8 @@ add_executable(dentibot_unit_tests
   unit/test_canal_contact.cpp
   unit/test_sim_closed_loop.cpp
   unit/test_patient_motion.cpp
+  unit/test_meca500.cpp
+  unit/test_meca500_tcp.cpp
 )
 target_link_libraries(dentibot_unit_tests PRIVATE dentibot::control dentibot::hal dentibot::drivers dentibot::sim dentibot::firmware GTest::gtest_main)
 dentibot_host_target(dentibot_unit_tests)

@@ -11,6 +11,7 @@ const char* toString(FreezeReason r) {
     case FreezeReason::kNone: return "none";
     case FreezeReason::kStalePtm: return "stale-ptm";
     case FreezeReason::kStaleArm: return "stale-arm";
+    case FreezeReason::kArmError: return "arm-error";
     case FreezeReason::kStaleWrench: return "stale-wrench";
     case FreezeReason::kWrenchDevice: return "wrench-device";
     case FreezeReason::kPtmSolver: return "ptm-solver";
@@ -52,7 +53,10 @@ void ControllerApp::onTimingFaults(const TimingFaults& faults) {
 
 void ControllerApp::sample(std::int64_t now_ns) {
   (void)now_ns;
-  if (dev_.arm.readJoints(joints_) && joints_.health.ok()) last_joint_ns_ = joints_.health.stamp_ns;
+  if (dev_.arm.readJoints(joints_) && joints_.health.ok()) {
+    last_joint_ns_ = joints_.health.stamp_ns;
+    have_joints_ = true;
+  }
   const bool fresh = dev_.pots.read(strings_);
   strings_valid_ = strings_.health.status != hal::DeviceStatus::kInvalid;
   if (fresh) {
@@ -98,7 +102,11 @@ void ControllerApp::estimate() {
 }
 
 void ControllerApp::supervise(std::int64_t now_ns) {
-  if (now_ns - last_joint_ns_ > cfg_.max_data_age_ns) freeze(FreezeReason::kStaleArm);
+  // The arm connects and configures itself first; from its first sample
+  // on it must stay fresh and free of errors.
+  if (have_joints_ && now_ns - last_joint_ns_ > cfg_.max_data_age_ns) freeze(FreezeReason::kStaleArm);
+  if (have_joints_ && joints_.health.status == hal::DeviceStatus::kDeviceError) freeze(FreezeReason::kArmError);
+  if (have_joints_ && joints_.health.status == hal::DeviceStatus::kTransportError) freeze(FreezeReason::kArmError);
   // Schemes (a) and (b) run without the PTM (SPEC 7): its readings neither
   // steer nor stop them.
   if (usesPtm()) {
@@ -119,7 +127,7 @@ void ControllerApp::decide() {
 void ControllerApp::control() {
   command_ready_ = false;
   // Motion starts once every sensor has delivered.
-  if ((usesPtm() && !have_estimate_) || !have_wrench_ || verdict_ == Verdict::kFreeze) return;
+  if ((usesPtm() && !have_estimate_) || !have_joints_ || !have_wrench_ || verdict_ == Verdict::kFreeze) return;
   const Twist twist_F = innerLoopStep(cfg_.params, cfg_.scheme, InnerLoopInputs{T_F_P_meas_, T_F_P_desired_}, hybrid_);
   const JointVelocitySolution js =
       dampedInverse(arm_state_.J_G_R, flangeTwistFromFileTwist(twist_F, arm_state_.T_G_R, cfg_.geometry.T_R_F), cfg_.dls);

@@ -4,6 +4,7 @@
 #include <cmath>
 
 #include "dentibot/drivers/ati_netcan_driver.h"
+#include "dentibot/drivers/meca500_driver.h"
 #include "dentibot/drivers/string_pot_driver.h"
 #include "dentibot/firmware/telemetry_ring.h"
 #include "dentibot/sim/plant.h"
@@ -79,6 +80,7 @@ SimRunResult runSimulation(const SimRunConfig& cfg) {
   pc.dt = std::fmin(1e-3, period);
   pc.arm.transport_delay_steps = static_cast<int>(std::lround(period / pc.dt));  // one controller tick
   pc.q0 = workingPose();
+  pc.meca.start_activated_and_homed = true;  // activated and homed at power-up, before the procedure
   pc.T_B_A_start = ptmNominalPose();
   // The tooth: canal entrance insertion_depth above the nominal file tip,
   // canal axis along the file (what 3-D imaging gives the controller too).
@@ -113,7 +115,10 @@ SimRunResult runSimulation(const SimRunConfig& cfg) {
   sim::SimulatedClock clock(plant);
 
   // --- Devices through the HAL, the real pot driver on the simulated ADC.
-  sim::SimArmPort arm_port(plant, clock);
+  drivers::Meca500DriverConfig meca_cfg;
+  meca_cfg.monitoring_interval_s = period;  // one joint record per controller tick
+  meca_cfg.stale_after_ns = static_cast<hal::TimeNs>(std::llround(3 * period * 1e9));
+  drivers::Meca500Driver arm_port(plant.armChannelHostSide(), clock, meca_cfg);
   drivers::StringPotDriver pots(plant.adc(), potCalibrationFor(plant.adc()));
   drivers::AtiNetCanDriver wrench(plant.canHostSide(), clock, drivers::AtiDriverConfig{});
   SpscRing<ControllerRecord, 64> ring;
@@ -163,6 +168,10 @@ SimRunResult runSimulation(const SimRunConfig& cfg) {
   auto last_progress = wall0;
   for (std::uint64_t k = 0; k < ticks; ++k) {
     if (cfg.open_pot_at >= 0 && plant.time() >= cfg.open_pot_at) plant.adc().setOpenChannel(cfg.open_pot_channel);
+    if (cfg.arm_error_at >= 0 && plant.time() >= cfg.arm_error_at && !plant.meca().inError() &&
+        res.freeze_time < 0) {
+      plant.meca().injectError(plant.time());
+    }
     exec.run(app, 1);
     // The record of this tick, with the plant's truth at the same instant.
     ControllerRecord r;

@@ -31,6 +31,7 @@ Plant::Plant(const PlantConfig& config)
       random_(config.random),
       adc_(config.adc),
       board_(can_.deviceSide(), config.ati),
+      meca_(arm_link_.deviceSide(), arm_, config.meca),
       profile_(config.canal != nullptr ? *config.canal : CanalModel{}) {
   T_G_A0_ = kin_.forward(config_.q0) * config_.geometry.T_R_B * config_.T_B_A_start;
   sampleSensors();
@@ -97,30 +98,9 @@ void Plant::advanceTo(hal::TimeNs t_ns) {
     arm_.step(time(), config_.dt);
     ++steps_;
     t_ns_ = steps_ * step_ns;
+    meca_.step(time());
     sampleSensors();
   }
 }
-
-bool SimArmPort::readJoints(hal::JointSample& sample) {
-  const JointVector q = plant_.arm().encoders();
-  for (int i = 0; i < 6; ++i) sample.q_rad[static_cast<std::size_t>(i)] = q[i];
-  sample.robot_time_us = clock_.now() / 1000;
-  sample.status.activated = true;
-  sample.status.homed = true;
-  sample.status.simulation = true;
-  sample.health.status = hal::DeviceStatus::kOk;
-  sample.health.stamp_ns = clock_.now();
-  sample.health.sequence = ++sequence_;
-  return true;
-}
-
-bool SimArmPort::commandJointVelocity(const std::array<double, 6>& qdot) {
-  JointVector v;
-  for (int i = 0; i < 6; ++i) v[i] = qdot[static_cast<std::size_t>(i)];
-  plant_.arm().command(v, static_cast<double>(clock_.now()) * 1e-9);
-  return true;
-}
-
-bool SimArmPort::stop() { return commandJointVelocity({}); }
 
 }  // namespace dentibot::sim

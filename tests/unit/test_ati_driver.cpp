@@ -6,19 +6,12 @@
 #include "dentibot/drivers/ati_netcan_driver.h"
 #include "dentibot/sim/ati_board.h"
 #include "dentibot/sim/sim_can.h"
+#include "manual_clock.h"
 
 using namespace dentibot;
 
 namespace {
-class ManualClock final : public hal::Clock {
- public:
-  hal::TimeNs now() const override { return t; }
-  bool sleepUntil(hal::TimeNs w) override {
-    t = w;
-    return true;
-  }
-  hal::TimeNs t = 0;
-};
+using test_support::ManualClock;
 
 struct Rig {
   ManualClock clock;

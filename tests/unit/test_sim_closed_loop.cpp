@@ -217,3 +217,17 @@ TEST(SimClosedLoop, AdmittanceFollowsTheLinearPlatform) {
   const SimRunResult free_air = runSimulation(cfg);
   EXPECT_NEAR(free_air.max_translation_error, 133e-3, 1e-3);
 }
+
+TEST(SimClosedLoop, ARobotErrorFreezesTheController) {
+  // The Meca500 reports a motion error on its control port: the driver
+  // sees it in the reply stream, the supervisor freezes, the arm is at rest.
+  SimRunConfig cfg;
+  cfg.duration = 5.0;
+  cfg.arm_error_at = 2.0;
+  const SimRunResult r = runSimulation(cfg);
+  EXPECT_EQ(r.verdict, Verdict::kFreeze);
+  EXPECT_EQ(r.reason, FreezeReason::kArmError);
+  EXPECT_GE(r.freeze_time, 2.0);
+  EXPECT_LE(r.freeze_time, 2.0 + 0.0201);
+  EXPECT_LT(r.max_joint_speed_after_freeze, 1e-6);
+}

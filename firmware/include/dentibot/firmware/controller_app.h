@@ -37,6 +37,7 @@ enum class FreezeReason : std::uint8_t {
   kNone = 0,
   kStalePtm,        // no fresh string lengths for more than max_data_age
   kStaleArm,
+  kArmError,        // the arm reports an error, or its connection failed
   kStaleWrench,
   kWrenchDevice,    // board status word error or saturated gauge
   kPtmSolver,       // forward kinematics not converged
@@ -119,6 +120,7 @@ class ControllerApp {
   bool strings_valid_ = false;
   std::int64_t last_string_ns_ = 0;
   std::int64_t last_joint_ns_ = 0;
+  bool have_joints_ = false;
   bool have_strings_ = false;
 
   hal::WrenchSample wrench_sample_;

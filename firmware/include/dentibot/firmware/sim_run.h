@@ -41,6 +41,7 @@ struct SimRunConfig {
   bool admittance_deadband = true;         // false: the published admittance without the input dead-band
   double open_pot_at = -1.0;      // s: string pot open_pot_channel reads open from then on (-1: never)
   int open_pot_channel = 0;
+  double arm_error_at = -1.0;     // s: the robot reports a motion error then (-1: never)
   std::FILE* trace_csv = nullptr;  // per-tick trace (deterministic)
   std::FILE* progress = nullptr;   // a progress line at most every 0.3 s of wall time
 };

@@ -33,6 +33,8 @@ class ArmPlant {
   void command(const control::JointVector& qdot, double t);
   // Advance the plant by dt to time t + dt.
   void step(double t, double dt);
+  // The robot's SetVelTimeout.
+  void setVelocityTimeout(double seconds) { config_.velocity_timeout = seconds; }
 
   const control::JointVector& q() const { return q_; }            // true joint positions
   const control::JointVector& qdot() const { return qdot_; }      // true joint velocities

@@ -10,10 +10,11 @@
 #include <cstdint>
 
 #include "dentibot/control/system_geometry.h"
-#include "dentibot/hal/arm_port.h"
 #include "dentibot/sim/arm_plant.h"
 #include "dentibot/sim/ati_board.h"
 #include "dentibot/sim/file_contact.h"
+#include "dentibot/sim/meca500_emulator.h"
+#include "dentibot/sim/sim_message_link.h"
 #include "dentibot/sim/sim_can.h"
 #include "dentibot/sim/patient_motion.h"
 #include "dentibot/sim/simulated_clock.h"
@@ -42,6 +43,7 @@ struct PlantConfig {
   // The canal in the tooth ({P}, geometry.T_A_P); none: the file in free air.
   const CanalModel* canal = nullptr;
   EndoFile file;
+  Meca500EmulatorConfig meca;
   double dt = 1e-3;                          // s, plant step
 };
 
@@ -67,6 +69,10 @@ class Plant final : public Steppable {
   StringPotAdc& adc() { return adc_; }
   AtiBoard& atiBoard() { return board_; }
   hal::CanBus& canHostSide() { return can_.hostSide(); }
+  // The Meca500's control connection, controller side; the robot's end.
+  hal::MessageChannel& armChannelHostSide() { return arm_link_.hostSide(); }
+  SimMessageLink& armLink() { return arm_link_; }
+  Meca500Emulator& meca() { return meca_; }
   // The true wrench on the transducer (about the origin of {S}, in {S}) at
   // arm orientation R_G_R with no contact: the handpiece's weight.
   control::Wrench gravityWrenchAt(const control::Mat3& R_G_R) const;
@@ -100,24 +106,12 @@ class Plant final : public Steppable {
   PlantTime time_{t_ns_};
   SimCanLink can_{time_};
   AtiBoard board_;
+  SimMessageLink arm_link_;
+  Meca500Emulator meca_;
   CanalProfile profile_;
   FileContact contact_;
   double prev_tip_depth_ = 0.0;
   std::int64_t steps_ = 0;
-};
-
-// hal::ArmPort on the plant: encoder readings in, joint velocity commands out.
-class SimArmPort final : public hal::ArmPort {
- public:
-  SimArmPort(Plant& plant, const hal::Clock& clock) : plant_(plant), clock_(clock) {}
-  bool readJoints(hal::JointSample& sample) override;
-  bool commandJointVelocity(const std::array<double, 6>& qdot_rad_s) override;
-  bool stop() override;
-
- private:
-  Plant& plant_;
-  const hal::Clock& clock_;
-  std::uint32_t sequence_ = 0;
 };
 
 }  // namespace dentibot::sim

@@ -1,0 +1,152 @@
+// The Meca500 driver over a real TCP connection on the loopback interface,
+// against the emulated robot served by a thread in real time: the same
+// bring-up, streaming, error and disconnect paths as on the robot's port.
+// Tolerances are loose on purpose: the two threads share a loaded machine.
+#include <gtest/gtest.h>
+
+#include <atomic>
+#include <cmath>
+#include <cstring>
+#include <thread>
+
+#include "dentibot/drivers/meca500_driver.h"
+#include "dentibot/drivers/tcp_message_channel.h"
+#include "dentibot/firmware/monotonic_clock.h"
+#include "dentibot/sim/meca500_emulator.h"
+
+using namespace dentibot;
+using drivers::Meca500State;
+
+namespace {
+
+// The robot's side: accepts one client, then steps the arm and the
+// emulator every millisecond of real time until told to hang up.
+class EmulatedRobotServer {
+ public:
+  EmulatedRobotServer() {
+    ok_ = listener_.listenOn("127.0.0.1", 0);
+    if (ok_) thread_ = std::thread([this] { serve(); });
+  }
+  ~EmulatedRobotServer() {
+    hang_up = true;
+    if (thread_.joinable()) thread_.join();
+  }
+  bool ok() const { return ok_; }
+  std::uint16_t port() const { return listener_.port(); }
+  std::atomic<bool> hang_up{false};
+  std::atomic<bool> inject_error{false};
+  std::atomic<bool> served{false};
+
+ private:
+  void serve() {
+    const int fd = listener_.accept(2'000'000'000);
+    if (fd < 0) return;
+    drivers::TcpMessageChannel channel(fd);
+    sim::ArmPlant arm(sim::ArmPlantConfig{}, control::JointVector::Zero());
+    sim::Meca500EmulatorConfig ec;
+    ec.activation_time = 0.05;
+    ec.homing_time = 0.1;
+    sim::Meca500Emulator robot(channel, arm, ec);
+    firmware::MonotonicClock clock;
+    const hal::TimeNs t0 = clock.now();
+    hal::TimeNs wake = t0;
+    double t_prev = 0.0;
+    served = true;
+    while (!hang_up && channel.connected()) {
+      wake += 1'000'000;
+      clock.sleepUntil(wake);
+      const double t = static_cast<double>(clock.now() - t0) * 1e-9;
+      arm.step(t_prev, t - t_prev);
+      t_prev = t;
+      if (inject_error.exchange(false)) robot.injectError(t);
+      robot.step(t);
+    }
+    channel.close();
+  }
+  drivers::TcpListener listener_;
+  std::thread thread_;
+  bool ok_ = false;
+};
+
+}  // namespace
+
+TEST(Meca500OverTcp, BringUpStreamingErrorAndHangUp) {
+  EmulatedRobotServer server;
+  ASSERT_TRUE(server.ok());
+  drivers::TcpMessageChannel channel;
+  ASSERT_TRUE(channel.connectTo("127.0.0.1", server.port(), 1'000'000'000));
+  firmware::MonotonicClock clock;
+  drivers::Meca500Driver driver(channel, clock);
+  hal::JointSample s;
+  hal::TimeNs wake = clock.now();
+  auto tick = [&](const std::array<double, 6>* qdot) {
+    wake += 10'000'000;
+    clock.sleepUntil(wake);
+    driver.readJoints(s);
+    if (qdot != nullptr) driver.commandJointVelocity(*qdot);
+  };
+  // Bring-up from cold: activation and homing take 0.15 s on this robot.
+  for (int k = 0; k < 300 && driver.state() != Meca500State::kRun; ++k) tick(nullptr);
+  ASSERT_EQ(driver.state(), Meca500State::kRun) << drivers::toString(driver.state());
+  for (int k = 0; k < 5; ++k) tick(nullptr);
+  EXPECT_EQ(s.health.status, hal::DeviceStatus::kOk);
+  EXPECT_TRUE(s.status.activated && s.status.homed);
+  // 0.5 s of 0.2 rad/s on joint 1: about 0.1 rad less the lag and delays.
+  const double q0 = s.q_rad[0];
+  const std::array<double, 6> qdot{0.2, 0, 0, 0, 0, 0};
+  for (int k = 0; k < 50; ++k) tick(&qdot);
+  for (int k = 0; k < 20; ++k) tick(nullptr);  // the robot's velocity timeout stops it
+  const double moved = s.q_rad[0] - q0;
+  EXPECT_GT(moved, 0.05);
+  EXPECT_LT(moved, 0.12);
+  EXPECT_EQ(driver.counters().malformed, 0u);
+  EXPECT_GT(driver.counters().joint_records, 50u);
+  // A motion error on the robot: motion refused until reset.
+  server.inject_error = true;
+  for (int k = 0; k < 100 && driver.state() != Meca500State::kError; ++k) tick(nullptr);
+  ASSERT_EQ(driver.state(), Meca500State::kError);
+  EXPECT_EQ(s.health.status, hal::DeviceStatus::kDeviceError);
+  EXPECT_FALSE(driver.commandJointVelocity(qdot));
+  ASSERT_TRUE(driver.resetError());
+  for (int k = 0; k < 100 && driver.state() != Meca500State::kRun; ++k) tick(nullptr);
+  EXPECT_EQ(driver.state(), Meca500State::kRun);
+  // The robot hangs up: the driver fails, its joints report a transport error.
+  server.hang_up = true;
+  for (int k = 0; k < 100 && driver.state() != Meca500State::kFailed; ++k) tick(nullptr);
+  EXPECT_EQ(driver.state(), Meca500State::kFailed);
+  EXPECT_EQ(s.health.status, hal::DeviceStatus::kTransportError);
+}
+
+TEST(Meca500OverTcp, MessagesSplitAcrossSegmentsAndOverlongOnesAreFramed) {
+  drivers::TcpListener listener;
+  ASSERT_TRUE(listener.listenOn("127.0.0.1", 0));
+  drivers::TcpMessageChannel client;
+  ASSERT_TRUE(client.connectTo("127.0.0.1", listener.port(), 1'000'000'000));
+  const int fd = listener.accept(1'000'000'000);
+  ASSERT_GE(fd, 0);
+  drivers::TcpMessageChannel server(fd);
+  firmware::MonotonicClock clock;
+  char buf[64];
+  std::size_t n = 0;
+  // Three messages in one send, one split across two; a newline also ends one.
+  ASSERT_EQ(client.send("A", 1), hal::ChannelResult::kOk);
+  const char two[] = "BB\0CCC\nDD";
+  ASSERT_EQ(client.send(two, sizeof two - 1), hal::ChannelResult::kOk);  // the NUL after DD comes from send
+  const char* expect[] = {"A", "BB", "CCC", "DD"};
+  for (const char* e : expect) {
+    ASSERT_EQ(server.receive(buf, sizeof buf, n, clock.now() + 1'000'000'000), hal::ChannelResult::kOk);
+    EXPECT_STREQ(buf, e);
+  }
+  // Longer than the caller's buffer: reported, then the next one is intact.
+  char big[200];
+  std::memset(big, 'x', sizeof big);
+  ASSERT_EQ(client.send(big, sizeof big), hal::ChannelResult::kOk);
+  ASSERT_EQ(client.send("E", 1), hal::ChannelResult::kOk);
+  EXPECT_EQ(server.receive(buf, sizeof buf, n, clock.now() + 1'000'000'000), hal::ChannelResult::kOverflow);
+  ASSERT_EQ(server.receive(buf, sizeof buf, n, clock.now() + 1'000'000'000), hal::ChannelResult::kOk);
+  EXPECT_STREQ(buf, "E");
+  // Nothing more: a timeout at the deadline; the peer closing: closed.
+  EXPECT_EQ(server.receive(buf, sizeof buf, n, clock.now() + 20'000'000), hal::ChannelResult::kTimeout);
+  client.close();
+  EXPECT_EQ(server.receive(buf, sizeof buf, n, clock.now() + 1'000'000'000), hal::ChannelResult::kClosed);
+}
