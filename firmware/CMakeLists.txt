@@ -6,7 +6,7 @@ add_library(dentibot_firmware STATIC
 )
 add_library(dentibot::firmware ALIAS dentibot_firmware)
 target_include_directories(dentibot_firmware PUBLIC include)
-target_link_libraries(dentibot_firmware PUBLIC dentibot::control dentibot::sim dentibot::hal dentibot::drivers)
+target_link_libraries(dentibot_firmware PUBLIC dentibot::fsm dentibot::control dentibot::sim dentibot::hal dentibot::drivers)
 dentibot_product_target(dentibot_firmware)
 
 add_executable(dentibot src/main.cpp)

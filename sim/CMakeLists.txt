@@ -8,6 +8,7 @@ add_library(dentibot_sim STATIC
   src/ati_board.cpp
   src/canal_model.cpp
   src/file_contact.cpp
+  src/file_cutting.cpp
   src/sim_message_link.cpp
   src/meca500_emulator.cpp
 )

@@ -6,31 +6,16 @@ namespace dentibot::firmware {
 
 using namespace control;
 
-const char* toString(FreezeReason r) {
-  switch (r) {
-    case FreezeReason::kNone: return "none";
-    case FreezeReason::kStalePtm: return "stale-ptm";
-    case FreezeReason::kStaleArm: return "stale-arm";
-    case FreezeReason::kArmError: return "arm-error";
-    case FreezeReason::kStaleWrench: return "stale-wrench";
-    case FreezeReason::kWrenchDevice: return "wrench-device";
-    case FreezeReason::kPtmSolver: return "ptm-solver";
-    case FreezeReason::kPtmDevice: return "ptm-device";
-    case FreezeReason::kNonFiniteCommand: return "non-finite-command";
-    case FreezeReason::kTimingFault: return "timing-fault";
-  }
-  return "unknown";
-}
-
 ControllerApp::ControllerApp(const ControllerDevices& devices, const ControllerConfig& config)
     : dev_(devices),
       cfg_(config),
       kin_(config.arm),
       ptm_(ptmPublishedGeometry(), PtmSolver::strokeAt(ptmPublishedGeometry(), ptmNominalPose(), 0.019), config.ptm),
-      ptm_pose_(poseFromTransform(ptmNominalPose())) {}
+      ptm_pose_(poseFromTransform(ptmNominalPose())),
+      patient_speed_(static_cast<int>(std::lround(config.patient_speed_window / config.params.inner_period))) {}
 
 void ControllerApp::freeze(FreezeReason r) {
-  if (verdict_ == Verdict::kFreeze) return;  // first cause is kept
+  if (verdict_ == Verdict::kFreeze) return;  // latched; the first cause is kept
   verdict_ = Verdict::kFreeze;
   reason_ = r;
 }
@@ -48,7 +33,7 @@ void ControllerApp::runTask(TaskId task, std::uint64_t tick, std::int64_t now_ns
 }
 
 void ControllerApp::onTimingFaults(const TimingFaults& faults) {
-  if (faults.any()) freeze(FreezeReason::kTimingFault);
+  if (faults.any()) timing_fault_ = true;
 }
 
 void ControllerApp::sample(std::int64_t now_ns) {
@@ -87,11 +72,17 @@ void ControllerApp::estimate() {
   if (!have_strings_ || !strings_valid_) return;
   StringLengths l;
   for (int i = 0; i < kPtmStrings; ++i) l[i] = strings_.length_m[static_cast<std::size_t>(i)];
+  stroke_margin_ = 1.0;
+  for (int i = 0; i < kPtmStrings; ++i) {
+    stroke_margin_ = std::fmin(stroke_margin_, ptm_.stroke().half_stroke - std::fabs(l[i] - ptm_.stroke().nominal_length[i]));
+  }
   ptm_solution_ = ptm_.forwardKinematics(l, ptm_pose_);
   if (ptm_solution_.ok()) {
     ptm_pose_ = ptm_solution_.pose;
     T_F_P_meas_ = cfg_.geometry.toothInFile(transformFromPose(ptm_pose_));
     have_estimate_ = true;
+    // The tooth in the world, for the patient's speed.
+    if (have_joints_) patient_speed_.push(arm_state_.T_G_R * cfg_.geometry.T_R_F * T_F_P_meas_);
     if (!have_desired_) {  // p_d: recorded when the automated procedure starts
       T_F_P_desired_ = T_F_P_meas_;
       have_desired_ = true;
@@ -102,22 +93,33 @@ void ControllerApp::estimate() {
 }
 
 void ControllerApp::supervise(std::int64_t now_ns) {
-  // The arm connects and configures itself first; from its first sample
-  // on it must stay fresh and free of errors.
-  if (have_joints_ && now_ns - last_joint_ns_ > cfg_.max_data_age_ns) freeze(FreezeReason::kStaleArm);
-  if (have_joints_ && joints_.health.status == hal::DeviceStatus::kDeviceError) freeze(FreezeReason::kArmError);
-  if (have_joints_ && joints_.health.status == hal::DeviceStatus::kTransportError) freeze(FreezeReason::kArmError);
+  fsm::SupervisorInputs in;
+  in.arm = {true, have_joints_,
+            joints_.health.status != hal::DeviceStatus::kDeviceError &&
+                joints_.health.status != hal::DeviceStatus::kTransportError,
+            now_ns - last_joint_ns_};
+  in.wrench = {true, have_wrench_, wrench_valid_, now_ns - last_wrench_ns_};
   // Schemes (a) and (b) run without the PTM (SPEC 7): its readings neither
   // steer nor stop them.
-  if (usesPtm()) {
-    if (!strings_valid_) freeze(FreezeReason::kPtmDevice);
-    if (now_ns - last_string_ns_ > cfg_.max_data_age_ns) freeze(FreezeReason::kStalePtm);
-    if (have_strings_ && strings_valid_ && !ptm_solution_.ok()) freeze(FreezeReason::kPtmSolver);
+  in.ptm = {usesPtm(), have_strings_ || !strings_valid_, strings_valid_, now_ns - last_string_ns_};
+  in.ptm_solution_ok = !(have_strings_ && strings_valid_) || ptm_solution_.ok();
+  in.measurements_finite = wrench_F_.vector().allFinite() && T_F_P_meas_.t.allFinite() && T_F_P_meas_.R.allFinite();
+  in.command_finite = last_command_finite_;
+  in.command_speed_ratio = last_command_speed_ratio_;
+  in.timing_fault = timing_fault_;
+  in.apical_force = -wrench_F_.f.z();  // the tissue pushes the file back along -z of {F}
+  in.axial_torque = std::fabs(wrench_F_.tau.z());
+  in.patient_speed_valid = usesPtm() && patient_speed_.valid();
+  in.patient_speed = patient_speed_.linearSpeed(cfg_.params.inner_period);
+  in.patient_angular_speed = patient_speed_.angularSpeed(cfg_.params.inner_period);
+  in.stroke_margin = stroke_margin_;
+  const fsm::SupervisorVerdict v = fsm::supervise(cfg_.supervisor, in);
+  last_check_ = v;
+  if (v.verdict == Verdict::kFreeze) freeze(v.reason);
+  if (verdict_ != Verdict::kFreeze) {
+    verdict_ = v.verdict;
+    reason_ = v.reason;
   }
-  // The wrench sensor configures itself over the bus first; from its first
-  // sample on, it must stay fresh and healthy.
-  if (have_wrench_ && !wrench_valid_) freeze(FreezeReason::kWrenchDevice);
-  if (have_wrench_ && now_ns - last_wrench_ns_ > cfg_.max_data_age_ns) freeze(FreezeReason::kStaleWrench);
 }
 
 void ControllerApp::decide() {
@@ -128,14 +130,23 @@ void ControllerApp::control() {
   command_ready_ = false;
   // Motion starts once every sensor has delivered.
   if ((usesPtm() && !have_estimate_) || !have_joints_ || !have_wrench_ || verdict_ == Verdict::kFreeze) return;
-  const Twist twist_F = innerLoopStep(cfg_.params, cfg_.scheme, InnerLoopInputs{T_F_P_meas_, T_F_P_desired_}, hybrid_);
+  // HRC (the supervisor's verdict): admittance only, the dentist guides the arm.
+  const ControlScheme scheme = verdict_ == Verdict::kHrc ? ControlScheme::kAdmittanceOnly : cfg_.scheme;
+  const Twist twist_F = innerLoopStep(cfg_.params, scheme, InnerLoopInputs{T_F_P_meas_, T_F_P_desired_}, hybrid_);
   const JointVelocitySolution js =
       dampedInverse(arm_state_.J_G_R, flangeTwistFromFileTwist(twist_F, arm_state_.T_G_R, cfg_.geometry.T_R_F), cfg_.dls);
   const SanitizedCommand s =
       sanitizeJointVelocity(js.qdot, qdot_prev_, cfg_.arm, cfg_.sanitizer, cfg_.params.inner_period);
   if (s.non_finite) freeze(FreezeReason::kNonFiniteCommand);
   qdot_cmd_ = s.qdot;
-  command_ready_ = verdict_ == Verdict::kOk;
+  command_ready_ = verdict_ != Verdict::kFreeze;
+  // Command sanity for the next supervision: finite, within the arm's speed limits.
+  last_command_finite_ = qdot_cmd_.allFinite();
+  last_command_speed_ratio_ = 0.0;
+  for (int i = 0; i < kArmJoints; ++i) {
+    const double limit = cfg_.arm.limits[static_cast<std::size_t>(i)].max_speed;
+    last_command_speed_ratio_ = std::fmax(last_command_speed_ratio_, std::fabs(qdot_cmd_[i]) / limit);
+  }
   record_.twist_F = twist_F.vector();
   record_.condition = js.condition;
   record_.rate_limited = s.rate_limited;

@@ -33,11 +33,16 @@ const char* kUsage =
     "  --sensors MODE    realistic (default) | ideal (no quantisation, noise or arm errors)\n"
     "  --canal MODEL     none (default: file in free air) | A1..A5 | B1..B5 | L1 (straight hole of\n"
     "                    the 1-D platform): the file sits in that canal\n"
+    "  --canal-file PATH the first canal model in PATH (format: docs/canal-models.md)\n"
     "  --depth MM        insertion depth of the file tip in the canal (default 6)\n"
     "  --kf N_PER_MM     flexibility compensator gain k_f on x and y (default 0.8, as published)\n"
     "  --ka K            admittance gain k_a on x and y (default 0.8, as published)\n"
+    "  --file SIZE       SX | S1 | S2 | F1 | F2 | F3 (default: a generic 0.3 -> 1.2 mm file)\n"
+    "  --spin RPM        constant handpiece speed, + cutting direction (default 0: not rotating)\n"
     "  --deadband on|off admittance input dead-band (default on; off: the published filter alone)\n"
     "  --out DIR         write DIR/trace.csv (per tick), DIR/summary.csv and DIR/summary.md\n"
+    "  --speed-check on|off  the supervisor's S3 patient-speed freeze (default off: the SPEC 11\n"
+    "                    runs' 2.5 mm/s mean speed peaks above the limit by design)\n"
     "Exit status: 0 when the run ends without a FREEZE, 1 after a FREEZE, 2 on bad usage.\n";
 
 int usageError(const char* msg, const char* arg) {
@@ -82,7 +87,7 @@ void writeSummary(std::FILE* csv, std::FILE* md, const firmware::SimRunConfig& c
                  static_cast<unsigned long long>(r.ticks), r.rms_translation_error * 1e3,
                  r.max_translation_error * 1e3, control::radToDeg(r.rms_rotation_error),
                  control::radToDeg(r.max_rotation_error), r.predicted_lag_error * 1e3, r.ptm_failures,
-                 r.verdict == firmware::Verdict::kOk ? "ok" : "freeze", firmware::toString(r.reason), r.freeze_time,
+                 firmware::toString(r.verdict), firmware::toString(r.reason), r.freeze_time,
                  r.executive.tick_overruns, r.executive.slips, task_overruns,
                  static_cast<unsigned long long>(r.telemetry_dropped), r.wall_seconds, sim_s / r.wall_seconds);
   }
@@ -107,8 +112,13 @@ void writeSummary(std::FILE* csv, std::FILE* md, const firmware::SimRunConfig& c
                  r.mean_abs_wrench[0], r.mean_abs_wrench[1], r.mean_abs_wrench[2], r.mean_abs_wrench[3] * 1e3,
                  r.mean_abs_wrench[4] * 1e3, r.mean_abs_wrench[5] * 1e3);
     std::fprintf(f, "| PTM solves not converged | %u |\n", r.ptm_failures);
-    std::fprintf(f, "| verdict | %s%s%s |\n", r.verdict == firmware::Verdict::kOk ? "ok" : "FREEZE: ",
-                 r.verdict == firmware::Verdict::kOk ? "" : firmware::toString(r.reason), "");
+    std::fprintf(f, "| verdict at the end | %s (%s) |\n", firmware::toString(r.verdict), firmware::toString(r.reason));
+    std::fprintf(f, "| ticks with an HRC verdict | %llu |\n", static_cast<unsigned long long>(r.hrc_ticks));
+    std::fprintf(f, "| file | %s, %.0f rpm; fractured %s, ledge %s; %.4f mm^3 cut; max |cutting torque| %.3f mN*m |\n",
+                 c.file_size != nullptr ? c.file_size->name : "generic", c.file_speed_rpm, r.file_fractured ? "yes" : "no",
+                 r.ledge ? "yes" : "no", r.removed_volume * 1e9, r.max_abs_cutting_torque * 1e3);
+    std::fprintf(f, "| max patient speed estimate (supervisor, %.1f s window) | %.3f mm/s, %.3f deg/s |\n", 1.0,
+                 r.max_patient_speed_estimate * 1e3, control::radToDeg(r.max_patient_angular_speed_estimate));
     std::fprintf(f, "| executive | %u tick overruns, %u slips |\n", r.executive.tick_overruns, r.executive.slips);
     std::fprintf(f, "| wall clock | %.2f s (%.0f x real time) |\n", r.wall_seconds, sim_s / r.wall_seconds);
   }
@@ -155,6 +165,14 @@ int main(int argc, char** argv) {
       } else {
         return usageError("scheme must be a, b or c, not ", v);
       }
+    } else if (std::strcmp(a, "--speed-check") == 0) {
+      if (std::strcmp(v, "on") == 0) {
+        cfg.patient_speed_check = true;
+      } else if (std::strcmp(v, "off") == 0) {
+        cfg.patient_speed_check = false;
+      } else {
+        return usageError("speed-check must be on or off, not ", v);
+      }
     } else if (std::strcmp(a, "--deadband") == 0) {
       if (std::strcmp(v, "on") == 0) {
         cfg.admittance_deadband = true;
@@ -169,6 +187,28 @@ int main(int argc, char** argv) {
       } else if ((cfg.canal = sim::findCanalModel(v)) == nullptr) {
         return usageError("unknown canal model ", v);
       }
+    } else if (std::strcmp(a, "--canal-file") == 0) {
+      // The first model line of a file in the CT pipeline's format (docs/canal-models.md).
+      static sim::CanalModel loaded;
+      std::FILE* in = std::fopen(v, "r");
+      if (in == nullptr) return usageError("cannot read ", v);
+      char line[1024];
+      bool found = false;
+      while (!found && std::fgets(line, sizeof line, in) != nullptr) {
+        const char* p = line;
+        while (*p == ' ' || *p == '\t') ++p;
+        if (*p == '#' || *p == '\n' || *p == '\0') continue;
+        if (!sim::parseCanalModel(line, loaded)) {
+          std::fclose(in);
+          return usageError("malformed canal model line in ", v);
+        }
+        found = true;
+      }
+      std::fclose(in);
+      if (!found) return usageError("no canal model in ", v);
+      cfg.canal = &loaded;
+    } else if (std::strcmp(a, "--file") == 0) {
+      if ((cfg.file_size = sim::findFileSize(v)) == nullptr) return usageError("unknown file size ", v);
     } else if (std::strcmp(a, "--sensors") == 0) {
       if (std::strcmp(v, "ideal") == 0) {
         cfg.sensors = firmware::SensorRealism::kIdeal;
@@ -183,6 +223,8 @@ int main(int argc, char** argv) {
       cfg.patient_speed = x * 1e-3;
     } else if (std::strcmp(a, "--kf") == 0 && x >= 0 && x <= 10) {
       cfg.k_f = x * 1e3;
+    } else if (std::strcmp(a, "--spin") == 0 && x >= -1000 && x <= 1000) {
+      cfg.file_speed_rpm = x;
     } else if (std::strcmp(a, "--ka") == 0 && x >= 0 && x <= 10) {
       cfg.k_a_lateral = x;
     } else if (std::strcmp(a, "--depth") == 0 && x >= 0 && x <= 15) {
@@ -221,5 +263,5 @@ int main(int argc, char** argv) {
   for (std::FILE* f : {trace, csv, md})
     if (f != nullptr) std::fclose(f);
   if (out_dir != nullptr) std::printf("\nwrote %s/trace.csv, summary.csv, summary.md\n", out_dir);
-  return r.verdict == firmware::Verdict::kOk ? 0 : 1;
+  return r.verdict == firmware::Verdict::kFreeze ? 1 : 0;
 }

@@ -88,6 +88,7 @@ SimRunResult runSimulation(const SimRunConfig& cfg) {
     pc.geometry = nominalSystemGeometry(cfg.insertion_depth);
     pc.canal = cfg.canal;
   }
+  pc.file_size = cfg.file_size;
   switch (cfg.scenario) {
     case Scenario::kStatic: pc.motion = sim::PatientMotionKind::kStatic; break;
     case Scenario::kAlignmentCircle: pc.motion = sim::PatientMotionKind::kSlantedCircle; break;
@@ -112,6 +113,7 @@ SimRunResult runSimulation(const SimRunConfig& cfg) {
     pc.ati.gauge_bias = {180, -240, 95, -60, 310, -150};
   }
   sim::Plant plant(pc);
+  plant.setFileSpeed(cfg.file_speed_rpm * 2.0 * kPi / 60.0);
   sim::SimulatedClock clock(plant);
 
   // --- Devices through the HAL, the real pot driver on the simulated ADC.
@@ -151,7 +153,8 @@ SimRunResult runSimulation(const SimRunConfig& cfg) {
     if (id.ok()) cc.gravity = id.params;
   }
   cc.params.inner_period = period;
-  cc.max_data_age_ns = static_cast<std::int64_t>(std::llround(2 * period * 1e9));
+  cc.supervisor.max_data_age_ns = static_cast<std::int64_t>(std::llround(2 * period * 1e9));
+  cc.supervisor.check_patient_speed = cfg.patient_speed_check;
   ControllerApp app(ControllerDevices{arm_port, pots, wrench, ring}, cc);
   ExecutiveConfig ec;
   ec.period_ns = static_cast<std::int64_t>(std::llround(period * 1e9));
@@ -192,6 +195,10 @@ SimRunResult runSimulation(const SimRunConfig& cfg) {
     res.max_rotation_error = std::fmax(res.max_rotation_error, er);
     ++res.ticks;
     if (r.verdict == Verdict::kFreeze && res.freeze_time < 0) res.freeze_time = static_cast<double>(r.t_ns) * 1e-9;
+    if (r.verdict == Verdict::kHrc) ++res.hrc_ticks;
+    res.max_abs_cutting_torque = std::fmax(res.max_abs_cutting_torque, std::fabs(plant.cutting().torque));
+    res.max_patient_speed_estimate = std::fmax(res.max_patient_speed_estimate, app.patientSpeed());
+    res.max_patient_angular_speed_estimate = std::fmax(res.max_patient_angular_speed_estimate, app.patientAngularSpeed());
     if (static_cast<double>(r.t_ns) * 1e-9 > 0.5) {  // after the sensor's start-up
       res.max_free_air_force = std::fmax(res.max_free_air_force, r.wrench_F.head<3>().norm());
       res.max_free_air_torque = std::fmax(res.max_free_air_torque, r.wrench_F.tail<3>().norm());
@@ -202,8 +209,7 @@ SimRunResult runSimulation(const SimRunConfig& cfg) {
     }
     if (cfg.trace_csv != nullptr) {
       std::FILE* f = cfg.trace_csv;
-      std::fprintf(f, "%.4f,%s,%s,%s,%u", static_cast<double>(r.t_ns) * 1e-9, r.verdict == Verdict::kOk ? "ok" : "freeze",
-                   toString(r.reason), toString(static_cast<PtmStatus>(r.ptm_status)), unsigned(r.ptm_iterations));
+      std::fprintf(f, "%.4f,%s,%s,%s,%u", static_cast<double>(r.t_ns) * 1e-9, toString(r.verdict), toString(r.reason), toString(static_cast<PtmStatus>(r.ptm_status)), unsigned(r.ptm_iterations));
       for (int i = 0; i < 6; ++i) std::fprintf(f, ",%.5f", i < 3 ? e[i] * 1e3 : radToDeg(e[i]));
       for (int i = 0; i < 6; ++i) std::fprintf(f, ",%.5f", i < 3 ? r.error[i] * 1e3 : radToDeg(r.error[i]));
       for (int i = 0; i < 6; ++i) std::fprintf(f, ",%.5f", i < 3 ? r.twist_F[i] * 1e3 : radToDeg(r.twist_F[i]));
@@ -218,7 +224,7 @@ SimRunResult runSimulation(const SimRunConfig& cfg) {
       if (now - last_progress > std::chrono::milliseconds(300) || k + 1 == ticks) {
         last_progress = now;
         std::fprintf(cfg.progress, "  t %7.2f s  %-6s  tracking error %.3f mm %.3f deg  PTM %s\n",
-                     static_cast<double>(r.t_ns) * 1e-9, r.verdict == Verdict::kOk ? "ok" : "FREEZE", et * 1e3,
+                     static_cast<double>(r.t_ns) * 1e-9, toString(r.verdict), et * 1e3,
                      radToDeg(er), toString(static_cast<PtmStatus>(r.ptm_status)));
         std::fflush(cfg.progress);
       }
@@ -232,6 +238,9 @@ SimRunResult runSimulation(const SimRunConfig& cfg) {
       res.mean_abs_wrench[i] = sum_abs_w[i] / static_cast<double>(res.ticks);
     }
   }
+  res.file_fractured = plant.shaping().fractured();
+  res.ledge = plant.shaping().ledge();
+  res.removed_volume = plant.shaping().volume() - plant.shaping().initialVolume();
   res.ptm_failures = app.ptmFailures();
   res.verdict = app.verdict();
   res.reason = app.freezeReason();

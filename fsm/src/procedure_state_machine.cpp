@@ -17,6 +17,15 @@ const char* toString(ProcedureState s) {
   return "unknown";
 }
 
+const char* toString(SafetyVerdict v) {
+  switch (v) {
+    case SafetyVerdict::kOk: return "ok";
+    case SafetyVerdict::kHrc: return "hrc";
+    case SafetyVerdict::kFreeze: return "freeze";
+  }
+  return "unknown";
+}
+
 const char* toString(Transition t) {
   switch (t) {
     case Transition::kNone: return "none";

@@ -9,6 +9,7 @@ using namespace control;
 
 double EndoFile::radiusAt(double s) const {
   const double f = std::clamp(s / working_length, 0.0, 1.0);
+  if (taper >= 0.0) return 0.5 * std::fmin(base_diameter, tip_diameter + taper * (1.0 - f) * working_length);
   return 0.5 * (base_diameter + f * (tip_diameter - base_diameter));
 }
 
@@ -42,7 +43,9 @@ FileContact fileCanalContact(const CanalProfile& canal, const EndoFile& file, co
     if (p.z() <= 0.0 || p.z() > canal.apexDepth()) continue;  // outside the tooth or past the apex
     const Vec3 c = canal.canal().centre(p.z());
     Vec3 off(p.x() - c.x(), p.y() - c.y(), 0.0);
-    const double gap = canal.radiusAtDepth(p.z()) - file.radiusAt(si);
+    // Where the file is wider than the canal it is held all around
+    // (file_cutting.h); sideways it is then held at the path.
+    const double gap = std::fmax(0.0, canal.radiusAtDepth(p.z()) - file.radiusAt(si));
     const double r = off.norm();
     if (r <= gap || r < 1e-12) continue;
     const auto k = static_cast<std::size_t>(m);
@@ -79,12 +82,12 @@ FileContact fileCanalContact(const CanalProfile& canal, const EndoFile& file, co
     out.wrench_F.f += F_F;
     out.wrench_F.tau += Vec3(0, 0, s[k]).cross(F_F);
     out.tip_deflection_F += G(file.working_length, s[k]) * F_F;
+    if (idx[k] == kStations - 1) out.tip_force = f[k];
   }
   // Axial friction on the file, along -z_F when it slides towards the tip.
   double normal = 0.0;
   for (int i = 0; i < m; ++i) normal += f[static_cast<std::size_t>(i)];
   out.wrench_F.f.z() += -file.friction * normal * std::tanh(axial_velocity / file.slip_velocity);
-  (void)idx;
   return out;
 }
 

@@ -32,7 +32,20 @@ Plant::Plant(const PlantConfig& config)
       adc_(config.adc),
       board_(can_.deviceSide(), config.ati),
       meca_(arm_link_.deviceSide(), arm_, config.meca),
-      profile_(config.canal != nullptr ? *config.canal : CanalModel{}) {
+      profile_(config.canal != nullptr ? *config.canal : CanalModel{}),
+      shaping_(profile_, config.cutting) {
+  if (config_.file_size != nullptr) {
+    size_ = *config_.file_size;
+    config_.file.tip_diameter = size_.tip_diameter;
+    config_.file.taper = size_.taper;
+    config_.file.base_diameter = size_.max_diameter;
+  } else {
+    // The generic file of EndoFile: linear from the tip to the base.
+    size_.tip_diameter = config_.file.tip_diameter;
+    size_.max_diameter = config_.file.base_diameter;
+    size_.taper = (config_.file.base_diameter - config_.file.tip_diameter) / config_.file.working_length;
+  }
+  size_.working_length = config_.file.working_length;
   T_G_A0_ = kin_.forward(config_.q0) * config_.geometry.T_R_B * config_.T_B_A_start;
   sampleSensors();
 }
@@ -84,6 +97,10 @@ void Plant::sampleSensors() {
     const double v_axial = steps_ > 0 ? (tip_P.z() - prev_tip_depth_) / config_.dt : 0.0;
     prev_tip_depth_ = tip_P.z();
     contact_ = fileCanalContact(profile_, config_.file, T_P_F, v_axial);
+    cutting_ = shaping_.step(size_, T_P_F, file_speed_, v_axial, contact_.tip_force, config_.dt);
+    if (shaping_.fractured()) contact_ = FileContact{};  // the stump no longer reaches the wall
+    contact_.wrench_F.f.z() += cutting_.axial_force;
+    contact_.wrench_F.tau.z() += cutting_.torque;
     const Transform T_S_F = Transform::fromParts(trueR_R_S(), config_.geometry.T_R_S.t).inverse() * config_.geometry.T_R_F;
     w_S.f += T_S_F.R * contact_.wrench_F.f;
     w_S.tau += T_S_F.R * contact_.wrench_F.tau + T_S_F.t.cross(T_S_F.R * contact_.wrench_F.f);

@@ -231,3 +231,24 @@ TEST(SimClosedLoop, ARobotErrorFreezesTheController) {
   EXPECT_LE(r.freeze_time, 2.0 + 0.0201);
   EXPECT_LT(r.max_joint_speed_after_freeze, 1e-6);
 }
+
+TEST(SimClosedLoop, SupervisorFreezesOnAPatientFasterThanS3) {
+  // Random jaw motion with a speed bound of 6 mm/s (it reaches about
+  // 3.7 mm/s, beyond S3's 2.5 mm/s), ideal sensors: the supervisor's 1 s
+  // speed estimate crosses the limit and the controller freezes; bounded by
+  // 2 mm/s the same run does not.
+  SimRunConfig cfg;
+  cfg.scenario = Scenario::kRandom;
+  cfg.sensors = SensorRealism::kIdeal;
+  cfg.patient_speed_check = true;
+  cfg.duration = 60.0;
+  cfg.patient_speed = 6e-3;
+  const SimRunResult fast = runSimulation(cfg);
+  EXPECT_EQ(fast.verdict, Verdict::kFreeze);
+  EXPECT_EQ(fast.reason, FreezeReason::kPatientTooFast) << toString(fast.reason);
+  EXPECT_LT(fast.max_joint_speed_after_freeze, 1e-6);
+  cfg.patient_speed = 2e-3;
+  const SimRunResult slow = runSimulation(cfg);
+  EXPECT_EQ(slow.verdict, Verdict::kOk) << toString(slow.reason);
+  EXPECT_LT(slow.max_patient_speed_estimate, 2.5e-3);
+}

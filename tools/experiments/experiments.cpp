@@ -20,10 +20,10 @@ std::string fixed(double v, int digits) {
   return s.str();
 }
 
-const char* verdictName(firmware::Verdict v) { return v == firmware::Verdict::kOk ? "ok" : "freeze"; }
+const char* verdictName(firmware::Verdict v) { return firmware::toString(v); }
 
 std::string freezeCell(const firmware::SimRunResult& r) {
-  if (r.verdict == firmware::Verdict::kOk) return "ok";
+  if (r.verdict != firmware::Verdict::kFreeze) return r.hrc_ticks > 0 ? "ok, HRC for " + std::to_string(r.hrc_ticks) + " ticks" : "ok";
   return std::string("FREEZE at ") + fixed(r.freeze_time, 2) + " s (" + firmware::toString(r.reason) + ")";
 }
 

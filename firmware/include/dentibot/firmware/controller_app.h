@@ -24,6 +24,8 @@
 #include "dentibot/control/system_geometry.h"
 #include "dentibot/control/twist_mapping.h"
 #include "dentibot/firmware/executive.h"
+#include "dentibot/fsm/safety_supervisor.h"
+#include "dentibot/control/patient_speed_estimator.h"
 #include "dentibot/hal/arm_port.h"
 #include "dentibot/hal/string_pots.h"
 #include "dentibot/hal/telemetry_sink.h"
@@ -31,21 +33,10 @@
 
 namespace dentibot::firmware {
 
-enum class Verdict : std::uint8_t { kOk = 0, kFreeze };
-
-enum class FreezeReason : std::uint8_t {
-  kNone = 0,
-  kStalePtm,        // no fresh string lengths for more than max_data_age
-  kStaleArm,
-  kArmError,        // the arm reports an error, or its connection failed
-  kStaleWrench,
-  kWrenchDevice,    // board status word error or saturated gauge
-  kPtmSolver,       // forward kinematics not converged
-  kPtmDevice,       // pot/ADC reading invalid (open, shorted, end stop)
-  kNonFiniteCommand,
-  kTimingFault,     // task or tick overrun, slip
-};
-const char* toString(FreezeReason reason);
+// The supervisor's verdict and reason (fsm/safety_supervisor.h); FREEZE latches.
+using Verdict = fsm::SafetyVerdict;
+using FreezeReason = fsm::SafetyReason;
+using fsm::toString;
 
 struct ControllerDevices {
   hal::ArmPort& arm;
@@ -63,7 +54,8 @@ struct ControllerConfig {
   control::SanitizerConfig sanitizer;
   control::PtmSolverConfig ptm;
   control::GravityParams gravity;  // identified at start-up (SPEC 4.2)
-  std::int64_t max_data_age_ns = 20'000'000;  // 2 ticks at 100 Hz
+  fsm::SupervisorConfig supervisor;  // S2 limits and margins, S3 speeds, data age (2 ticks)
+  double patient_speed_window = 1.0;  // s, of the patient speed estimate
 };
 
 // One published record per tick.
@@ -97,6 +89,10 @@ class ControllerApp {
   Verdict verdict() const { return verdict_; }
   FreezeReason freezeReason() const { return reason_; }
   std::uint32_t ptmFailures() const { return ptm_failures_; }
+  // This tick's check (the verdict above latches FREEZE; this does not).
+  const fsm::SupervisorVerdict& lastCheck() const { return last_check_; }
+  double patientSpeed() const { return patient_speed_.linearSpeed(cfg_.params.inner_period); }
+  double patientAngularSpeed() const { return patient_speed_.angularSpeed(cfg_.params.inner_period); }
 
  private:
   void sample(std::int64_t now_ns);
@@ -140,6 +136,12 @@ class ControllerApp {
   control::JointVector qdot_cmd_ = control::JointVector::Zero();
   control::JointVector qdot_prev_ = control::JointVector::Zero();
   bool command_ready_ = false;
+  bool last_command_finite_ = true;
+  double last_command_speed_ratio_ = 0.0;
+  bool timing_fault_ = false;
+  double stroke_margin_ = 1.0;
+  control::PatientSpeedEstimator patient_speed_;
+  fsm::SupervisorVerdict last_check_;
 
   Verdict verdict_ = Verdict::kOk;
   FreezeReason reason_ = FreezeReason::kNone;

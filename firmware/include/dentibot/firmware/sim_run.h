@@ -12,6 +12,7 @@
 #include "dentibot/firmware/controller_app.h"
 #include "dentibot/drivers/string_pot_driver.h"
 #include "dentibot/sim/canal_model.h"
+#include "dentibot/sim/file_cutting.h"
 #include "dentibot/sim/string_pot_adc.h"
 
 namespace dentibot::firmware {
@@ -36,8 +37,14 @@ struct SimRunConfig {
   std::uint32_t seed = 1;
   const sim::CanalModel* canal = nullptr;  // none: file in free air
   double insertion_depth = 0.006;          // m, file tip below the canal entrance at the start
+  const sim::FileSize* file_size = nullptr;  // nullptr: the generic 0.3 -> 1.2 mm file
+  double file_speed_rpm = 0.0;             // constant handpiece speed (+ cutting direction)
   double k_f = -1.0;                       // N/m, flexibility gain on x and y; < 0: the published 800 N/m
   double k_a_lateral = -1.0;               // admittance gain k_a on x and y; < 0: the published 0.8
+  // The supervisor's S3 patient-speed freeze: on in a procedure; off (the
+  // default) for the evaluation runs of SPEC 11, whose 2.5 mm/s mean speed
+  // peaks above the limit by design.
+  bool patient_speed_check = false;
   bool admittance_deadband = true;         // false: the published admittance without the input dead-band
   double open_pot_at = -1.0;      // s: string pot open_pot_channel reads open from then on (-1: never)
   int open_pot_channel = 0;
@@ -61,6 +68,12 @@ struct SimRunResult {
   std::array<double, 6> max_abs_wrench{};
   double max_free_air_force = 0;   // N, |compensated force in {F}| after 0.5 s
   double max_free_air_torque = 0;  // N*m
+  double max_patient_speed_estimate = 0;          // m/s, the supervisor's estimate over the run
+  double max_patient_angular_speed_estimate = 0;  // rad/s
+  std::uint64_t hrc_ticks = 0;                    // ticks with an HRC verdict
+  bool file_fractured = false, ledge = false;
+  double removed_volume = 0;                      // m^3 of dentin cut
+  double max_abs_cutting_torque = 0;              // N*m, true
   std::uint32_t wrench_reinits = 0;
   ExecutiveStats executive;
   std::uint64_t telemetry_dropped = 0;

@@ -36,6 +36,7 @@ const char* toString(ProcedureState s);
 
 // The supervisor's verdict (safety_supervisor.h), as the state machine sees it.
 enum class SafetyVerdict : std::uint8_t { kOk = 0, kHrc, kFreeze };
+const char* toString(SafetyVerdict v);
 
 enum class OperatorCommand : std::uint8_t {
   kNone = 0,

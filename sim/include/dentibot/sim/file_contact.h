@@ -25,6 +25,7 @@ struct EndoFile {
   double base_diameter = 1.2e-3;   // m, at the top of the working part
   double youngs_modulus = 80e9;    // Pa (NiTi)
   double bending_diameter = 0.6e-3;  // m, the SPEC 6 effective diameter for I
+  double taper = -1.0;             // diameter per length from the tip, capped at base_diameter; < 0: linear tip -> base
   double neck_length = 0.005;      // m, from the chuck to the origin of {F} (21 mm file, 16 mm working part)
   double friction = 0.3;           // wall friction coefficient (NiTi on dentin/resin, our choice)
   double slip_velocity = 1e-4;     // m/s, regularisation of Coulomb friction: mu N tanh(v / v_slip)
@@ -40,6 +41,14 @@ class CanalProfile {
   const CanalModel& canal() const { return canal_; }
   double apexDepth() const { return apex_depth_; }
   double radiusAtDepth(double z) const;
+  // The tabulated radius (the canal as shaped so far), sample i at depth
+  // i * spacing(); shaping only widens it.
+  double spacing() const { return apex_depth_ / (kSamples - 1); }
+  double radiusSample(int i) const { return radius_[static_cast<std::size_t>(i)]; }
+  void widenSample(int i, double r) {
+    auto& v = radius_[static_cast<std::size_t>(i)];
+    if (r > v) v = r;
+  }
 
  private:
   CanalModel canal_;
@@ -51,6 +60,7 @@ struct FileContact {
   control::Wrench wrench_F;            // on the file, about the origin of {F}, in {F}
   control::Vec3 tip_deflection_F = control::Vec3::Zero();
   int stations_in_contact = 0;
+  double tip_force = 0.0;              // N, wall force on the tip station
   double max_penetration = 0.0;        // m, before deflection
 };
 

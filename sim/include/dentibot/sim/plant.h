@@ -13,6 +13,7 @@
 #include "dentibot/sim/arm_plant.h"
 #include "dentibot/sim/ati_board.h"
 #include "dentibot/sim/file_contact.h"
+#include "dentibot/sim/file_cutting.h"
 #include "dentibot/sim/meca500_emulator.h"
 #include "dentibot/sim/sim_message_link.h"
 #include "dentibot/sim/sim_can.h"
@@ -43,6 +44,8 @@ struct PlantConfig {
   // The canal in the tooth ({P}, geometry.T_A_P); none: the file in free air.
   const CanalModel* canal = nullptr;
   EndoFile file;
+  const FileSize* file_size = nullptr;       // sets the file's tip and taper (nullptr: `file` as given)
+  CuttingConfig cutting;
   Meca500EmulatorConfig meca;
   double dt = 1e-3;                          // s, plant step
 };
@@ -79,6 +82,11 @@ class Plant final : public Steppable {
   control::Mat3 trueR_R_S() const;
   // The file's contact with the canal now (zero wrench without a canal).
   const FileContact& contact() const { return contact_; }
+  const CuttingOutput& cutting() const { return cutting_; }
+  const CanalShaping& shaping() const { return shaping_; }
+  // The handpiece turns the file (rad/s, + cutting direction).
+  void setFileSpeed(double omega) { file_speed_ = omega; }
+  double fileSpeed() const { return file_speed_; }
   const PlantConfig& config() const { return config_; }
 
  private:
@@ -109,7 +117,11 @@ class Plant final : public Steppable {
   SimMessageLink arm_link_;
   Meca500Emulator meca_;
   CanalProfile profile_;
+  CanalShaping shaping_;
+  FileSize size_;
   FileContact contact_;
+  CuttingOutput cutting_;
+  double file_speed_ = 0.0;
   double prev_tip_depth_ = 0.0;
   std::int64_t steps_ = 0;
 };

@@ -1,0 +1,90 @@
+// The safety supervisor: separate from the procedure state machine, run
+// every tick, a pure function of what the sensors and the executive report
+// to a verdict OK / HRC / FREEZE with the reason that decided it. Causes are
+// checked in a fixed priority order (FREEZE causes first); the first that
+// holds is the reason. The caller latches FREEZE and logs every change.
+//
+// FREEZE: a data feed older than max_data_age (2 ticks) or invalid, a
+// device error (arm, force sensor, pots), PTM non-convergence, a non-finite
+// measurement or command, a command beyond the arm's speed limits after the
+// sanitising chain, an executive overrun, the patient faster than the
+// tolerable speed (S3: 2.5 mm/s, 1 deg/s), a load at or beyond the S2 limits.
+// HRC: the load within the configured margin below the S2 limits (3.9 N
+// apical, 12 mN·m axial), a PTM string within its margin of a stroke end.
+//
+// Units: N, N*m, m, m/s, rad/s, ns. No clock, no I/O, no heap.
+#pragma once
+
+#include <cstdint>
+
+#include "dentibot/fsm/procedure_state_machine.h"
+
+namespace dentibot::fsm {
+
+enum class SafetyReason : std::uint8_t {
+  kNone = 0,
+  kStaleArm,
+  kArmError,
+  kStaleWrench,
+  kWrenchDevice,
+  kStalePtm,
+  kPtmDevice,
+  kPtmSolver,
+  kNonFiniteMeasurement,
+  kNonFiniteCommand,
+  kCommandOverLimit,
+  kTimingFault,
+  kPatientTooFast,
+  kPatientTurningTooFast,
+  kApicalForceLimit,
+  kAxialTorqueLimit,
+  kApicalForceNearLimit,
+  kAxialTorqueNearLimit,
+  kStringsNearLimit,
+};
+const char* toString(SafetyReason r);
+
+// One data feed as the supervisor sees it.
+struct DataFeed {
+  bool required = true;     // the current mode uses it
+  bool started = false;     // it has delivered at least once (devices configure themselves first)
+  bool device_ok = true;    // no device/transport error, decoded values usable
+  std::int64_t age_ns = 0;  // of the newest sample
+};
+
+struct SupervisorInputs {
+  DataFeed arm, wrench, ptm;
+  bool ptm_solution_ok = true;
+  bool measurements_finite = true;
+  bool command_finite = true;
+  double command_speed_ratio = 0.0;  // max_i |qdot_i| / limit_i of the command sent
+  bool timing_fault = false;
+  double apical_force = 0.0;         // N, + pressing the file towards the apex
+  double axial_torque = 0.0;         // N*m, |torque about the file axis|
+  bool patient_speed_valid = false;  // the estimator's window is full
+  double patient_speed = 0.0;        // m/s
+  double patient_angular_speed = 0.0;  // rad/s
+  double stroke_margin = 1.0;        // m, nearest string's distance from a stroke end
+};
+
+struct SupervisorConfig {
+  std::int64_t max_data_age_ns = 20'000'000;  // 2 ticks at 100 Hz
+  double apical_force_limit = 3.9;            // N (S2)
+  double axial_torque_limit = 12e-3;          // N*m (S2)
+  double apical_force_margin = 0.9;           // N: HRC from 3.0 N
+  double axial_torque_margin = 2e-3;          // N*m: HRC from 10 mN·m
+  bool check_patient_speed = true;
+  double patient_speed_limit = 2.5e-3;        // m/s (S3)
+  double patient_angular_speed_limit = 0.017453292519943295;  // rad/s (1 deg/s)
+  double stroke_margin = 2e-3;                // m
+  double command_speed_tolerance = 1.0 + 1e-9;  // ratio to the arm's limit
+};
+
+struct SupervisorVerdict {
+  SafetyVerdict verdict = SafetyVerdict::kOk;
+  SafetyReason reason = SafetyReason::kNone;
+};
+
+SupervisorVerdict supervise(const SupervisorConfig& config, const SupervisorInputs& inputs);
+
+}  // namespace dentibot::fsm

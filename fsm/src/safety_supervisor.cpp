@@ -1,0 +1,75 @@
+#include "dentibot/fsm/safety_supervisor.h"
+
+#include <cmath>
+
+namespace dentibot::fsm {
+
+const char* toString(SafetyReason r) {
+  switch (r) {
+    case SafetyReason::kNone: return "none";
+    case SafetyReason::kStaleArm: return "stale-arm";
+    case SafetyReason::kArmError: return "arm-error";
+    case SafetyReason::kStaleWrench: return "stale-wrench";
+    case SafetyReason::kWrenchDevice: return "wrench-device";
+    case SafetyReason::kStalePtm: return "stale-ptm";
+    case SafetyReason::kPtmDevice: return "ptm-device";
+    case SafetyReason::kPtmSolver: return "ptm-solver";
+    case SafetyReason::kNonFiniteMeasurement: return "non-finite-measurement";
+    case SafetyReason::kNonFiniteCommand: return "non-finite-command";
+    case SafetyReason::kCommandOverLimit: return "command-over-limit";
+    case SafetyReason::kTimingFault: return "timing-fault";
+    case SafetyReason::kPatientTooFast: return "patient-too-fast";
+    case SafetyReason::kPatientTurningTooFast: return "patient-turning-too-fast";
+    case SafetyReason::kApicalForceLimit: return "apical-force-limit";
+    case SafetyReason::kAxialTorqueLimit: return "axial-torque-limit";
+    case SafetyReason::kApicalForceNearLimit: return "apical-force-near-limit";
+    case SafetyReason::kAxialTorqueNearLimit: return "axial-torque-near-limit";
+    case SafetyReason::kStringsNearLimit: return "strings-near-limit";
+  }
+  return "unknown";
+}
+
+namespace {
+
+// A feed in use that has started must be healthy and fresh.
+SafetyReason feedFault(const SupervisorConfig& c, const DataFeed& f, SafetyReason stale, SafetyReason device) {
+  if (!f.required || !f.started) return SafetyReason::kNone;
+  if (!f.device_ok) return device;
+  if (f.age_ns > c.max_data_age_ns) return stale;
+  return SafetyReason::kNone;
+}
+
+}  // namespace
+
+SupervisorVerdict supervise(const SupervisorConfig& c, const SupervisorInputs& in) {
+  auto freeze = [](SafetyReason r) { return SupervisorVerdict{SafetyVerdict::kFreeze, r}; };
+  // Devices and data, in the order they are sampled.
+  for (const SafetyReason r : {feedFault(c, in.arm, SafetyReason::kStaleArm, SafetyReason::kArmError),
+                               feedFault(c, in.wrench, SafetyReason::kStaleWrench, SafetyReason::kWrenchDevice),
+                               feedFault(c, in.ptm, SafetyReason::kStalePtm, SafetyReason::kPtmDevice)}) {
+    if (r != SafetyReason::kNone) return freeze(r);
+  }
+  if (in.ptm.required && in.ptm.started && !in.ptm_solution_ok) return freeze(SafetyReason::kPtmSolver);
+  if (!in.measurements_finite || !std::isfinite(in.apical_force) || !std::isfinite(in.axial_torque)) {
+    return freeze(SafetyReason::kNonFiniteMeasurement);
+  }
+  if (!in.command_finite || !std::isfinite(in.command_speed_ratio)) return freeze(SafetyReason::kNonFiniteCommand);
+  if (in.command_speed_ratio > c.command_speed_tolerance) return freeze(SafetyReason::kCommandOverLimit);
+  if (in.timing_fault) return freeze(SafetyReason::kTimingFault);
+  if (c.check_patient_speed && in.patient_speed_valid) {
+    if (!(in.patient_speed <= c.patient_speed_limit)) return freeze(SafetyReason::kPatientTooFast);
+    if (!(in.patient_angular_speed <= c.patient_angular_speed_limit)) {
+      return freeze(SafetyReason::kPatientTurningTooFast);
+    }
+  }
+  if (in.apical_force >= c.apical_force_limit) return freeze(SafetyReason::kApicalForceLimit);
+  if (in.axial_torque >= c.axial_torque_limit) return freeze(SafetyReason::kAxialTorqueLimit);
+  // HRC: the dentist takes over; the file stops rotating and the arm yields.
+  auto hrc = [](SafetyReason r) { return SupervisorVerdict{SafetyVerdict::kHrc, r}; };
+  if (in.apical_force >= c.apical_force_limit - c.apical_force_margin) return hrc(SafetyReason::kApicalForceNearLimit);
+  if (in.axial_torque >= c.axial_torque_limit - c.axial_torque_margin) return hrc(SafetyReason::kAxialTorqueNearLimit);
+  if (in.ptm.required && in.ptm.started && in.stroke_margin < c.stroke_margin) return hrc(SafetyReason::kStringsNearLimit);
+  return {};
+}
+
+}  // namespace dentibot::fsm

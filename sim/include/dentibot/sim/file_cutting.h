@@ -1,0 +1,103 @@
+// The rotary file cutting the canal wall: where the file is wider than the
+// canal, the wall presses on it all around (the lateral contact of
+// file_contact.h handles an off-centre file in a wider canal). This model
+// gives, per plant step:
+// - the radial load on each engaged station, q = k_wall * h per unit length
+//   (h: the file's radius beyond the canal's), whose axial component
+//   (the wall's inclination dr_c/dz) pushes the file back, plus axial wall
+//   friction when the file does not rotate;
+// - the cutting torque while rotating forward, tangential force mu_cut * q
+//   at the file's radius, multiplied by (1 + debris): the debris grows with
+//   the volume cut and is cleared while the file turns backwards, which
+//   only rubs (mu_rub), so the torque drops after a reverse;
+// - material removal (Archard): the canal's radius at an engaged depth grows
+//   at k_wear * q * omega * r_f / (2 pi r_c), never beyond the file's radius;
+// - fracture, latched: the axial torque or the apical force beyond
+//   configurable thresholds above the S2 limits (3.9 N, 12 mN·m);
+// - a ledge, latched: the tip pressed into the wall sideways (lateral tip
+//   force beyond ledge_force while cutting forward for ledge_time), or the
+//   tip beyond the apex by more than over_instrumentation.
+// The canal's current radius profile is the state; volumes come from it.
+//
+// All coefficients are our modelling choices (docs/file-model.md), not
+// measurements. Units: m, N, N*m, rad/s, s.
+#pragma once
+
+#include <array>
+#include <cstdint>
+
+#include "dentibot/control/spatial.h"
+#include "dentibot/sim/canal_model.h"
+#include "dentibot/sim/file_contact.h"
+
+namespace dentibot::sim {
+
+// ProTaper-like file sizes (SPEC 1): tip diameter, a mean taper, capped at
+// the 1.2 mm shaft; 16 mm working part.
+struct FileSize {
+  char name[4] = {};
+  double tip_diameter = 0.0;  // m
+  double taper = 0.0;         // diameter per length
+  double max_diameter = 1.2e-3;
+  double working_length = 16e-3;
+  // Radius at distance u from the tip along the working part.
+  double radiusFromTip(double u) const;
+};
+const FileSize* findFileSize(const char* name);  // SX, S1, S2, F1, F2, F3
+int fileSizeCount();
+const FileSize& fileSizeAt(int index);
+
+struct CuttingConfig {
+  double wall_stiffness = 4.5e9;        // N/m per m: radial, dentin (E ~ 18 GPa) / 4
+  double rub_friction = 0.3;            // axial friction without rotation, and backwards rubbing
+  double cutting_coefficient = 1.0;     // tangential / radial force while cutting forward
+  double wear_coefficient = 4e-10;      // m^2/N: area removed per unit load and sliding distance
+  double debris_per_volume = 1.0 / 0.5e-9;  // per m^3: 0.5 mm^3 of chips doubles the torque
+  double debris_clear_time = 0.3;       // s, time constant of clearing while turning backwards
+  double fracture_torque = 24e-3;       // N*m: twice S2's 12 mN·m
+  double fracture_force = 7.8;          // N: twice S2's 3.9 N
+  double ledge_force = 1.0;             // N, lateral on the tip station
+  double ledge_time = 0.2;              // s
+  double over_instrumentation = 0.5e-3; // m past the apex
+};
+
+struct CuttingOutput {
+  double axial_force = 0.0;   // N on the file along +z of {F} (negative: pushed back)
+  double torque = 0.0;        // N*m on the file about +z of {F} (opposes the rotation)
+  double radial_load = 0.0;   // N, sum over the engaged stations
+  double engaged_length = 0.0;  // m
+  double removed_volume = 0.0;  // m^3 this step
+};
+
+// Works on the canal's radius profile, which the lateral contact reads too.
+class CanalShaping {
+ public:
+  static constexpr int kStations = 64;  // along the file's working part
+
+  CanalShaping(CanalProfile& profile, const CuttingConfig& config = {});
+
+  // One step: the file (size) at T_P_F (its {F} in the tooth frame), turning
+  // at omega (rad/s, + cutting direction), sliding axially at v_axial (m/s,
+  // + towards the apex), lateral tip force from the wall contact (N).
+  CuttingOutput step(const FileSize& file, const control::Transform& T_P_F, double omega, double v_axial,
+                     double tip_lateral_force, double dt);
+
+  double volume() const;  // current canal volume to the apex, m^3
+  double initialVolume() const { return initial_volume_; }
+  double debris() const { return debris_; }
+  bool fractured() const { return fractured_; }
+  bool ledge() const { return ledge_; }
+  double deepestTip() const { return deepest_tip_; }  // m, deepest tip depth seen
+  const CanalProfile& profile() const { return profile_; }
+
+ private:
+  CanalProfile& profile_;
+  CuttingConfig cfg_;
+  double initial_volume_ = 0.0;
+  double debris_ = 0.0;
+  double ledge_timer_ = 0.0;
+  bool fractured_ = false, ledge_ = false;
+  double deepest_tip_ = 0.0;
+};
+
+}  // namespace dentibot::sim

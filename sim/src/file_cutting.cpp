@@ -1,0 +1,124 @@
+#include "dentibot/sim/file_cutting.h"
+
+#include <algorithm>
+#include <cmath>
+
+namespace dentibot::sim {
+
+using control::kPi;
+using control::Transform;
+using control::Vec3;
+
+namespace {
+
+constexpr FileSize make(const char* n, double tip_mm, double taper) {
+  FileSize f{};
+  for (int i = 0; i < 3 && n[i] != '\0'; ++i) f.name[i] = n[i];
+  f.tip_diameter = tip_mm * 1e-3;
+  f.taper = taper;
+  return f;
+}
+
+// ProTaper Universal, simplified to one mean taper per file (our values).
+constexpr std::array<FileSize, 6> kSizes{{
+    make("SX", 0.19, 0.09),
+    make("S1", 0.17, 0.06),
+    make("S2", 0.20, 0.07),
+    make("F1", 0.20, 0.07),
+    make("F2", 0.25, 0.08),
+    make("F3", 0.30, 0.09),
+}};
+
+}  // namespace
+
+double FileSize::radiusFromTip(double u) const {
+  return 0.5 * std::fmin(max_diameter, tip_diameter + taper * std::clamp(u, 0.0, working_length));
+}
+
+const FileSize* findFileSize(const char* name) {
+  for (const FileSize& f : kSizes) {
+    if (f.name[0] == name[0] && f.name[1] == name[1] && f.name[2] == name[2] && (name[2] == '\0' || name[3] == '\0')) {
+      return &f;
+    }
+  }
+  return nullptr;
+}
+int fileSizeCount() { return static_cast<int>(kSizes.size()); }
+const FileSize& fileSizeAt(int i) { return kSizes[static_cast<std::size_t>(i)]; }
+
+CanalShaping::CanalShaping(CanalProfile& profile, const CuttingConfig& config) : profile_(profile), cfg_(config) {
+  initial_volume_ = volume();
+}
+
+double CanalShaping::volume() const {
+  const double h = profile_.spacing();
+  double v = 0.0;
+  for (int i = 0; i + 1 < CanalProfile::kSamples; ++i) {
+    const double a = profile_.radiusSample(i), b = profile_.radiusSample(i + 1);
+    v += kPi * h * (a * a + a * b + b * b) / 3.0;  // conical frustum per interval
+  }
+  return v;
+}
+
+CuttingOutput CanalShaping::step(const FileSize& file, const Transform& T_P_F, double omega, double v_axial,
+                                 double tip_lateral_force, double dt) {
+  CuttingOutput out;
+  const double L = file.working_length;
+  const double tip_depth = T_P_F.apply(Vec3(0, 0, L)).z();
+  deepest_tip_ = std::fmax(deepest_tip_, tip_depth);
+  if (fractured_) return out;  // the fragment stays behind; the handpiece feels nothing of it
+  const bool rotating = std::fabs(omega) > 1.0;
+  const bool forward = omega > 1.0;
+  const double ds = L / kStations;
+  const double apex = profile_.apexDepth();
+  const double h = profile_.spacing();
+  double torque = 0.0;
+  for (int k = 0; k < kStations; ++k) {
+    const double u = (k + 0.5) * ds;  // from the tip
+    const double z = T_P_F.apply(Vec3(0, 0, L - u)).z();
+    if (z <= 0.0 || z > apex) continue;
+    const double r_c = profile_.radiusAtDepth(z);
+    const double r_f = file.radiusFromTip(u);
+    const double interference = r_f - r_c;
+    if (interference <= 0.0) continue;
+    const double q = cfg_.wall_stiffness * interference;  // N/m
+    const double Fr = q * ds;
+    out.radial_load += Fr;
+    out.engaged_length += ds;
+    // The narrowing wall's inclination pushes the file back out.
+    const double slope = (profile_.radiusAtDepth(std::fmax(0.0, z - h)) - profile_.radiusAtDepth(std::fmin(apex, z + h))) /
+                         (std::fmin(apex, z + h) - std::fmax(0.0, z - h));
+    out.axial_force -= Fr * std::fmax(0.0, slope);
+    if (!rotating) out.axial_force -= cfg_.rub_friction * Fr * std::tanh(v_axial / 1e-4);
+    torque += (forward ? cfg_.cutting_coefficient * (1.0 + debris_) : cfg_.rub_friction) * Fr * r_f;
+    if (forward) {
+      // Archard: area removed per time = k * q * sliding speed, spread as a ring.
+      const double dr = cfg_.wear_coefficient * q * omega * r_f / (2.0 * kPi * r_c) * dt;
+      const int lo = std::max(0, static_cast<int>(std::ceil((z - 0.5 * ds) / h)));
+      const int hi = std::min(CanalProfile::kSamples - 1, static_cast<int>(std::floor((z + 0.5 * ds) / h)));
+      for (int i = lo; i <= hi; ++i) {
+        // Never wider than the file at that sample's own depth.
+        const double r_old = profile_.radiusSample(i);
+        const double r_new = std::fmin(file.radiusFromTip(u + (z - i * h)), r_old + dr);
+        if (r_new > r_old) {
+          out.removed_volume += kPi * (r_new * r_new - r_old * r_old) * h;
+          profile_.widenSample(i, r_new);
+        }
+      }
+    }
+  }
+  out.torque = rotating ? -std::copysign(torque, omega) : 0.0;
+  if (forward) {
+    debris_ += out.removed_volume * cfg_.debris_per_volume;
+  } else if (rotating) {
+    debris_ *= std::exp(-dt / cfg_.debris_clear_time);
+  }
+  // Fracture (latched): torsion or compression well beyond S2.
+  if (std::fabs(out.torque) > cfg_.fracture_torque || -out.axial_force > cfg_.fracture_force) fractured_ = true;
+  // Ledge (latched): the tip digging sideways while cutting, or past the apex.
+  ledge_timer_ = (forward && tip_lateral_force > cfg_.ledge_force) ? ledge_timer_ + dt : 0.0;
+  if (ledge_timer_ >= cfg_.ledge_time - 1e-9 || tip_depth > apex + cfg_.over_instrumentation) ledge_ = true;
+  return out;
+}
+
+}  // namespace dentibot::sim

@@ -1,0 +1,173 @@
+// The rotary file cutting the canal, in open loop (prescribed file poses
+// and speeds) against closed-form values: the file sizes, the wedge's axial
+// push and the cutting torque integrated by hand over a straight conical
+// canal, removal bounded by the file, debris growing and clearing, and the
+// latched fracture and ledge.
+#include <gtest/gtest.h>
+
+#include <cmath>
+
+#include "dentibot/sim/file_cutting.h"
+
+using namespace dentibot;
+using namespace dentibot::sim;
+using control::Transform;
+using control::Vec3;
+
+namespace {
+// Straight cone: radius 0.3 mm at the entrance to 0.1 mm at 12 mm.
+CanalModel cone() {
+  CanalModel m{};
+  m.name[0] = 'K';
+  m.length_mm = 12.0;
+  m.entrance_radius_mm = 0.3;
+  m.apex_radius_mm = 0.1;
+  return m;
+}
+// The formulas far beyond where a real file would break.
+CuttingConfig unbreakable() {
+  CuttingConfig c;
+  c.fracture_torque = c.fracture_force = 1e9;
+  return c;
+}
+// {F} on the canal axis with the tip at depth d.
+Transform fileAtDepth(double d, double L = 16e-3) {
+  return Transform::fromParts(control::Mat3::Identity(), Vec3(0, 0, d - L));
+}
+}  // namespace
+
+TEST(FileSize, ProTaperLikeSizes) {
+  ASSERT_EQ(fileSizeCount(), 6);
+  const FileSize* f1 = findFileSize("F1");
+  ASSERT_NE(f1, nullptr);
+  EXPECT_NEAR(f1->radiusFromTip(0), 0.10e-3, 1e-15);
+  EXPECT_NEAR(f1->radiusFromTip(5e-3), 0.5 * (0.20e-3 + 0.07 * 5e-3), 1e-15);
+  EXPECT_NEAR(f1->radiusFromTip(16e-3), 0.6e-3, 1e-15);  // capped at the 1.2 mm shaft
+  EXPECT_EQ(findFileSize("F4"), nullptr);
+  EXPECT_EQ(findFileSize("F"), nullptr);
+  EXPECT_LT(findFileSize("S1")->tip_diameter, findFileSize("F3")->tip_diameter);
+}
+
+TEST(CanalShaping, WedgePushAndTorqueMatchTheIntegralOverTheEngagedLength) {
+  // Tip at 8 mm: the canal's radius r_c = a + kc u (mm, u from the tip, a
+  // the radius at the tip's depth), the F1 file's r_f = 0.1 + kf u. Both
+  // linear: the interference h(u) = (0.1 - a) + (kf - kc) u is positive
+  // from u_star to the entrance (u = d).
+  CanalProfile profile(cone());
+  const CuttingConfig cfg = unbreakable();
+  CanalShaping shaping(profile, cfg);
+  const FileSize& f = *findFileSize("F1");
+  const double d = 8e-3;
+  const double kc = 0.2 / 12.0;
+  const double a = 0.3e-3 - kc * d;
+  const double kf = 0.035;
+  const double u_star = (a - 0.1e-3) / (kf - kc);
+  ASSERT_GT(u_star, 0.0);
+  ASSERT_LT(u_star, d);
+  const double h_max = (0.1e-3 - a) + (kf - kc) * d;
+  const double radial = cfg.wall_stiffness * 0.5 * h_max * (d - u_star);
+  const double push = radial * kc;  // the wall's inclination
+  // Torque: integral of mu q r_f; q linear from 0, r_f linear.
+  auto r_f = [&](double u) { return 0.1e-3 + kf * u; };
+  double torque = 0;
+  const int n = 20000;
+  for (int i = 0; i < n; ++i) {
+    const double u = u_star + (d - u_star) * (i + 0.5) / n;
+    torque += cfg.wall_stiffness * ((0.1e-3 - a) + (kf - kc) * u) * r_f(u) * (d - u_star) / n;
+  }
+  const CuttingOutput still = shaping.step(f, fileAtDepth(d), 0.0, 0.0, 0.0, 1e-3);
+  EXPECT_NEAR(still.radial_load, radial, 0.03 * radial);
+  EXPECT_NEAR(-still.axial_force, push, 0.05 * push);
+  EXPECT_EQ(still.torque, 0.0);
+  EXPECT_EQ(still.removed_volume, 0.0);
+  // Not rotating and pushed further in: wall friction resists too.
+  const CuttingOutput sliding = shaping.step(f, fileAtDepth(d), 0.0, 1e-3, 0.0, 1e-3);
+  EXPECT_NEAR(-sliding.axial_force, push + cfg.rub_friction * still.radial_load, 0.05 * push);
+  // Backwards: rubbing only; forwards: cutting, mu_cut / mu_rub times more.
+  const CuttingOutput back = shaping.step(f, fileAtDepth(d), -26.2, 0.0, 0.0, 1e-6);
+  EXPECT_NEAR(back.torque, cfg.rub_friction * torque, 0.05 * cfg.rub_friction * torque);  // opposes -omega
+  const CuttingOutput fwd = shaping.step(f, fileAtDepth(d), 15.7, 0.0, 0.0, 1e-6);
+  EXPECT_NEAR(-fwd.torque, cfg.cutting_coefficient * torque, 0.05 * torque);
+  EXPECT_GT(fwd.removed_volume, 0.0);
+}
+
+TEST(CanalShaping, CuttingWidensTheCanalToTheFileAndDebrisClearsBackwards) {
+  CanalProfile profile(cone());
+  CanalShaping shaping(profile, unbreakable());
+  const FileSize& f = *findFileSize("F1");
+  const Transform T = fileAtDepth(8e-3);
+  const double v0 = shaping.volume();
+  EXPECT_NEAR(v0, shaping.initialVolume(), 1e-18);
+  // The cone's volume by hand: pi L (R^2 + R r + r^2) / 3.
+  EXPECT_NEAR(v0, control::kPi * 12e-3 * (0.09e-6 + 0.3e-3 * 0.1e-3 + 0.01e-6) / 3.0, 1e-3 * v0);
+  const double first = -shaping.step(f, T, 15.7, 0, 0, 1e-3).torque;
+  double removed = 0, last = 0;
+  for (int k = 0; k < 20000; ++k) {
+    const CuttingOutput o = shaping.step(f, T, 15.7, 0, 0, 1e-3);
+    removed += o.removed_volume;
+    last = -o.torque;
+  }
+  EXPECT_NEAR(shaping.volume() - v0, removed, 1e-2 * removed);  // ring sums against frustums
+  EXPECT_GT(removed, 0.0);
+  EXPECT_LT(last, 0.5 * first);  // the canal now fits the file: little left to cut
+  // Widened to the file where it was narrower, never beyond it; where the
+  // canal was wider than the file it is unchanged.
+  const CanalProfile original(cone());
+  int widened = 0;
+  for (int i = 1; i < CanalProfile::kSamples; ++i) {  // i = 0: the entrance rim, outside the stations
+    const double z = i * profile.spacing();
+    if (z > 8e-3) break;
+    const double r0 = original.radiusSample(i), rf = f.radiusFromTip(8e-3 - z);
+    EXPECT_LE(profile.radiusSample(i), std::fmax(r0, rf) + 1e-12) << z;
+    if (rf > r0) {
+      // Cut to the file, to within the model's resolution: one station
+      // (0.25 mm) of the file's radius growth, kf * ds / 2.
+      EXPECT_NEAR(profile.radiusSample(i), rf, 0.035 * 0.125e-3) << z;
+      ++widened;
+    } else {
+      EXPECT_EQ(profile.radiusSample(i), r0) << z;
+    }
+  }
+  EXPECT_GT(widened, 40);  // 4.4 mm of the 129-sample profile
+  const double debris = shaping.debris();
+  ASSERT_GT(debris, 0.0);
+  for (int k = 0; k < 1000; ++k) shaping.step(f, T, -26.2, 0, 0, 1e-3);  // 1 s backwards
+  EXPECT_NEAR(shaping.debris(), debris * std::exp(-1.0 / 0.3), 1e-3 * debris);
+  EXPECT_FALSE(shaping.fractured());
+  EXPECT_FALSE(shaping.ledge());
+}
+
+TEST(CanalShaping, FractureAndLedgeLatch) {
+  {
+    CanalProfile profile(cone());
+    CanalShaping shaping(profile, CuttingConfig{});
+    const FileSize& f = *findFileSize("F3");  // forced deep into a narrow cone: torsion beyond 24 mN·m
+    const CuttingOutput o = shaping.step(f, fileAtDepth(11e-3), 15.7, 0, 0, 1e-6);
+    EXPECT_GT(-o.torque, 24e-3);
+    EXPECT_TRUE(shaping.fractured());
+    const CuttingOutput after = shaping.step(f, fileAtDepth(1e-3), 15.7, 0, 0, 1e-3);
+    EXPECT_EQ(after.radial_load, 0.0);  // the handpiece holds only the broken stump
+    EXPECT_TRUE(shaping.fractured());
+  }
+  {
+    CanalProfile profile(cone());
+    CanalShaping shaping(profile, CuttingConfig{});
+    const FileSize& f = *findFileSize("S1");
+    for (int k = 0; k < 199; ++k) shaping.step(f, fileAtDepth(3e-3), 15.7, 0, 1.2, 1e-3);
+    EXPECT_FALSE(shaping.ledge());
+    shaping.step(f, fileAtDepth(3e-3), 15.7, 0, 1.2, 1e-3);  // 0.2 s of the tip digging sideways
+    EXPECT_TRUE(shaping.ledge());
+    shaping.step(f, fileAtDepth(3e-3), 15.7, 0, 0.0, 1e-3);
+    EXPECT_TRUE(shaping.ledge());
+  }
+  {
+    CanalProfile profile(cone());
+    CanalShaping shaping(profile, unbreakable());  // forced to the apex, it would break first
+    const FileSize& f = *findFileSize("S1");
+    shaping.step(f, fileAtDepth(12.4e-3), 0, 0, 0, 1e-3);
+    EXPECT_FALSE(shaping.ledge());
+    shaping.step(f, fileAtDepth(12.6e-3), 0, 0, 0, 1e-3);  // past the apex by more than 0.5 mm
+    EXPECT_TRUE(shaping.ledge());
+    EXPECT_NEAR(shaping.deepestTip(), 12.6e-3, 1e-12);
+  }
+}

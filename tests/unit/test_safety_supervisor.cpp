@@ -1,0 +1,90 @@
+// The safety supervisor, table-driven: each cause gives its verdict and
+// reason, boundaries sit where the configuration puts them, unused or
+// not-yet-started feeds are not judged, and when several causes hold the
+// most severe one in the fixed order decides.
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <functional>
+#include <string>
+#include <vector>
+
+#include "dentibot/fsm/safety_supervisor.h"
+
+using namespace dentibot::fsm;
+using V = SafetyVerdict;
+using R = SafetyReason;
+
+namespace {
+SupervisorInputs healthy() {
+  SupervisorInputs in;
+  for (DataFeed* f : {&in.arm, &in.wrench, &in.ptm}) {
+    f->started = true;
+    f->age_ns = 10'000'000;
+  }
+  in.apical_force = 0.4;
+  in.axial_torque = 3e-3;
+  in.patient_speed_valid = true;
+  in.patient_speed = 1e-3;
+  in.patient_angular_speed = 0.005;
+  in.stroke_margin = 8e-3;
+  in.command_speed_ratio = 0.3;
+  return in;
+}
+struct Case {
+  std::string name;
+  std::function<void(SupervisorInputs&, SupervisorConfig&)> set;
+  V verdict;
+  R reason;
+};
+}  // namespace
+
+TEST(SafetySupervisor, CausesBoundariesAndPriority) {
+  const std::vector<Case> cases = {
+      {"healthy", [](auto&, auto&) {}, V::kOk, R::kNone},
+      {"arm stale", [](auto& in, auto&) { in.arm.age_ns = 20'000'001; }, V::kFreeze, R::kStaleArm},
+      {"arm at the age limit", [](auto& in, auto&) { in.arm.age_ns = 20'000'000; }, V::kOk, R::kNone},
+      {"arm error", [](auto& in, auto&) { in.arm.device_ok = false; }, V::kFreeze, R::kArmError},
+      {"arm not started yet", [](auto& in, auto&) { in.arm.started = false; in.arm.age_ns = 1'000'000'000; }, V::kOk, R::kNone},
+      {"wrench stale", [](auto& in, auto&) { in.wrench.age_ns = 30'000'000; }, V::kFreeze, R::kStaleWrench},
+      {"wrench device", [](auto& in, auto&) { in.wrench.device_ok = false; }, V::kFreeze, R::kWrenchDevice},
+      {"ptm stale", [](auto& in, auto&) { in.ptm.age_ns = 30'000'000; }, V::kFreeze, R::kStalePtm},
+      {"ptm device", [](auto& in, auto&) { in.ptm.device_ok = false; }, V::kFreeze, R::kPtmDevice},
+      {"ptm not used: stale and broken ignored", [](auto& in, auto&) { in.ptm.required = false; in.ptm.device_ok = false; in.ptm_solution_ok = false; in.stroke_margin = 0; }, V::kOk, R::kNone},
+      {"ptm solver", [](auto& in, auto&) { in.ptm_solution_ok = false; }, V::kFreeze, R::kPtmSolver},
+      {"non-finite measurement", [](auto& in, auto&) { in.measurements_finite = false; }, V::kFreeze, R::kNonFiniteMeasurement},
+      {"NaN force", [](auto& in, auto&) { in.apical_force = std::nan(""); }, V::kFreeze, R::kNonFiniteMeasurement},
+      {"non-finite command", [](auto& in, auto&) { in.command_finite = false; }, V::kFreeze, R::kNonFiniteCommand},
+      {"command at the speed limit", [](auto& in, auto&) { in.command_speed_ratio = 1.0; }, V::kOk, R::kNone},
+      {"command over the speed limit", [](auto& in, auto&) { in.command_speed_ratio = 1.01; }, V::kFreeze, R::kCommandOverLimit},
+      {"timing", [](auto& in, auto&) { in.timing_fault = true; }, V::kFreeze, R::kTimingFault},
+      {"patient at 2.5 mm/s", [](auto& in, auto&) { in.patient_speed = 2.5e-3; }, V::kOk, R::kNone},
+      {"patient too fast", [](auto& in, auto&) { in.patient_speed = 2.51e-3; }, V::kFreeze, R::kPatientTooFast},
+      {"patient turning too fast", [](auto& in, auto&) { in.patient_angular_speed = 0.0175; }, V::kFreeze, R::kPatientTurningTooFast},
+      {"speed estimate not ready", [](auto& in, auto&) { in.patient_speed = 0.1; in.patient_speed_valid = false; }, V::kOk, R::kNone},
+      {"speed check off", [](auto& in, auto& c) { in.patient_speed = 0.1; c.check_patient_speed = false; }, V::kOk, R::kNone},
+      {"NaN speed", [](auto& in, auto&) { in.patient_speed = std::nan(""); }, V::kFreeze, R::kPatientTooFast},
+      {"apical force at S2", [](auto& in, auto&) { in.apical_force = 3.9; }, V::kFreeze, R::kApicalForceLimit},
+      {"apical force near S2", [](auto& in, auto&) { in.apical_force = 3.0; }, V::kHrc, R::kApicalForceNearLimit},
+      {"apical force below the margin", [](auto& in, auto&) { in.apical_force = 2.99; }, V::kOk, R::kNone},
+      {"pulling out is not apical", [](auto& in, auto&) { in.apical_force = -3.5; }, V::kOk, R::kNone},
+      {"torque at S2", [](auto& in, auto&) { in.axial_torque = 12e-3; }, V::kFreeze, R::kAxialTorqueLimit},
+      {"torque near S2", [](auto& in, auto&) { in.axial_torque = 10e-3; }, V::kHrc, R::kAxialTorqueNearLimit},
+      {"torque below the margin", [](auto& in, auto&) { in.axial_torque = 9.9e-3; }, V::kOk, R::kNone},
+      {"margins from the configuration", [](auto& in, auto& c) { in.axial_torque = 9.9e-3; c.axial_torque_margin = 3e-3; }, V::kHrc, R::kAxialTorqueNearLimit},
+      {"strings near their stroke end", [](auto& in, auto&) { in.stroke_margin = 1.9e-3; }, V::kHrc, R::kStringsNearLimit},
+      {"strings at the margin", [](auto& in, auto&) { in.stroke_margin = 2e-3; }, V::kOk, R::kNone},
+      // Priority: the first cause in the fixed order decides.
+      {"arm beats everything", [](auto& in, auto&) { in.arm.device_ok = false; in.timing_fault = true; in.apical_force = 5; }, V::kFreeze, R::kArmError},
+      {"freeze beats hrc", [](auto& in, auto&) { in.stroke_margin = 0; in.patient_speed = 0.01; }, V::kFreeze, R::kPatientTooFast},
+      {"force before torque", [](auto& in, auto&) { in.apical_force = 3.2; in.axial_torque = 11e-3; }, V::kHrc, R::kApicalForceNearLimit},
+  };
+  for (const Case& k : cases) {
+    SupervisorInputs in = healthy();
+    SupervisorConfig cfg;
+    k.set(in, cfg);
+    const SupervisorVerdict v = supervise(cfg, in);
+    EXPECT_EQ(v.verdict, k.verdict) << k.name;
+    EXPECT_EQ(v.reason, k.reason) << k.name << ": got " << toString(v.reason);
+  }
+}
