@@ -60,17 +60,20 @@ Transform Plant::patientDisplacement(double t) const {
   return Transform::identity();
 }
 
-Transform Plant::trueAnchorInBase() const {
+Transform Plant::anchorInBase(const Transform& T_G_R) const {
   const Transform D = patientDisplacement(time());
-  const Transform T_G_B = kin_.forward(arm_.q()) * config_.geometry.T_R_B;
+  const Transform T_G_B = T_G_R * config_.geometry.T_R_B;
   return T_G_B.inverse() * (T_G_A0_ * D);
 }
 
+Transform Plant::trueAnchorInBase() const { return anchorInBase(kin_.forward(arm_.q())); }
+
 Transform Plant::trueToothInFile() const { return config_.geometry.toothInFile(trueAnchorInBase()); }
 
-std::array<double, 6> Plant::trueStringLengths() const {
+std::array<double, 6> Plant::trueStringLengths() const { return stringLengths(trueAnchorInBase()); }
+
+std::array<double, 6> Plant::stringLengths(const Transform& T) const {
   const PtmGeometry g = ptmPublishedGeometry();
-  const Transform T = trueAnchorInBase();
   std::array<double, 6> l{};
   for (std::size_t i = 0; i < 6; ++i) l[i] = (T.apply(g.a_A[i]) - g.b_B[i]).norm();
   return l;
@@ -85,13 +88,15 @@ Wrench Plant::gravityWrenchAt(const Mat3& R_G_R) const {
 }
 
 void Plant::sampleSensors() {
-  adc_.convert(trueStringLengths(), t_ns_);
+  // One forward kinematics of the true arm per step serves every sensor.
   const Transform T_G_R = kin_.forward(arm_.q());
+  const Transform T_B_A = anchorInBase(T_G_R);
+  adc_.convert(stringLengths(T_B_A), t_ns_);
   Wrench w_S = gravityWrenchAt(T_G_R.R);
   if (config_.canal != nullptr) {
     // The file in the tooth: T_P_F from the true chain, contact wrench at {F}
     // moved to the sensor origin.
-    const Transform T_P_F = trueToothInFile().inverse();
+    const Transform T_P_F = config_.geometry.toothInFile(T_B_A).inverse();
     // Axial sliding of the file in the canal since the last step.
     const Vec3 tip_P = T_P_F.apply(Vec3(0, 0, config_.file.working_length));
     const double v_axial = steps_ > 0 ? (tip_P.z() - prev_tip_depth_) / config_.dt : 0.0;

@@ -91,6 +91,8 @@ class Plant final : public Steppable {
 
  private:
   void sampleSensors();
+  control::Transform anchorInBase(const control::Transform& T_G_R) const;
+  std::array<double, 6> stringLengths(const control::Transform& T_B_A) const;
   // The plant's time as a clock (stamps on the simulated bus).
   class PlantTime final : public hal::Clock {
    public:
