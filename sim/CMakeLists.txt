@@ -11,8 +11,9 @@ add_library(dentibot_sim STATIC
   src/file_cutting.cpp
   src/sim_message_link.cpp
   src/meca500_emulator.cpp
+  src/sim_operators.cpp
 )
 add_library(dentibot::sim ALIAS dentibot_sim)
 target_include_directories(dentibot_sim PUBLIC include)
-target_link_libraries(dentibot_sim PUBLIC dentibot::control dentibot::hal dentibot::drivers)
+target_link_libraries(dentibot_sim PUBLIC dentibot::fsm dentibot::control dentibot::hal dentibot::drivers)
 dentibot_product_target(dentibot_sim)

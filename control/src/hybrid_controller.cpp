@@ -1,5 +1,7 @@
 #include "dentibot/control/hybrid_controller.h"
 
+#include <cmath>
+
 namespace dentibot::control {
 
 const char* toString(ControlScheme scheme) {
@@ -47,8 +49,15 @@ OuterLoopOutput outerLoopStep(const ControlParameters& params, ControlScheme sch
     e[i] = e[i] > band ? e[i] - band : (e[i] < -band ? e[i] + band : 0.0);
   }
   for (std::size_t i = 0; i < 6; ++i) {
+    const AdmittanceAxisState before = state.admittance[i];
     state.admittance[i] =
         admittanceAxisStep(params.admittance[i], params.outer_period, e[static_cast<int>(i)], state.admittance[i]);
+    if (i == 2 && in.feed_speed_limit > 0.0 && state.admittance[i].v > in.feed_speed_limit) {
+      // Bounded feed towards the apex (+z); backing out is not limited. The
+      // velocity is held at the limit and the position follows it.
+      state.admittance[i].v = in.feed_speed_limit;
+      state.admittance[i].p = before.p + state.admittance[i].v * params.outer_period;
+    }
     out.p_adm[static_cast<int>(i)] = state.admittance[i].p;
     out.v_adm[static_cast<int>(i)] = state.admittance[i].v;
   }

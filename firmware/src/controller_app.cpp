@@ -4,6 +4,15 @@
 
 namespace dentibot::firmware {
 
+// The HAL's operator events map one to one onto the state machine's commands.
+static_assert(static_cast<int>(hal::OperatorEvent::kStart) == static_cast<int>(fsm::OperatorCommand::kStart));
+static_assert(static_cast<int>(hal::OperatorEvent::kApexReached) == static_cast<int>(fsm::OperatorCommand::kApexReached));
+static_assert(static_cast<int>(hal::OperatorEvent::kFlushNeeded) == static_cast<int>(fsm::OperatorCommand::kFlushNeeded));
+static_assert(static_cast<int>(hal::OperatorEvent::kStop) == static_cast<int>(fsm::OperatorCommand::kStop));
+static_assert(static_cast<int>(hal::OperatorEvent::kResume) == static_cast<int>(fsm::OperatorCommand::kResume));
+static_assert(static_cast<int>(hal::OperatorEvent::kFileChange) == static_cast<int>(fsm::OperatorCommand::kFileChange));
+static_assert(static_cast<int>(hal::OperatorEvent::kEndTreatment) == static_cast<int>(fsm::OperatorCommand::kEndTreatment));
+
 using namespace control;
 
 ControllerApp::ControllerApp(const ControllerDevices& devices, const ControllerConfig& config)
@@ -12,7 +21,8 @@ ControllerApp::ControllerApp(const ControllerDevices& devices, const ControllerC
       kin_(config.arm),
       ptm_(ptmPublishedGeometry(), PtmSolver::strokeAt(ptmPublishedGeometry(), ptmNominalPose(), 0.019), config.ptm),
       ptm_pose_(poseFromTransform(ptmNominalPose())),
-      patient_speed_(static_cast<int>(std::lround(config.patient_speed_window / config.params.inner_period))) {}
+      patient_speed_(static_cast<int>(std::lround(config.patient_speed_window / config.params.inner_period))),
+      scheme_now_(config.run_procedure ? ControlScheme::kAdmittanceOnly : config.scheme) {}
 
 void ControllerApp::freeze(FreezeReason r) {
   if (verdict_ == Verdict::kFreeze) return;  // latched; the first cause is kept
@@ -55,6 +65,11 @@ void ControllerApp::sample(std::int64_t now_ns) {
   wrench_valid_ = wrench_sample_.health.status != hal::DeviceStatus::kDeviceError &&
                   wrench_sample_.health.status != hal::DeviceStatus::kInvalid;
   dev_.wrench.requestSample();
+  // The dentist's input: kept until the next outer-loop step takes it.
+  hal::OperatorInputSample op;
+  if (dev_.operator_input != nullptr && dev_.operator_input->poll(op) && op.event != hal::OperatorEvent::kNone) {
+    pending_command_ = static_cast<fsm::OperatorCommand>(op.event);
+  }
 }
 
 void ControllerApp::estimate() {
@@ -83,10 +98,13 @@ void ControllerApp::estimate() {
     have_estimate_ = true;
     // The tooth in the world, for the patient's speed.
     if (have_joints_) patient_speed_.push(arm_state_.T_G_R * cfg_.geometry.T_R_F * T_F_P_meas_);
-    if (!have_desired_) {  // p_d: recorded when the automated procedure starts
+    if (!have_desired_ && !cfg_.run_procedure) {  // experiments: p_d from the first estimate
       T_F_P_desired_ = T_F_P_meas_;
       have_desired_ = true;
     }
+    // The live insertion depth: the tip along the canal's path.
+    const Vec3 tip_P = T_F_P_meas_.inverse().apply(Vec3(0, 0, cfg_.geometry.file_working_length));
+    depth_ = cfg_.canal != nullptr ? insertionDepth(*cfg_.canal, tip_P) : tip_P.z();
   } else {
     ++ptm_failures_;
   }
@@ -122,16 +140,57 @@ void ControllerApp::supervise(std::int64_t now_ns) {
   }
 }
 
+void ControllerApp::stepProcedure() {
+  fsm::ProcedureInputs in;
+  in.command = pending_command_;
+  pending_command_ = fsm::OperatorCommand::kNone;
+  in.verdict = verdict_;
+  in.ptm_ready = have_estimate_ && ptm_solution_.ok();
+  in.strings_near_limit = stroke_margin_ < cfg_.supervisor.stroke_margin;
+  in.axial_force = -wrench_F_.f.z();
+  in.axial_torque = std::fabs(wrench_F_.tau.z());
+  in.depth = depth_;
+  const fsm::ProcedureStep st = fsm::step(cfg_.procedure, proc_state_, in, proc_timers_);
+  proc_timers_ = fsm::advanceTimers(cfg_.procedure, proc_state_, st, in, cfg_.params.outer_period, proc_timers_);
+  if (st.record_desired_pose) {  // p_d on leaving Idle (and on resuming); the admittance starts afresh
+    T_F_P_desired_ = T_F_P_meas_;
+    have_desired_ = true;
+    resetHybridState(hybrid_);
+  }
+  if (st.transition != fsm::Transition::kNone) transition_ = st.transition;
+  proc_state_ = st.next;
+  proc_out_ = fsm::procedureOutputs(cfg_.procedure, proc_state_, proc_timers_);
+  scheme_now_ = proc_out_.mode == fsm::ControlMode::kAutomatic ? ControlScheme::kHybrid : ControlScheme::kAdmittanceOnly;
+  if (dev_.handpiece != nullptr) {
+    hal::HandpieceCommand hc;
+    hc.speed_rpm = std::fabs(proc_out_.spin_rpm);
+    hc.direction = proc_out_.spin_rpm > 0 ? hal::SpinDirection::kForward
+                   : proc_out_.spin_rpm < 0 ? hal::SpinDirection::kReverse
+                                            : hal::SpinDirection::kStopped;
+    if (verdict_ != Verdict::kOk) hc = {};  // both overrides stop the file
+    dev_.handpiece->command(hc);
+  }
+}
+
 void ControllerApp::decide() {
-  outerLoopStep(cfg_.params, cfg_.scheme, OuterLoopInputs{have_wrench_ ? wrench_F_ : Wrench{}, Vec6::Zero()}, hybrid_);
+  Vec6 xi_d = Vec6::Zero();
+  if (cfg_.run_procedure) {
+    stepProcedure();
+    xi_d[2] = proc_out_.desired_force;
+  }
+  const double feed_limit =
+      cfg_.run_procedure && proc_out_.mode == fsm::ControlMode::kAutomatic ? cfg_.procedure.max_feed_speed : 0.0;
+  outerLoopStep(cfg_.params, scheme_now_, OuterLoopInputs{have_wrench_ ? wrench_F_ : Wrench{}, xi_d, feed_limit},
+                hybrid_);
 }
 
 void ControllerApp::control() {
   command_ready_ = false;
   // Motion starts once every sensor has delivered.
   if ((usesPtm() && !have_estimate_) || !have_joints_ || !have_wrench_ || verdict_ == Verdict::kFreeze) return;
-  // HRC (the supervisor's verdict): admittance only, the dentist guides the arm.
-  const ControlScheme scheme = verdict_ == Verdict::kHrc ? ControlScheme::kAdmittanceOnly : cfg_.scheme;
+  if (cfg_.run_procedure && proc_state_ == fsm::ProcedureState::kFrozen) return;
+  // HRC (the supervisor's verdict or the procedure's mode): admittance only, the dentist guides the arm.
+  const ControlScheme scheme = verdict_ == Verdict::kHrc ? ControlScheme::kAdmittanceOnly : scheme_now_;
   const Twist twist_F = innerLoopStep(cfg_.params, scheme, InnerLoopInputs{T_F_P_meas_, T_F_P_desired_}, hybrid_);
   const JointVelocitySolution js =
       dampedInverse(arm_state_.J_G_R, flangeTwistFromFileTwist(twist_F, arm_state_.T_G_R, cfg_.geometry.T_R_F), cfg_.dls);
@@ -176,6 +235,12 @@ void ControllerApp::publish(std::uint64_t tick, std::int64_t now_ns) {
   record_.ptm_iterations = static_cast<std::uint8_t>(ptm_solution_.iterations);
   record_.verdict = verdict_;
   record_.reason = reason_;
+  record_.state = proc_state_;
+  record_.transition = transition_;
+  transition_ = fsm::Transition::kNone;
+  record_.depth = depth_;
+  record_.desired_force = proc_out_.desired_force;
+  record_.spin_rpm = proc_out_.spin_rpm;
   dev_.telemetry.push(&record_, sizeof record_);
 }
 

@@ -26,6 +26,9 @@ const char* kUsage =
     "                    ramp (the 1-D platform of SPEC 11.1: --speed along x of the file\n"
     "                    frame for 10 s from t = 1 s) | random (bounded by --speed, 1 deg/s)\n"
     "  --scheme a|b|c    control scheme (default c; a and b react to contact only)\n"
+    "  --procedure       run the procedure of SPEC 8 (state machine, handpiece, a simulated\n"
+    "                    dentist who starts, signals the apex and ends the round) instead of\n"
+    "                    the fixed scheme; use with --canal and --file\n"
     "  --speed MM_S      mean patient speed (default 2.5)\n"
     "  --duration S      simulated seconds (default 60)\n"
     "  --seed N          seed of the plant's errors and noise (default 1)\n"
@@ -34,7 +37,8 @@ const char* kUsage =
     "  --canal MODEL     none (default: file in free air) | A1..A5 | B1..B5 | L1 (straight hole of\n"
     "                    the 1-D platform): the file sits in that canal\n"
     "  --canal-file PATH the first canal model in PATH (format: docs/canal-models.md)\n"
-    "  --depth MM        insertion depth of the file tip in the canal (default 6)\n"
+    "  --depth MM        insertion depth of the file tip in the canal at the start (default 6;\n"
+    "                    negative: above the entrance)\n"
     "  --kf N_PER_MM     flexibility compensator gain k_f on x and y (default 0.8, as published)\n"
     "  --ka K            admittance gain k_a on x and y (default 0.8, as published)\n"
     "  --file SIZE       SX | S1 | S2 | F1 | F2 | F3 (default: a generic 0.3 -> 1.2 mm file)\n"
@@ -114,8 +118,14 @@ void writeSummary(std::FILE* csv, std::FILE* md, const firmware::SimRunConfig& c
     std::fprintf(f, "| PTM solves not converged | %u |\n", r.ptm_failures);
     std::fprintf(f, "| verdict at the end | %s (%s) |\n", firmware::toString(r.verdict), firmware::toString(r.reason));
     std::fprintf(f, "| ticks with an HRC verdict | %llu |\n", static_cast<unsigned long long>(r.hrc_ticks));
-    std::fprintf(f, "| file | %s, %.0f rpm; fractured %s, ledge %s; %.4f mm^3 cut; max |cutting torque| %.3f mN*m |\n",
-                 c.file_size != nullptr ? c.file_size->name : "generic", c.file_speed_rpm, r.file_fractured ? "yes" : "no",
+    char spin[32];
+    if (c.procedure) {
+      std::snprintf(spin, sizeof spin, "speed set by the procedure");
+    } else {
+      std::snprintf(spin, sizeof spin, "%.0f rpm", c.file_speed_rpm);
+    }
+    std::fprintf(f, "| file | %s, %s; fractured %s, ledge %s; %.4f mm^3 cut; max |cutting torque| %.3f mN*m |\n",
+                 c.file_size != nullptr ? c.file_size->name : "generic", spin, r.file_fractured ? "yes" : "no",
                  r.ledge ? "yes" : "no", r.removed_volume * 1e9, r.max_abs_cutting_torque * 1e3);
     std::fprintf(f, "| max patient speed estimate (supervisor, %.1f s window) | %.3f mm/s, %.3f deg/s |\n", 1.0,
                  r.max_patient_speed_estimate * 1e3, control::radToDeg(r.max_patient_angular_speed_estimate));
@@ -137,6 +147,10 @@ int main(int argc, char** argv) {
     if (std::strcmp(a, "--help") == 0 || std::strcmp(a, "-h") == 0) {
       std::fputs(kUsage, stdout);
       return 0;
+    }
+    if (std::strcmp(a, "--procedure") == 0) {
+      cfg.procedure = true;
+      continue;
     }
     if (i + 1 >= argc) return usageError("missing value for ", a);
     const char* v = argv[++i];
@@ -227,7 +241,7 @@ int main(int argc, char** argv) {
       cfg.file_speed_rpm = x;
     } else if (std::strcmp(a, "--ka") == 0 && x >= 0 && x <= 10) {
       cfg.k_a_lateral = x;
-    } else if (std::strcmp(a, "--depth") == 0 && x >= 0 && x <= 15) {
+    } else if (std::strcmp(a, "--depth") == 0 && x >= -5 && x <= 15) {
       cfg.insertion_depth = x * 1e-3;
     } else if (std::strcmp(a, "--duration") == 0 && x > 0) {
       cfg.duration = x;
@@ -260,6 +274,17 @@ int main(int argc, char** argv) {
   const firmware::SimRunResult r = firmware::runSimulation(cfg);
   std::printf("\n");
   writeSummary(csv, md, cfg, r);
+  if (cfg.procedure) {
+    std::printf("state timeline:\n");
+    for (int k = 0; k < r.timeline_count && k < static_cast<int>(r.timeline.size()); ++k) {
+      const firmware::StateChange& c = r.timeline[static_cast<std::size_t>(k)];
+      std::printf("  %8.2f s  %-16s -> %-16s  (%s, depth %.2f mm)\n", c.t, fsm::toString(c.from), fsm::toString(c.to),
+                  fsm::toString(c.transition), c.depth * 1e3);
+    }
+    std::printf("final state %s; %d reverse events; max apical force %.2f N; deepest tip %.2f mm; file %s%s\n",
+                fsm::toString(r.final_state), r.reverse_events, r.max_apical_force, r.max_true_depth * 1e3,
+                r.file_fractured ? "FRACTURED" : "intact", r.ledge ? ", LEDGE" : "");
+  }
   for (std::FILE* f : {trace, csv, md})
     if (f != nullptr) std::fclose(f);
   if (out_dir != nullptr) std::printf("\nwrote %s/trace.csv, summary.csv, summary.md\n", out_dir);

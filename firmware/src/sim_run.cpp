@@ -155,7 +155,17 @@ SimRunResult runSimulation(const SimRunConfig& cfg) {
   cc.params.inner_period = period;
   cc.supervisor.max_data_age_ns = static_cast<std::int64_t>(std::llround(2 * period * 1e9));
   cc.supervisor.check_patient_speed = cfg.patient_speed_check;
-  ControllerApp app(ControllerDevices{arm_port, pots, wrench, ring}, cc);
+  cc.run_procedure = cfg.procedure;
+  cc.canal = cfg.canal;
+  fsm::ProcedureState observed_state = fsm::ProcedureState::kIdle;  // what the dentist sees on the GUI
+  sim::SimHandpiece handpiece(plant, clock);
+  sim::SimDentist dentist(plant, clock, observed_state, cfg.dentist);
+  ControllerDevices devices{arm_port, pots, wrench, ring};
+  if (cfg.procedure) {
+    devices.handpiece = &handpiece;
+    devices.operator_input = &dentist;
+  }
+  ControllerApp app(devices, cc);
   ExecutiveConfig ec;
   ec.period_ns = static_cast<std::int64_t>(std::llround(period * 1e9));
   ec.outer_divider = static_cast<int>(std::lround(cc.params.outer_period / period));
@@ -196,6 +206,26 @@ SimRunResult runSimulation(const SimRunConfig& cfg) {
     ++res.ticks;
     if (r.verdict == Verdict::kFreeze && res.freeze_time < 0) res.freeze_time = static_cast<double>(r.t_ns) * 1e-9;
     if (r.verdict == Verdict::kHrc) ++res.hrc_ticks;
+    observed_state = r.state;
+    if (r.transition != fsm::Transition::kNone) {
+      if (res.timeline_count < static_cast<int>(res.timeline.size())) {
+        StateChange& sc = res.timeline[static_cast<std::size_t>(res.timeline_count)];
+        sc.t = static_cast<double>(r.t_ns) * 1e-9;
+        sc.from = res.final_state;
+        sc.to = r.state;
+        sc.transition = r.transition;
+        sc.depth = r.depth;
+      }
+      ++res.timeline_count;
+      if (r.transition == fsm::Transition::kTorqueOverLimit) ++res.reverse_events;
+    }
+    res.final_state = r.state;
+    res.max_apical_force = std::fmax(res.max_apical_force, -plant.contact().wrench_F.f.z());
+    if (cfg.canal != nullptr) {
+      const Transform T_P_F = plant.trueToothInFile().inverse();
+      res.max_true_depth = std::fmax(res.max_true_depth,
+                                     insertionDepth(*cfg.canal, T_P_F.apply(Vec3(0, 0, pc.file.working_length))));
+    }
     res.max_abs_cutting_torque = std::fmax(res.max_abs_cutting_torque, std::fabs(plant.cutting().torque));
     res.max_patient_speed_estimate = std::fmax(res.max_patient_speed_estimate, app.patientSpeed());
     res.max_patient_angular_speed_estimate = std::fmax(res.max_patient_angular_speed_estimate, app.patientAngularSpeed());

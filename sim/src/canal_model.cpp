@@ -1,25 +1,11 @@
 #include "dentibot/sim/canal_model.h"
 
-#include <cmath>
-#include <cstdio>
-#include <cstdlib>
+#include <array>
 #include <cstring>
 
 namespace dentibot::sim {
 
 namespace {
-
-double poly(const std::array<double, 7>& c, double z_mm) {
-  double v = 0.0;
-  for (double k : c) v = v * z_mm + k;
-  return v;
-}
-
-double dpoly(const std::array<double, 7>& c, double z_mm) {
-  double v = 0.0;
-  for (int i = 0; i < 6; ++i) v = v * z_mm + (6 - i) * c[static_cast<std::size_t>(i)];
-  return v;
-}
 
 // Curved canals: x(z) = a z^2 + b z^3 (mm), y(z) = c z^2; lengths and radii
 // per the model classes of SPEC 11.4 (our values; docs/canal-models.md).
@@ -52,51 +38,6 @@ constexpr std::array<CanalModel, 11> kModels{{
 
 }  // namespace
 
-control::Vec3 CanalModel::centre(double z) const {
-  const double zm = z * 1e3;
-  return control::Vec3(poly(g, zm) * 1e-3, poly(h, zm) * 1e-3, z);
-}
-
-control::Vec3 CanalModel::tangent(double z) const {
-  const double zm = z * 1e3;
-  return control::Vec3(dpoly(g, zm), dpoly(h, zm), 1.0).normalized();
-}
-
-double CanalModel::arcLengthTo(double z) const {
-  // Simpson's rule on sqrt(1 + x'^2 + y'^2).
-  const int n = 64;
-  const double hstep = z / n;
-  double s = 0.0;
-  for (int i = 0; i <= n; ++i) {
-    const double zm = i * hstep * 1e3;
-    const double dx = dpoly(g, zm), dy = dpoly(h, zm);
-    const double w = (i == 0 || i == n) ? 1.0 : (i % 2 == 1 ? 4.0 : 2.0);
-    s += w * std::sqrt(1.0 + dx * dx + dy * dy);
-  }
-  return s * hstep / 3.0;
-}
-
-double CanalModel::depthAtArcLength(double s) const {
-  double z = s;  // the path is nearly straight: z <= s
-  for (int i = 0; i < 30; ++i) {
-    const double f = arcLengthTo(z) - s;
-    const double zm = z * 1e3;
-    const double dx = dpoly(g, zm), dy = dpoly(h, zm);
-    const double step = f / std::sqrt(1.0 + dx * dx + dy * dy);
-    z -= step;
-    if (std::fabs(step) < 1e-12) break;
-  }
-  return z;
-}
-
-double CanalModel::radiusAtDepth(double z) const {
-  const double L = length_mm * 1e-3;
-  if (!(L > 0)) return entrance_radius_mm * 1e-3;
-  const double s = z <= 0 ? 0.0 : arcLengthTo(z);
-  const double f = std::fmin(1.0, s / L);
-  return (entrance_radius_mm + f * (apex_radius_mm - entrance_radius_mm)) * 1e-3;
-}
-
 const CanalModel* findCanalModel(const char* name) {
   for (const CanalModel& m : kModels)
     if (std::strcmp(m.name, name) == 0) return &m;
@@ -105,31 +46,5 @@ const CanalModel* findCanalModel(const char* name) {
 
 int canalModelCount() { return static_cast<int>(kModels.size()); }
 const CanalModel& canalModelAt(int i) { return kModels[static_cast<std::size_t>(i)]; }
-
-bool parseCanalModel(const char* line, CanalModel& out) {
-  CanalModel m{};
-  char name[16] = {};
-  double v[17];
-  int consumed = 0;
-  if (std::sscanf(line, " %15s%n", name, &consumed) != 1 || name[0] == '#') return false;
-  const char* p = line + consumed;
-  for (double& x : v) {
-    char* end = nullptr;
-    x = std::strtod(p, &end);
-    if (end == p || !std::isfinite(x)) return false;
-    p = end;
-  }
-  std::memcpy(m.name, name, sizeof m.name);
-  m.length_mm = v[0];
-  m.entrance_radius_mm = v[1];
-  m.apex_radius_mm = v[2];
-  for (std::size_t i = 0; i < 7; ++i) {
-    m.g[i] = v[3 + i];
-    m.h[i] = v[10 + i];
-  }
-  if (!(m.length_mm > 0) || !(m.entrance_radius_mm > 0) || !(m.apex_radius_mm > 0)) return false;
-  out = m;
-  return true;
-}
 
 }  // namespace dentibot::sim

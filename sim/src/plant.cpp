@@ -121,6 +121,7 @@ void Plant::advanceTo(hal::TimeNs t_ns) {
     ++steps_;
     t_ns_ = steps_ * step_ns;
     meca_.step(time());
+    file_speed_ += (file_speed_target_ - file_speed_) * (1.0 - std::exp(-config_.dt / config_.motor_time_constant));
     sampleSensors();
   }
 }

@@ -76,3 +76,13 @@ TEST(FileContact, TipAgainstTheWallIsTheCantileverForce) {
   // wrench: lever tau_y / f_x = l.
   EXPECT_NEAR(c.wrench_F.tau.y() / c.wrench_F.f.x(), l, 1e-12);
 }
+
+TEST(CanalModel, InsertionDepthAlongThePath) {
+  // A straight slanted path x = 0.1 z (mm): arc length z * sqrt(1.01).
+  CanalModel m = straightCanal(0.5);
+  m.g = {0, 0, 0, 0, 0, 0.1, 0};
+  const double z = 4e-3;
+  EXPECT_NEAR(control::insertionDepth(m, m.centre(z)), z * std::sqrt(1.01), 1e-12);
+  EXPECT_NEAR(control::insertionDepth(m, Vec3(0, 0, -1.5e-3)), -1.5e-3, 1e-15);  // above the entrance
+  EXPECT_NEAR(control::insertionDepth(m, Vec3(0, 0, 20e-3)), 12e-3, 1e-15);      // past the apex: the length
+}

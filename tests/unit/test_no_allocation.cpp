@@ -142,3 +142,18 @@ TEST(NoAllocation, WholeSimulatedRunThroughTheExecutive) {
   EXPECT_EQ(g_allocations.load() - before, 0);
   EXPECT_EQ(r.ticks, 1000u);
 }
+
+TEST(NoAllocation, SimulatedProcedureWithTheStateMachine) {
+  // The procedure path too: state machine, supervisor, handpiece, dentist,
+  // a canal with the cutting model.
+  dentibot::firmware::SimRunConfig cfg;
+  cfg.procedure = true;
+  cfg.duration = 10.0;
+  cfg.canal = dentibot::sim::findCanalModel("A1");
+  cfg.file_size = dentibot::sim::findFileSize("F3");
+  cfg.insertion_depth = -1e-3;
+  const long before = g_allocations.load();
+  const auto r = dentibot::firmware::runSimulation(cfg);
+  EXPECT_EQ(g_allocations.load() - before, 0);
+  EXPECT_GE(r.timeline_count, 2);  // it started and met the canal
+}

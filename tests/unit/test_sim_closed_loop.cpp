@@ -252,3 +252,40 @@ TEST(SimClosedLoop, SupervisorFreezesOnAPatientFasterThanS3) {
   EXPECT_EQ(slow.verdict, Verdict::kOk) << toString(slow.reason);
   EXPECT_LT(slow.max_patient_speed_estimate, 2.5e-3);
 }
+
+TEST(SimClosedLoop, ProcedureInsertsAtTheBoundedFeedInFreeAir) {
+  // The procedure with nothing to touch: the dentist starts at 0.5 s, the
+  // state machine asks 0.4 N along the file, nothing pushes back, so the
+  // admittance advances the file at the 1 mm/s feed bound (not the 16 mm/s
+  // the z admittance alone would give); no contact, so it stays in
+  // Insertion, and the file does not turn.
+  SimRunConfig cfg;
+  cfg.procedure = true;
+  cfg.scenario = Scenario::kStatic;
+  cfg.sensors = SensorRealism::kIdeal;
+  cfg.duration = 6.0;
+  const SimRunResult r = runSimulation(cfg);
+  EXPECT_EQ(r.verdict, Verdict::kOk) << toString(r.reason);
+  ASSERT_EQ(r.timeline_count, 1);
+  EXPECT_EQ(r.timeline[0].transition, dentibot::fsm::Transition::kStart);
+  EXPECT_NEAR(r.timeline[0].t, 0.5, 0.051);
+  EXPECT_EQ(r.final_state, dentibot::fsm::ProcedureState::kInsertion);
+  // 5.5 s at 1 mm/s at most, less the inner loop's lag (v / k_p = 0.2 mm).
+  EXPECT_LE(r.max_translation_error, 5.5e-3 + 1e-4);
+  EXPECT_GE(r.max_translation_error, 5.0e-3);
+}
+
+TEST(SimClosedLoop, ProcedureIdleHoldsTheArmUntilStart) {
+  // Idle is HRC: admittance only; with nobody pushing, the arm holds still
+  // while the patient does.
+  SimRunConfig cfg;
+  cfg.procedure = true;
+  cfg.scenario = Scenario::kStatic;
+  cfg.duration = 3.0;
+  cfg.dentist.start_at = 100.0;  // never within the run
+  const SimRunResult r = runSimulation(cfg);
+  EXPECT_EQ(r.verdict, Verdict::kOk) << toString(r.reason);
+  EXPECT_EQ(r.timeline_count, 0);
+  EXPECT_EQ(r.final_state, dentibot::fsm::ProcedureState::kIdle);
+  EXPECT_LT(r.max_translation_error, 0.05e-3);
+}

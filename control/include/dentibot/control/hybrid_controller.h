@@ -60,6 +60,9 @@ struct ControlParameters {
 struct OuterLoopInputs {
   Wrench wrench_F;  // contact wrench on the file
   Vec6 xi_d = Vec6::Zero();  // desired load [N, N*m]
+  // Feed speed limit on the z admittance towards the apex (m/s, <= 0: none):
+  // the procedure's bound on how fast the force loop may advance the file.
+  double feed_speed_limit = 0.0;
 };
 
 struct OuterLoopOutput {

@@ -27,6 +27,10 @@
 #include "dentibot/fsm/safety_supervisor.h"
 #include "dentibot/control/patient_speed_estimator.h"
 #include "dentibot/hal/arm_port.h"
+#include "dentibot/hal/handpiece_motor.h"
+#include "dentibot/hal/operator_input.h"
+#include "dentibot/control/canal_path.h"
+#include "dentibot/fsm/procedure_state_machine.h"
 #include "dentibot/hal/string_pots.h"
 #include "dentibot/hal/telemetry_sink.h"
 #include "dentibot/hal/wrench_sensor.h"
@@ -43,6 +47,8 @@ struct ControllerDevices {
   hal::StringPots& pots;
   hal::WrenchSensor& wrench;
   hal::TelemetrySink& telemetry;
+  hal::HandpieceMotor* handpiece = nullptr;     // the procedure turns the file through it
+  hal::OperatorInput* operator_input = nullptr;  // the dentist's start, apex, stop, ...
 };
 
 struct ControllerConfig {
@@ -56,6 +62,13 @@ struct ControllerConfig {
   control::GravityParams gravity;  // identified at start-up (SPEC 4.2)
   fsm::SupervisorConfig supervisor;  // S2 limits and margins, S3 speeds, data age (2 ticks)
   double patient_speed_window = 1.0;  // s, of the patient speed estimate
+  // The procedure of SPEC 8: the state machine decides the mode (HRC:
+  // admittance only; automatic: the hybrid controller with the desired
+  // force along z), the file's rotation, and when p_d is recorded. Off: the
+  // fixed `scheme` runs from the first estimate on (the SPEC 11 experiments).
+  bool run_procedure = false;
+  fsm::ProcedureConfig procedure;
+  const control::CanalModel* canal = nullptr;  // preoperative model: depth along its path
 };
 
 // One published record per tick.
@@ -74,6 +87,11 @@ struct ControllerRecord {
   FreezeReason reason = FreezeReason::kNone;
   bool rate_limited = false;
   double condition = 0.0;
+  fsm::ProcedureState state = fsm::ProcedureState::kIdle;
+  fsm::Transition transition = fsm::Transition::kNone;  // taken this tick
+  double depth = 0.0;          // m, measured insertion depth
+  double desired_force = 0.0;  // N
+  double spin_rpm = 0.0;
 };
 
 class ControllerApp {
@@ -91,6 +109,8 @@ class ControllerApp {
   std::uint32_t ptmFailures() const { return ptm_failures_; }
   // This tick's check (the verdict above latches FREEZE; this does not).
   const fsm::SupervisorVerdict& lastCheck() const { return last_check_; }
+  const fsm::ProcedureState& procedureState() const { return proc_state_; }
+  const fsm::ProcedureTimers& procedureTimers() const { return proc_timers_; }
   double patientSpeed() const { return patient_speed_.linearSpeed(cfg_.params.inner_period); }
   double patientAngularSpeed() const { return patient_speed_.angularSpeed(cfg_.params.inner_period); }
 
@@ -103,7 +123,8 @@ class ControllerApp {
   void actuate();
   void publish(std::uint64_t tick, std::int64_t now_ns);
   void freeze(FreezeReason r);
-  bool usesPtm() const { return cfg_.scheme == control::ControlScheme::kHybrid; }
+  // The PTM steers scheme (c) and the procedure; (a) and (b) run without it.
+  bool usesPtm() const { return cfg_.run_procedure || cfg_.scheme == control::ControlScheme::kHybrid; }
 
   ControllerDevices dev_;
   ControllerConfig cfg_;
@@ -143,6 +164,15 @@ class ControllerApp {
   control::PatientSpeedEstimator patient_speed_;
   fsm::SupervisorVerdict last_check_;
 
+  // The procedure.
+  fsm::ProcedureState proc_state_ = fsm::ProcedureState::kIdle;
+  fsm::ProcedureTimers proc_timers_;
+  fsm::ProcedureOutputs proc_out_;
+  fsm::OperatorCommand pending_command_ = fsm::OperatorCommand::kNone;
+  fsm::Transition transition_ = fsm::Transition::kNone;
+  control::ControlScheme scheme_now_ = control::ControlScheme::kHybrid;
+  double depth_ = 0.0;
+  void stepProcedure();
   Verdict verdict_ = Verdict::kOk;
   FreezeReason reason_ = FreezeReason::kNone;
   std::uint32_t ptm_failures_ = 0;

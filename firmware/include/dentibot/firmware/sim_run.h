@@ -13,6 +13,7 @@
 #include "dentibot/drivers/string_pot_driver.h"
 #include "dentibot/sim/canal_model.h"
 #include "dentibot/sim/file_cutting.h"
+#include "dentibot/sim/sim_operators.h"
 #include "dentibot/sim/string_pot_adc.h"
 
 namespace dentibot::firmware {
@@ -39,6 +40,12 @@ struct SimRunConfig {
   double insertion_depth = 0.006;          // m, file tip below the canal entrance at the start
   const sim::FileSize* file_size = nullptr;  // nullptr: the generic 0.3 -> 1.2 mm file
   double file_speed_rpm = 0.0;             // constant handpiece speed (+ cutting direction)
+  // A procedure (SPEC 8): the state machine runs, the simulated dentist
+  // presses start, signals the apex and ends the round; the handpiece turns
+  // the file as the state asks. insertion_depth may then be negative: the
+  // tip above the canal entrance at the start.
+  bool procedure = false;
+  sim::DentistScript dentist;
   double k_f = -1.0;                       // N/m, flexibility gain on x and y; < 0: the published 800 N/m
   double k_a_lateral = -1.0;               // admittance gain k_a on x and y; < 0: the published 0.8
   // The supervisor's S3 patient-speed freeze: on in a procedure; off (the
@@ -53,7 +60,20 @@ struct SimRunConfig {
   std::FILE* progress = nullptr;   // a progress line at most every 0.3 s of wall time
 };
 
+struct StateChange {
+  double t = 0;
+  fsm::ProcedureState from = fsm::ProcedureState::kIdle, to = fsm::ProcedureState::kIdle;
+  fsm::Transition transition = fsm::Transition::kNone;
+  double depth = 0;  // m, measured, when it happened
+};
+
 struct SimRunResult {
+  std::array<StateChange, 64> timeline{};
+  int timeline_count = 0;  // changes recorded (the first 64)
+  int reverse_events = 0;
+  fsm::ProcedureState final_state = fsm::ProcedureState::kIdle;
+  double max_apical_force = 0;  // N, true, pressing the file into the canal
+  double max_true_depth = 0;    // m, tip along the canal path
   std::uint64_t ticks = 0;
   double rms_translation_error = 0, max_translation_error = 0;  // m, true tooth pose vs recorded
   double rms_rotation_error = 0, max_rotation_error = 0;        // rad

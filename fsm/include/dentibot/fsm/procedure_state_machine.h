@@ -81,6 +81,10 @@ struct ProcedureConfig {
   double cutting_speed_rpm = 150.0;
   double reverse_speed_rpm = 250.0;
   double disengage_force = -0.8;                         // N (pulling out)
+  // The force loop's feed speed along the file in the automated states (our
+  // choice: rotary NiTi files are advanced at about 1 mm/s; the published z
+  // admittance alone would drive the free file at 16 mm/s for 0.4 N).
+  double max_feed_speed = 1e-3;                          // m/s
 };
 
 enum class Transition : std::uint8_t {

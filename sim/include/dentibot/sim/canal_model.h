@@ -1,45 +1,18 @@
-// A root canal in the tooth frame {P} (origin at the canal entrance, z into
-// the tooth), as the preoperative CT pipeline describes it (SPEC 9): the
-// central path x(z), y(z) as sixth-order polynomials, a radius that narrows
-// linearly along the path from the entrance to the apex, and the canal
-// length (arc length of the path).
-//
-// Coefficients are in the domain's units: z in mm gives x, y in mm
-// (x(z) = g[0] z^6 + g[1] z^5 + ... + g[6]); the accessors take and return
-// metres. File format (one model per line, '#' starts a comment):
-//   name length_mm entrance_radius_mm apex_radius_mm g1 .. g7 h1 .. h7
+// The simulator's canal models in the CT pipeline's format
+// (control/canal_path.h): A1-A5 (acrylic training blocks: narrower, more
+// curved, 10.7-12.3 mm), B1-B5 (resin from human CT: wider, 8-15 mm) and
+// L1 (the 1-D platform's straight hole); docs/canal-models.md.
 #pragma once
 
-#include <array>
-#include <cstdint>
-
-#include "dentibot/control/spatial.h"
+#include "dentibot/control/canal_path.h"
 
 namespace dentibot::sim {
 
-struct CanalModel {
-  char name[16] = {};
-  double length_mm = 0.0;
-  double entrance_radius_mm = 0.0;
-  double apex_radius_mm = 0.0;
-  std::array<double, 7> g{};  // x(z)
-  std::array<double, 7> h{};  // y(z)
+using control::CanalModel;
+using control::parseCanalModel;
 
-  control::Vec3 centre(double z_m) const;   // point of the path at depth z, {P}
-  control::Vec3 tangent(double z_m) const;  // unit
-  double arcLengthTo(double z_m) const;     // m, from the entrance
-  double depthAtArcLength(double s_m) const;  // z where the path reaches arc length s
-  double radiusAtDepth(double z_m) const;     // m, canal radius at the path point of depth z
-  double apexDepth() const { return depthAtArcLength(length_mm * 1e-3); }
-};
-
-// Models A1-A5 (acrylic training blocks: narrower, more curved, 10.7-12.3 mm)
-// and B1-B5 (resin from human CT: wider, 8-15 mm); docs/canal-models.md.
 const CanalModel* findCanalModel(const char* name);
 int canalModelCount();
 const CanalModel& canalModelAt(int index);
-
-// Parses one line of the file format; false on a malformed line.
-bool parseCanalModel(const char* line, CanalModel& out);
 
 }  // namespace dentibot::sim

@@ -48,6 +48,7 @@ struct PlantConfig {
   CuttingConfig cutting;
   Meca500EmulatorConfig meca;
   double dt = 1e-3;                          // s, plant step
+  double motor_time_constant = 0.03;         // s, handpiece speed lag
 };
 
 // The nominal arm with deterministic errors of the size a real arm has:
@@ -84,8 +85,10 @@ class Plant final : public Steppable {
   const FileContact& contact() const { return contact_; }
   const CuttingOutput& cutting() const { return cutting_; }
   const CanalShaping& shaping() const { return shaping_; }
-  // The handpiece turns the file (rad/s, + cutting direction).
-  void setFileSpeed(double omega) { file_speed_ = omega; }
+  // The handpiece turns the file (rad/s, + cutting direction): setFileSpeed
+  // sets it at once, setFileSpeedTarget through the motor's first-order lag.
+  void setFileSpeed(double omega) { file_speed_ = file_speed_target_ = omega; }
+  void setFileSpeedTarget(double omega) { file_speed_target_ = omega; }
   double fileSpeed() const { return file_speed_; }
   const PlantConfig& config() const { return config_; }
 
@@ -124,6 +127,7 @@ class Plant final : public Steppable {
   FileContact contact_;
   CuttingOutput cutting_;
   double file_speed_ = 0.0;
+  double file_speed_target_ = 0.0;
   double prev_tip_depth_ = 0.0;
   std::int64_t steps_ = 0;
 };

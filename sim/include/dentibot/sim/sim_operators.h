@@ -1,0 +1,56 @@
+// The handpiece motor and the dentist of a simulated procedure, behind the
+// HAL seams the controller uses on the robot:
+// - SimHandpiece (hal::HandpieceMotor): a drive that is always enabled
+//   (CiA 402 operation enabled) and turns the plant's file at the commanded
+//   speed through the plant's speed lag;
+// - SimDentist (hal::OperatorInput): presses start once the devices have
+//   settled, signals "apex reached" when the true tip is within a margin of
+//   the working length (the canal length), and ends the treatment when the
+//   round is over. It watches the controller's procedure state, as the
+//   dentist watches the GUI.
+#pragma once
+
+#include <cstdint>
+
+#include "dentibot/fsm/procedure_state_machine.h"
+#include "dentibot/hal/handpiece_motor.h"
+#include "dentibot/hal/operator_input.h"
+#include "dentibot/sim/plant.h"
+
+namespace dentibot::sim {
+
+class SimHandpiece final : public hal::HandpieceMotor {
+ public:
+  SimHandpiece(Plant& plant, const hal::Clock& clock) : plant_(plant), clock_(clock) {}
+  bool command(const hal::HandpieceCommand& cmd) override;
+  bool read(hal::HandpieceState& state) override;
+
+ private:
+  Plant& plant_;
+  const hal::Clock& clock_;
+  std::uint32_t sequence_ = 0;
+};
+
+struct DentistScript {
+  double start_at = 0.5;             // s: handpiece positioned, PTM connected
+  double apex_margin = 0.5e-3;       // m short of the canal length: "apex reached"
+  double end_after_idle = 0.5;       // s in Idle after the round before ending the treatment
+};
+
+class SimDentist final : public hal::OperatorInput {
+ public:
+  SimDentist(const Plant& plant, const hal::Clock& clock, const fsm::ProcedureState& state,
+             const DentistScript& script = {})
+      : plant_(plant), clock_(clock), state_(state), script_(script) {}
+  bool poll(hal::OperatorInputSample& sample) override;
+
+ private:
+  const Plant& plant_;
+  const hal::Clock& clock_;
+  const fsm::ProcedureState& state_;
+  DentistScript script_;
+  bool started_ = false, apex_signalled_ = false, ended_ = false, left_idle_ = false;
+  double idle_since_ = -1.0;
+};
+
+}  // namespace dentibot::sim
