@@ -281,6 +281,9 @@ int main(int argc, char** argv) {
       std::printf("  %8.2f s  %-16s -> %-16s  (%s, depth %.2f mm)\n", c.t, fsm::toString(c.from), fsm::toString(c.to),
                   fsm::toString(c.transition), c.depth * 1e3);
     }
+    if (r.treatment_ended_at >= 0) std::printf("  %8.2f s  treatment ended by the dentist\n", r.treatment_ended_at);
+    if (r.fracture_time >= 0) std::printf("  %8.2f s  the file FRACTURED (plant)\n", r.fracture_time);
+    if (r.ledge_time >= 0) std::printf("  %8.2f s  a LEDGE formed (plant)\n", r.ledge_time);
     std::printf("final state %s; %d reverse events; max apical force %.2f N; deepest tip %.2f mm; file %s%s\n",
                 fsm::toString(r.final_state), r.reverse_events, r.max_apical_force, r.max_true_depth * 1e3,
                 r.file_fractured ? "FRACTURED" : "intact", r.ledge ? ", LEDGE" : "");

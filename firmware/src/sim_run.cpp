@@ -39,7 +39,7 @@ void writeTraceHeader(std::FILE* f) {
                "est_ex_mm,est_ey_mm,est_ez_mm,est_erx_deg,est_ery_deg,est_erz_deg,"
                "vx_mm_s,vy_mm_s,vz_mm_s,wx_deg_s,wy_deg_s,wz_deg_s,"
                "qd1_deg_s,qd2_deg_s,qd3_deg_s,qd4_deg_s,qd5_deg_s,qd6_deg_s,condition,rate_limited,"
-               "f_x_N,f_y_N,f_z_N,tau_x_mNm,tau_y_mNm,tau_z_mNm");
+               "f_x_N,f_y_N,f_z_N,tau_x_mNm,tau_y_mNm,tau_z_mNm,state,depth_mm,desired_force_N,spin_rpm");
   for (const TaskSpec& t : kTaskTable) std::fprintf(f, ",%s_ns", t.name);
   std::fprintf(f, "\n");
 }
@@ -180,6 +180,9 @@ SimRunResult runSimulation(const SimRunConfig& cfg) {
   std::array<double, 6> sum_axis2{}, sum_abs_w{};
   auto last_progress = wall0;
   for (std::uint64_t k = 0; k < ticks; ++k) {
+    if (cfg.procedure && cfg.end_with_treatment && dentist.endedAt() >= 0 && plant.time() >= dentist.endedAt() + 0.5) {
+      break;
+    }
     if (cfg.open_pot_at >= 0 && plant.time() >= cfg.open_pot_at) plant.adc().setOpenChannel(cfg.open_pot_channel);
     if (cfg.arm_error_at >= 0 && plant.time() >= cfg.arm_error_at && !plant.meca().inError() &&
         res.freeze_time < 0) {
@@ -220,6 +223,8 @@ SimRunResult runSimulation(const SimRunConfig& cfg) {
       if (r.transition == fsm::Transition::kTorqueOverLimit) ++res.reverse_events;
     }
     res.final_state = r.state;
+    if (res.fracture_time < 0 && plant.shaping().fractured()) res.fracture_time = plant.time();
+    if (res.ledge_time < 0 && plant.shaping().ledge()) res.ledge_time = plant.time();
     res.max_apical_force = std::fmax(res.max_apical_force, -plant.contact().wrench_F.f.z());
     if (cfg.canal != nullptr) {
       const Transform T_P_F = plant.trueToothInFile().inverse();
@@ -246,6 +251,7 @@ SimRunResult runSimulation(const SimRunConfig& cfg) {
       for (int i = 0; i < 6; ++i) std::fprintf(f, ",%.5f", radToDeg(r.qdot[i]));
       std::fprintf(f, ",%.3f,%d", r.condition, r.rate_limited ? 1 : 0);
       for (int i = 0; i < 6; ++i) std::fprintf(f, ",%.5f", i < 3 ? r.wrench_F[i] : r.wrench_F[i] * 1e3);
+      std::fprintf(f, ",%s,%.4f,%.3f,%.1f", fsm::toString(r.state), r.depth * 1e3, r.desired_force, r.spin_rpm);
       for (const TaskStats& t : exec.stats().tasks) std::fprintf(f, ",%lld", static_cast<long long>(t.last_ns));
       std::fprintf(f, "\n");
     }
@@ -253,9 +259,10 @@ SimRunResult runSimulation(const SimRunConfig& cfg) {
       const auto now = std::chrono::steady_clock::now();
       if (now - last_progress > std::chrono::milliseconds(300) || k + 1 == ticks) {
         last_progress = now;
-        std::fprintf(cfg.progress, "  t %7.2f s  %-6s  tracking error %.3f mm %.3f deg  PTM %s\n",
-                     static_cast<double>(r.t_ns) * 1e-9, toString(r.verdict), et * 1e3,
-                     radToDeg(er), toString(static_cast<PtmStatus>(r.ptm_status)));
+        std::fprintf(cfg.progress, "  t %7.2f s  %-6s  %-16s  tracking error %.3f mm %.3f deg  depth %.2f mm  |f_z| %.2f N  |tau_z| %.2f mN*m\n",
+                     static_cast<double>(r.t_ns) * 1e-9, toString(r.verdict),
+                     cfg.procedure ? fsm::toString(r.state) : "fixed scheme", et * 1e3, radToDeg(er), r.depth * 1e3,
+                     std::fabs(r.wrench_F[2]), std::fabs(r.wrench_F[5]) * 1e3);
         std::fflush(cfg.progress);
       }
     }
@@ -268,6 +275,7 @@ SimRunResult runSimulation(const SimRunConfig& cfg) {
       res.mean_abs_wrench[i] = sum_abs_w[i] / static_cast<double>(res.ticks);
     }
   }
+  res.treatment_ended_at = dentist.endedAt();
   res.file_fractured = plant.shaping().fractured();
   res.ledge = plant.shaping().ledge();
   res.removed_volume = plant.shaping().volume() - plant.shaping().initialVolume();

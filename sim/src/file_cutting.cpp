@@ -81,7 +81,7 @@ CuttingOutput CanalShaping::step(const FileSize& file, const Transform& T_P_F, d
     const double r_f = file.radiusFromTip(u);
     const double interference = r_f - r_c;
     if (interference <= 0.0) continue;
-    const double q = cfg_.wall_stiffness * interference;  // N/m
+    const double q = std::fmin(cfg_.wall_stiffness * interference, cfg_.wall_yield_load);  // N/m
     const double Fr = q * ds;
     out.radial_load += Fr;
     out.engaged_length += ds;

@@ -47,6 +47,7 @@ bool SimDentist::poll(hal::OperatorInputSample& sample) {
     if (idle_since_ < 0) idle_since_ = t;
     if (t - idle_since_ >= script_.end_after_idle) {
       ended_ = true;
+      ended_at_ = t;
       sample.event = hal::OperatorEvent::kEndTreatment;
       return true;
     }

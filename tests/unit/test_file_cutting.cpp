@@ -24,10 +24,11 @@ CanalModel cone() {
   m.apex_radius_mm = 0.1;
   return m;
 }
-// The formulas far beyond where a real file would break.
+// The elastic laws far beyond where a real file would break or the wall yield.
 CuttingConfig unbreakable() {
   CuttingConfig c;
   c.fracture_torque = c.fracture_force = 1e9;
+  c.wall_yield_load = 1e12;
   return c;
 }
 // {F} on the canal axis with the tip at depth d.
@@ -170,4 +171,21 @@ TEST(CanalShaping, FractureAndLedgeLatch) {
     EXPECT_TRUE(shaping.ledge());
     EXPECT_NEAR(shaping.deepestTip(), 12.6e-3, 1e-12);
   }
+}
+
+TEST(CanalShaping, TheWallYieldsAtItsHardness) {
+  // Deep interference everywhere it engages: the radial load per length is
+  // the yield load, so the total is q_yield times the engaged length.
+  CanalProfile profile(cone());
+  CuttingConfig cfg;
+  cfg.fracture_torque = cfg.fracture_force = 1e9;
+  CanalShaping shaping(profile, cfg);
+  const FileSize& f = *findFileSize("F3");
+  const CuttingOutput o = shaping.step(f, fileAtDepth(8e-3), 0.0, 0.0, 0.0, 1e-3);
+  ASSERT_GT(o.engaged_length, 1e-3);
+  EXPECT_NEAR(o.radial_load, cfg.wall_yield_load * o.engaged_length, 0.05 * o.radial_load);
+  // Elastic law for comparison: far more.
+  CanalProfile profile2(cone());
+  CanalShaping elastic(profile2, unbreakable());
+  EXPECT_GT(elastic.step(f, fileAtDepth(8e-3), 0.0, 0.0, 0.0, 1e-3).radial_load, 5 * o.radial_load);
 }

@@ -46,6 +46,7 @@ struct SimRunConfig {
   // tip above the canal entrance at the start.
   bool procedure = false;
   sim::DentistScript dentist;
+  bool end_with_treatment = true;  // procedure: the run ends 0.5 s after the dentist ends the treatment
   double k_f = -1.0;                       // N/m, flexibility gain on x and y; < 0: the published 800 N/m
   double k_a_lateral = -1.0;               // admittance gain k_a on x and y; < 0: the published 0.8
   // The supervisor's S3 patient-speed freeze: on in a procedure; off (the
@@ -74,6 +75,7 @@ struct SimRunResult {
   fsm::ProcedureState final_state = fsm::ProcedureState::kIdle;
   double max_apical_force = 0;  // N, true, pressing the file into the canal
   double max_true_depth = 0;    // m, tip along the canal path
+  double treatment_ended_at = -1;  // s, the dentist's end of treatment (-1: not within the run)
   std::uint64_t ticks = 0;
   double rms_translation_error = 0, max_translation_error = 0;  // m, true tooth pose vs recorded
   double rms_rotation_error = 0, max_rotation_error = 0;        // rad
@@ -92,6 +94,7 @@ struct SimRunResult {
   double max_patient_angular_speed_estimate = 0;  // rad/s
   std::uint64_t hrc_ticks = 0;                    // ticks with an HRC verdict
   bool file_fractured = false, ledge = false;
+  double fracture_time = -1, ledge_time = -1;     // s, when the plant's file broke / the ledge formed
   double removed_volume = 0;                      // m^3 of dentin cut
   double max_abs_cutting_torque = 0;              // N*m, true
   std::uint32_t wrench_reinits = 0;

@@ -2,8 +2,9 @@
 // canal, the wall presses on it all around (the lateral contact of
 // file_contact.h handles an off-centre file in a wider canal). This model
 // gives, per plant step:
-// - the radial load on each engaged station, q = k_wall * h per unit length
-//   (h: the file's radius beyond the canal's), whose axial component
+// - the radial load on each engaged station, q = min(k_wall * h, q_yield)
+//   per unit length (h: the file's radius beyond the canal's; beyond the
+//   wall's hardness it yields instead of pushing harder), whose axial component
 //   (the wall's inclination dr_c/dz) pushes the file back, plus axial wall
 //   friction when the file does not rotate;
 // - the cutting torque while rotating forward, tangential force mu_cut * q
@@ -49,6 +50,9 @@ const FileSize& fileSizeAt(int index);
 
 struct CuttingConfig {
   double wall_stiffness = 4.5e9;        // N/m per m: radial, dentin (E ~ 18 GPa) / 4
+  // The wall yields where the file's edges press harder than its hardness:
+  // radial load per length at most H * w (dentin ~0.6 GPa over a 20 um edge land).
+  double wall_yield_load = 0.6e9 * 20e-6;  // N/m
   double rub_friction = 0.3;            // axial friction without rotation, and backwards rubbing
   double cutting_coefficient = 1.0;     // tangential / radial force while cutting forward
   double wear_coefficient = 4e-10;      // m^2/N: area removed per unit load and sliding distance

@@ -43,8 +43,11 @@ class SimDentist final : public hal::OperatorInput {
              const DentistScript& script = {})
       : plant_(plant), clock_(clock), state_(state), script_(script) {}
   bool poll(hal::OperatorInputSample& sample) override;
+  // The treatment was ended at endedAt() (s), -1 before.
+  double endedAt() const { return ended_at_; }
 
  private:
+  double ended_at_ = -1.0;
   const Plant& plant_;
   const hal::Clock& clock_;
   const fsm::ProcedureState& state_;
