@@ -183,6 +183,10 @@ SimRunResult runSimulation(const SimRunConfig& cfg) {
     if (cfg.procedure && cfg.end_with_treatment && dentist.endedAt() >= 0 && plant.time() >= dentist.endedAt() + 0.5) {
       break;
     }
+    // After a FREEZE the dentist takes over: a procedure run ends 0.5 s later
+    // (the arm at rest), so its figures are the controller's, not those of a
+    // patient moving on against a halted arm.
+    if (cfg.procedure && cfg.end_with_treatment && res.freeze_time >= 0 && plant.time() >= res.freeze_time + 0.5) break;
     if (cfg.open_pot_at >= 0 && plant.time() >= cfg.open_pot_at) plant.adc().setOpenChannel(cfg.open_pot_channel);
     if (cfg.arm_error_at >= 0 && plant.time() >= cfg.arm_error_at && !plant.meca().inError() &&
         res.freeze_time < 0) {
@@ -276,6 +280,10 @@ SimRunResult runSimulation(const SimRunConfig& cfg) {
     }
   }
   res.treatment_ended_at = dentist.endedAt();
+  res.rounds_started = dentist.roundsStarted();
+  res.apex_signals = dentist.apexSignals();
+  res.canal_volume_before = plant.shaping().initialVolume();
+  res.canal_volume_after = plant.shaping().volume();
   res.file_fractured = plant.shaping().fractured();
   res.ledge = plant.shaping().ledge();
   res.removed_volume = plant.shaping().volume() - plant.shaping().initialVolume();

@@ -35,10 +35,7 @@ Plant::Plant(const PlantConfig& config)
       profile_(config.canal != nullptr ? *config.canal : CanalModel{}),
       shaping_(profile_, config.cutting) {
   if (config_.file_size != nullptr) {
-    size_ = *config_.file_size;
-    config_.file.tip_diameter = size_.tip_diameter;
-    config_.file.taper = size_.taper;
-    config_.file.base_diameter = size_.max_diameter;
+    changeFile(*config_.file_size);
   } else {
     // The generic file of EndoFile: linear from the tip to the base.
     size_.tip_diameter = config_.file.tip_diameter;
@@ -48,6 +45,14 @@ Plant::Plant(const PlantConfig& config)
   size_.working_length = config_.file.working_length;
   T_G_A0_ = kin_.forward(config_.q0) * config_.geometry.T_R_B * config_.T_B_A_start;
   sampleSensors();
+}
+
+void Plant::changeFile(const FileSize& size) {
+  size_ = size;
+  size_.working_length = config_.file.working_length;
+  config_.file.tip_diameter = size.tip_diameter;
+  config_.file.taper = size.taper;
+  config_.file.base_diameter = size.max_diameter;
 }
 
 Transform Plant::patientDisplacement(double t) const {

@@ -22,35 +22,57 @@ bool SimHandpiece::read(hal::HandpieceState& s) {
   return true;
 }
 
+SimDentist::SimDentist(Plant& plant, const hal::Clock& clock, const fsm::ProcedureState& state,
+                       const DentistScript& script)
+    : plant_(plant), clock_(clock), state_(state), script_(script), next_start_(script.start_at) {
+  if (script_.file_count > 0 && script_.files[0] != nullptr) plant_.changeFile(*script_.files[0]);
+}
+
 bool SimDentist::poll(hal::OperatorInputSample& sample) {
   sample = hal::OperatorInputSample{};
   sample.health.status = hal::DeviceStatus::kOk;
   sample.health.stamp_ns = clock_.now();
   const double t = plant_.time();
-  if (state_ != fsm::ProcedureState::kIdle) left_idle_ = true;
-  if (!started_ && t >= script_.start_at && state_ == fsm::ProcedureState::kIdle) {
+  const bool idle = state_ == fsm::ProcedureState::kIdle;
+  if (ended_) return false;
+  if (!idle) left_idle_ = true;
+  if (!started_ && t >= next_start_ && idle) {
     started_ = true;
+    left_idle_ = false;
+    apex_signalled_ = false;
+    idle_since_ = -1.0;
     sample.event = hal::OperatorEvent::kStart;
     return true;
   }
   const CanalModel* canal = plant_.config().canal;
-  if (canal != nullptr && !apex_signalled_ && state_ == fsm::ProcedureState::kCleaningShaping) {
+  if (canal != nullptr && started_ && !apex_signalled_ && state_ == fsm::ProcedureState::kCleaningShaping) {
     const control::Transform T_P_F = plant_.trueToothInFile().inverse();
     const double depth = control::insertionDepth(*canal, T_P_F.apply(control::Vec3(0, 0, plant_.config().file.working_length)));
     if (depth >= canal->length_mm * 1e-3 - script_.apex_margin) {
       apex_signalled_ = true;
+      ++apex_signals_;
       sample.event = hal::OperatorEvent::kApexReached;
       return true;
     }
   }
-  if (left_idle_ && !ended_ && state_ == fsm::ProcedureState::kIdle) {
+  if (started_ && left_idle_ && idle) {
+    // The round is over: the next file, or the end of the treatment.
     if (idle_since_ < 0) idle_since_ = t;
-    if (t - idle_since_ >= script_.end_after_idle) {
-      ended_ = true;
-      ended_at_ = t;
-      sample.event = hal::OperatorEvent::kEndTreatment;
+    if (t - idle_since_ < script_.end_after_idle) return false;
+    ++round_;
+    started_ = false;
+    if (round_ < script_.file_count && script_.files[static_cast<std::size_t>(round_)] != nullptr) {
+      const FileSize& next = *script_.files[static_cast<std::size_t>(round_)];
+      plant_.changeFile(next);
+      next_start_ = t + script_.change_time;
+      sample.event = hal::OperatorEvent::kFileChange;
+      sample.file_size = static_cast<std::uint8_t>(std::lround(next.tip_diameter * 1e5));  // ISO size: tip in 1/100 mm
       return true;
     }
+    ended_ = true;
+    ended_at_ = t;
+    sample.event = hal::OperatorEvent::kEndTreatment;
+    return true;
   }
   return false;
 }

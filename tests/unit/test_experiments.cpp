@@ -67,3 +67,27 @@ TEST(Experiments, IdealPotsGiveThePtmTruthOnEveryMotion) {
   const std::vector<PtmAccuracyRow> real = runPtmAccuracy(o, nullptr);
   for (const PtmAccuracyRow& r : real) EXPECT_GT(r.mean_position_error_mm, 0.05) << r.motion;
 }
+
+TEST(Experiments, PreclinicalCsvHasOneRowPerModelWithTheAgreedColumns) {
+  PreclinicalOptions o;
+  o.max_duration = 2.0;  // the columns, not the outcome
+  const std::vector<PreclinicalRow> rows = runPreclinical(o, nullptr);
+  ASSERT_EQ(rows.size(), 10u);
+  std::ostringstream csv;
+  writePreclinicalCsv(csv, rows);
+  const std::vector<std::string> lines = split(csv.str(), '\n');
+  ASSERT_EQ(lines.size(), 11u);
+  const std::vector<std::string> want = {"model", "success", "volume_before_mm3", "volume_after_mm3",
+                                         "enlargement_ratio", "length_before_mm", "length_after_mm", "duration_s",
+                                         "max_apical_force_N", "max_axial_torque_mNm", "reverse_events"};
+  const std::vector<std::string> header = split(lines[0], ',');
+  for (std::size_t i = 0; i < want.size(); ++i) EXPECT_EQ(header[i], want[i]);
+  EXPECT_EQ(split(lines[1], ',')[0], "A1");
+  EXPECT_EQ(split(lines[10], ',')[0], "B5");
+  for (const PreclinicalRow& r : rows) {
+    EXPECT_FALSE(r.success) << r.model;  // 2 s is too short to reach any apex
+    EXPECT_EQ(r.file_count, r.model[0] == 'A' ? 3 : 6);
+    EXPECT_GT(r.run.result.canal_volume_before, 0.0);
+    EXPECT_GE(r.run.result.canal_volume_after, r.run.result.canal_volume_before);
+  }
+}

@@ -169,7 +169,8 @@ TEST(SimClosedLoop, HybridSchemeTracksTheToothInTheCanalWithinS3) {
 TEST(SimClosedLoop, AdmittanceOnlyNeitherFollowsTheRotationNorKeepsUp) {
   // Scheme a reacts to contact only: the file is narrower than the canal
   // entrance, so the jaw's 5 deg sinusoids are not followed, and the
-  // translation lags far beyond S3; scheme c on the same run follows both.
+  // translation lags far beyond S3 (scheme c on the same run follows both:
+  // HybridSchemeTracksTheToothInTheCanalWithinS3, under 1 deg and 2 mm RMS).
   SimRunConfig cfg;
   cfg.duration = 60.0;
   cfg.canal = dentibot::sim::findCanalModel("B3");
@@ -179,11 +180,6 @@ TEST(SimClosedLoop, AdmittanceOnlyNeitherFollowsTheRotationNorKeepsUp) {
   // The patient's rotation alone: three 5 deg sinusoids, RMS about 5 deg.
   EXPECT_GT(a.rms_rotation_error, dentibot::control::degToRad(3.0));
   EXPECT_GT(a.rms_translation_error, 2e-3);
-  cfg.scheme = dentibot::control::ControlScheme::kHybrid;
-  cfg.k_f = 0.0;
-  const SimRunResult c = runSimulation(cfg);
-  EXPECT_LT(c.rms_rotation_error, a.rms_rotation_error / 4);
-  EXPECT_LT(c.rms_translation_error, a.rms_translation_error / 4);
 }
 
 TEST(SimClosedLoop, SchemesWithoutThePtmIgnoreItsFaults) {

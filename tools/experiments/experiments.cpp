@@ -7,6 +7,7 @@
 
 #include "dentibot/control/ptm.h"
 #include "dentibot/control/ptm_workspace.h"
+#include "dentibot/fsm/procedure_state_machine.h"
 
 namespace dentibot::experiments {
 
@@ -204,6 +205,99 @@ void writeParamsMarkdown(std::ostream& out, const std::vector<ParamsRun>& runs) 
           << freezeCell(r) << " |\n";
     }
     out << "\n";
+  }
+}
+
+// ------------------------------------------------------------ preclinical
+
+std::vector<PreclinicalRow> runPreclinical(const PreclinicalOptions& o, const Progress& progress) {
+  std::vector<PreclinicalRow> rows;
+  const char* a_files[] = {"SX", "S1", "S2"};
+  const char* b_files[] = {"SX", "S1", "S2", "F1", "F2", "F3"};
+  const char* models[] = {"A1", "A2", "A3", "A4", "A5", "B1", "B2", "B3", "B4", "B5"};
+  int k = 0;
+  for (const char* m : models) {
+    const bool acrylic = m[0] == 'A';
+    firmware::SimRunConfig c;
+    c.procedure = true;
+    c.scenario = firmware::Scenario::kAlignmentCircle;
+    c.patient_speed = o.speed;
+    c.canal = sim::findCanalModel(m);
+    c.insertion_depth = o.start_depth;
+    c.k_f = o.k_f;
+    c.seed = o.seed;
+    c.sensors = o.sensors;
+    c.duration = o.max_duration;
+    PreclinicalRow row;
+    row.model = m;
+    const int n = acrylic ? 3 : 6;
+    for (int i = 0; i < n; ++i) {
+      const char* name = acrylic ? a_files[i] : b_files[i];
+      c.dentist.files[static_cast<std::size_t>(i)] = sim::findFileSize(name);
+      row.files += (i > 0 ? " " : "") + std::string(name);
+    }
+    c.dentist.file_count = n;
+    row.file_count = n;
+    const std::string label = std::string("preclinical_") + m;
+    row.run = runClosedLoop(label, c, tracePath(o.trace_dir, label));
+    const firmware::SimRunResult& r = row.run.result;
+    row.success = !r.file_fractured && !r.ledge && r.verdict != firmware::Verdict::kFreeze && r.apex_signals == n &&
+                  r.treatment_ended_at >= 0;
+    if (r.file_fractured && (r.freeze_time < 0 || r.fracture_time <= r.freeze_time)) {
+      row.outcome = "file fractured at " + fixed(r.fracture_time, 1) + " s";
+    } else if (r.ledge && (r.freeze_time < 0 || r.ledge_time <= r.freeze_time)) {
+      row.outcome = "ledge at " + fixed(r.ledge_time, 1) + " s";
+    } else if (r.verdict == firmware::Verdict::kFreeze) {
+      row.outcome = std::string("FREEZE at ") + fixed(r.freeze_time, 1) + " s (" + firmware::toString(r.reason) + ")";
+    } else if (r.treatment_ended_at >= 0) {
+      row.outcome = "treatment ended at " + fixed(r.treatment_ended_at, 1) + " s";
+    } else {
+      row.outcome = "still " + std::string(fsm::toString(r.final_state)) + " at the time limit";
+    }
+    rows.push_back(row);
+    ++k;
+    if (progress) {
+      progress("[" + std::to_string(k) + "/10] " + row.model + " (" + row.files + "): " +
+               std::to_string(r.apex_signals) + "/" + std::to_string(n) + " files to the apex, " + row.outcome);
+    }
+  }
+  return rows;
+}
+
+const char* const kPreclinicalCsvHeader =
+    "model,success,volume_before_mm3,volume_after_mm3,enlargement_ratio,length_before_mm,length_after_mm,duration_s,"
+    "max_apical_force_N,max_axial_torque_mNm,reverse_events,files,files_to_apex,outcome,k_f_N_mm,speed_mm_s,seed";
+
+void writePreclinicalCsv(std::ostream& out, const std::vector<PreclinicalRow>& rows) {
+  out << kPreclinicalCsvHeader << "\n";
+  for (const PreclinicalRow& p : rows) {
+    const firmware::SimRunResult& r = p.run.result;
+    const double duration = r.treatment_ended_at >= 0 ? r.treatment_ended_at
+                            : r.freeze_time >= 0      ? r.freeze_time
+                                                      : static_cast<double>(r.ticks) / p.run.config.inner_rate_hz;
+    out << p.model << "," << (p.success ? 1 : 0) << "," << fixed(r.canal_volume_before * 1e9, 4) << ","
+        << fixed(r.canal_volume_after * 1e9, 4) << "," << fixed(r.canal_volume_after / r.canal_volume_before, 4) << ","
+        << fixed(p.run.config.canal->length_mm, 2) << "," << fixed(r.max_true_depth * 1e3, 2) << ","
+        << fixed(duration, 2) << "," << fixed(r.max_apical_force, 3) << ","
+        << fixed(r.max_abs_cutting_torque * 1e3, 3) << "," << r.reverse_events << "," << p.files << ","
+        << r.apex_signals << ",\"" << p.outcome << "\"," << fixed(p.run.config.k_f * 1e-3, 2) << ","
+        << fixed(p.run.config.patient_speed * 1e3, 1) << "," << p.run.config.seed << "\n";
+  }
+}
+
+void writePreclinicalMarkdown(std::ostream& out, const std::vector<PreclinicalRow>& rows) {
+  out << "| model | files | success | volume before / after [mm³] | enlargement | length / instrumented [mm] | "
+         "duration [s] | max apical force [N] | max axial torque [mN·m] | Reverse events | files to the apex | "
+         "outcome |\n|---|---|---|---|---:|---|---:|---:|---:|---:|---:|---|\n";
+  for (const PreclinicalRow& p : rows) {
+    const firmware::SimRunResult& r = p.run.result;
+    out << "| " << p.model << " | " << p.files << " | " << (p.success ? "yes" : "no") << " | "
+        << fixed(r.canal_volume_before * 1e9, 3) << " / " << fixed(r.canal_volume_after * 1e9, 3) << " | "
+        << fixed(r.canal_volume_after / r.canal_volume_before, 3) << " | " << fixed(p.run.config.canal->length_mm, 1)
+        << " / " << fixed(r.max_true_depth * 1e3, 2) << " | "
+        << fixed(r.treatment_ended_at >= 0 ? r.treatment_ended_at : r.freeze_time, 1) << " | "
+        << fixed(r.max_apical_force, 2) << " | " << fixed(r.max_abs_cutting_torque * 1e3, 2) << " | "
+        << r.reverse_events << " | " << r.apex_signals << "/" << p.file_count << " | " << p.outcome << " |\n";
   }
 }
 

@@ -84,6 +84,33 @@ extern const char* const kParamsCsvHeader;
 void writeParamsCsv(std::ostream& out, const std::vector<ParamsRun>& runs);
 void writeParamsMarkdown(std::ostream& out, const std::vector<ParamsRun>& runs);
 
+// ------------------------------------------------------------ preclinical
+// SPEC 11.4: the full procedure on every canal model, the patient on the
+// alignment circle, the simulated dentist starting, signalling the apex and
+// changing files: A1-A5 with SX, S1, S2; B1-B5 with SX, S1, S2, F1, F2, F3.
+struct PreclinicalOptions {
+  double speed = 2.5e-3;      // m/s, the patient's mean speed
+  double k_f = 0.0;           // N/m (the published 800 N/m is unstable in the canal)
+  double start_depth = -1e-3; // m: the tip above the entrance
+  double max_duration = 900;  // s per model
+  std::uint32_t seed = 1;
+  firmware::SensorRealism sensors = firmware::SensorRealism::kRealistic;
+  std::string trace_dir;
+};
+
+struct PreclinicalRow {
+  std::string model, files;
+  ClosedLoopRun run;
+  int file_count = 0;
+  bool success = false;
+  std::string outcome;  // what ended the treatment
+};
+
+std::vector<PreclinicalRow> runPreclinical(const PreclinicalOptions& options, const Progress& progress);
+extern const char* const kPreclinicalCsvHeader;
+void writePreclinicalCsv(std::ostream& out, const std::vector<PreclinicalRow>& rows);
+void writePreclinicalMarkdown(std::ostream& out, const std::vector<PreclinicalRow>& rows);
+
 // ------------------------------------------------------------ ptm-accuracy
 // SPEC 11.2: the PTM base fixed, the anchor moved along known motions (15 mm
 // strokes along x, y, z of {B} at 2.5 mm/s, a helix spanning the S1

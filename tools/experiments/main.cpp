@@ -30,7 +30,10 @@ Commands:
   ptm-accuracy  SPEC 11.2: 15 mm strokes per axis, a helix spanning S1, 6 deg / 15 s
                 sinusoids; the simulated pots, ADC, pot driver and PTM solver against
                 the true anchor pose; ptm_accuracy.csv, .md, .png
-  all           the three above into DIR
+  preclinical   SPEC 11.4: the full procedure on A1-A5 (SX, S1, S2) and B1-B5 (SX ... F3),
+                the patient on the circle, a simulated dentist; preclinical.csv, .md,
+                preclinical_A1.png (force, torque, state over time)
+  all           the four above into DIR
 
 Options:
   --out DIR          output folder (created)
@@ -39,7 +42,8 @@ Options:
   --duration S       alignment: simulated seconds per run (default 60)
   --canal MODEL      alignment: the canal (default B3)
   --depth MM         alignment: insertion depth of the file (default 6)
-  --kf N_PER_MM      alignment: flexibility gain (default 0.8, as published)
+  --kf N_PER_MM      alignment: flexibility gain (default 0.8, as published);
+                     preclinical: (default 0: the published gain is unstable in the canal)
   --no-plots         skip gnuplot
   --help
 )";
@@ -112,7 +116,8 @@ Options parse(int argc, char** argv) {
     }
   }
   if (o.out.empty()) fail("--out DIR is required");
-  if (o.cmd != "alignment" && o.cmd != "params" && o.cmd != "ptm-accuracy" && o.cmd != "all") {
+  if (o.cmd != "alignment" && o.cmd != "params" && o.cmd != "ptm-accuracy" && o.cmd != "preclinical" &&
+      o.cmd != "all") {
     fail("unknown command " + o.cmd);
   }
   return o;
@@ -274,6 +279,40 @@ void ptmAccuracy(const Options& o) {
   gnuplot(o, "ptm_accuracy.gp", gp.str());
 }
 
+void preclinical(const Options& o) {
+  PreclinicalOptions p;
+  p.seed = o.seed;
+  p.sensors = o.sensors;
+  if (o.kf_N_mm >= 0) p.k_f = o.kf_N_mm * 1e3;
+  p.trace_dir = o.out + "/traces";
+  std::cout << "preclinical: ten canal models, the full procedure each\n";
+  const std::vector<PreclinicalRow> rows = runPreclinical(p, printer());
+  std::ostringstream csv, md;
+  writePreclinicalCsv(csv, rows);
+  writeFile(o, "preclinical.csv", csv.str());
+  md << "# Pre-clinical evaluation (SPEC 11.4), simulated\n\n`" << commandLine(o, "preclinical") << "`\n\n"
+     << "The full procedure (SPEC 8) on each canal model, the patient on the alignment circle at " << p.speed * 1e3
+     << " mm/s, k_f = " << p.k_f * 1e-3 << " N/mm, the file's tip " << -p.start_depth * 1e3
+     << " mm above the entrance at the start; a simulated dentist presses start, signals the apex when the true tip "
+        "is within 0.5 mm of the canal length, changes the file after each round and ends the treatment. Success: "
+        "no fracture, no ledge, no FREEZE and every file to the apex. Volumes from the plant's shaped canal; the "
+        "instrumented length is the deepest true tip along the path.\n\n";
+  writePreclinicalMarkdown(md, rows);
+  writeFile(o, "preclinical.md", md.str());
+  // Force, torque and state over time for A1 (trace columns: 34 f_z, 37 tau_z, 38 state).
+  std::ostringstream gp;
+  gp << "set terminal pngcairo size 1400,900\nset datafile separator ','\nset grid\nset key top left\n"
+     << "set output 'preclinical_A1.png'\nset multiplot layout 3,1 title 'A1: the procedure over time'\n"
+     << "set ylabel 'f_z [N]'\nplot 'traces/preclinical_A1.csv' every 5 using 1:34 with lines title 'measured f_z on the file (- : pressing)'\n"
+     << "set ylabel 'tau_z [mN m]'\nplot 'traces/preclinical_A1.csv' every 5 using 1:37 with lines title 'measured tau_z'\n"
+     << "set ylabel 'state'\nset xlabel 't [s]'\nset ytics ('idle' 0, 'insertion' 1, 'shaping' 2, 'reverse' 3, 'disengage' 4, "
+        "'hrc-wait' 5, 'frozen' 6)\nplot 'traces/preclinical_A1.csv' every 5 using 1:(strcol(38) eq 'idle' ? 0 : "
+        "strcol(38) eq 'insertion' ? 1 : strcol(38) eq 'cleaning-shaping' ? 2 : strcol(38) eq 'reverse' ? 3 : "
+        "strcol(38) eq 'disengage' ? 4 : strcol(38) eq 'hrc-wait' ? 5 : 6) with steps title 'state'\n"
+     << "unset multiplot\n";
+  gnuplot(o, "preclinical.gp", gp.str());
+}
+
 }  // namespace
 
 int main(int argc, char** argv) {
@@ -283,6 +322,7 @@ int main(int argc, char** argv) {
   if (o.cmd == "alignment" || o.cmd == "all") alignment(o);
   if (o.cmd == "params" || o.cmd == "all") params(o);
   if (o.cmd == "ptm-accuracy" || o.cmd == "all") ptmAccuracy(o);
+  if (o.cmd == "preclinical" || o.cmd == "all") preclinical(o);
   std::cout << "wrote " << o.out << "\n";
   return 0;
 }

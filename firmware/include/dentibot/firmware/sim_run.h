@@ -46,7 +46,7 @@ struct SimRunConfig {
   // tip above the canal entrance at the start.
   bool procedure = false;
   sim::DentistScript dentist;
-  bool end_with_treatment = true;  // procedure: the run ends 0.5 s after the dentist ends the treatment
+  bool end_with_treatment = true;  // procedure: the run ends 0.5 s after the treatment's end or a FREEZE
   double k_f = -1.0;                       // N/m, flexibility gain on x and y; < 0: the published 800 N/m
   double k_a_lateral = -1.0;               // admittance gain k_a on x and y; < 0: the published 0.8
   // The supervisor's S3 patient-speed freeze: on in a procedure; off (the
@@ -76,6 +76,8 @@ struct SimRunResult {
   double max_apical_force = 0;  // N, true, pressing the file into the canal
   double max_true_depth = 0;    // m, tip along the canal path
   double treatment_ended_at = -1;  // s, the dentist's end of treatment (-1: not within the run)
+  int rounds_started = 0, apex_signals = 0;
+  double canal_volume_before = 0, canal_volume_after = 0;  // m^3, the plant's canal to the apex
   std::uint64_t ticks = 0;
   double rms_translation_error = 0, max_translation_error = 0;  // m, true tooth pose vs recorded
   double rms_rotation_error = 0, max_rotation_error = 0;        // rad

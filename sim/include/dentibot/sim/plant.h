@@ -89,6 +89,9 @@ class Plant final : public Steppable {
   // sets it at once, setFileSpeedTarget through the motor's first-order lag.
   void setFileSpeed(double omega) { file_speed_ = file_speed_target_ = omega; }
   void setFileSpeedTarget(double omega) { file_speed_target_ = omega; }
+  // The dentist puts another file into the handpiece.
+  void changeFile(const FileSize& size);
+  const FileSize& fileSize() const { return size_; }
   double fileSpeed() const { return file_speed_; }
   const PlantConfig& config() const { return config_; }
 

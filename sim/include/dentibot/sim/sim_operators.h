@@ -10,6 +10,7 @@
 //   dentist watches the GUI.
 #pragma once
 
+#include <array>
 #include <cstdint>
 
 #include "dentibot/fsm/procedure_state_machine.h"
@@ -35,25 +36,35 @@ struct DentistScript {
   double start_at = 0.5;             // s: handpiece positioned, PTM connected
   double apex_margin = 0.5e-3;       // m short of the canal length: "apex reached"
   double end_after_idle = 0.5;       // s in Idle after the round before ending the treatment
+  // Rounds with these files in turn (none: one round with the plant's file):
+  // after each round back in Idle the dentist changes the file, and starts
+  // again after change_time.
+  std::array<const FileSize*, 6> files{};
+  int file_count = 0;
+  double change_time = 2.0;          // s
 };
 
 class SimDentist final : public hal::OperatorInput {
  public:
-  SimDentist(const Plant& plant, const hal::Clock& clock, const fsm::ProcedureState& state,
-             const DentistScript& script = {})
-      : plant_(plant), clock_(clock), state_(state), script_(script) {}
+  SimDentist(Plant& plant, const hal::Clock& clock, const fsm::ProcedureState& state,
+             const DentistScript& script = {});
   bool poll(hal::OperatorInputSample& sample) override;
   // The treatment was ended at endedAt() (s), -1 before.
   double endedAt() const { return ended_at_; }
+  int roundsStarted() const { return round_ + (started_ ? 1 : 0); }
+  int apexSignals() const { return apex_signals_; }
 
  private:
   double ended_at_ = -1.0;
-  const Plant& plant_;
+  Plant& plant_;
   const hal::Clock& clock_;
   const fsm::ProcedureState& state_;
   DentistScript script_;
   bool started_ = false, apex_signalled_ = false, ended_ = false, left_idle_ = false;
   double idle_since_ = -1.0;
+  double next_start_ = 0.0;
+  int round_ = 0;  // rounds finished
+  int apex_signals_ = 0;
 };
 
 }  // namespace dentibot::sim
