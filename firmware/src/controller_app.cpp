@@ -241,6 +241,8 @@ void ControllerApp::publish(std::uint64_t tick, std::int64_t now_ns) {
   record_.depth = depth_;
   record_.desired_force = proc_out_.desired_force;
   record_.spin_rpm = proc_out_.spin_rpm;
+  record_.apex_warning =
+      cfg_.canal != nullptr && depth_ >= cfg_.canal->length_mm * 1e-3 - cfg_.apex_warning_distance;
   dev_.telemetry.push(&record_, sizeof record_);
 }
 

@@ -274,6 +274,12 @@ int main(int argc, char** argv) {
   const firmware::SimRunResult r = firmware::runSimulation(cfg);
   std::printf("\n");
   writeSummary(csv, md, cfg, r);
+  std::printf("verdict changes:\n");
+  for (int k = 0; k < r.verdict_changes && k < static_cast<int>(r.verdict_log.size()); ++k) {
+    const firmware::VerdictChange& v = r.verdict_log[static_cast<std::size_t>(k)];
+    std::printf("  %8.2f s  %-6s (%s)\n", v.t, firmware::toString(v.verdict), firmware::toString(v.reason));
+  }
+  if (r.verdict_changes == 0) std::printf("  none: OK throughout\n");
   if (cfg.procedure) {
     std::printf("state timeline:\n");
     for (int k = 0; k < r.timeline_count && k < static_cast<int>(r.timeline.size()); ++k) {
@@ -281,6 +287,7 @@ int main(int argc, char** argv) {
       std::printf("  %8.2f s  %-16s -> %-16s  (%s, depth %.2f mm)\n", c.t, fsm::toString(c.from), fsm::toString(c.to),
                   fsm::toString(c.transition), c.depth * 1e3);
     }
+    if (r.first_apex_warning >= 0) std::printf("  %8.2f s  apex warning (tip within 1 mm of the canal length)\n", r.first_apex_warning);
     if (r.treatment_ended_at >= 0) std::printf("  %8.2f s  treatment ended by the dentist\n", r.treatment_ended_at);
     if (r.fracture_time >= 0) std::printf("  %8.2f s  the file FRACTURED (plant)\n", r.fracture_time);
     if (r.ledge_time >= 0) std::printf("  %8.2f s  a LEDGE formed (plant)\n", r.ledge_time);

@@ -176,6 +176,7 @@ SimRunResult runSimulation(const SimRunConfig& cfg) {
   if (cfg.trace_csv != nullptr) writeTraceHeader(cfg.trace_csv);
   const Transform T_F_P_start = plant.trueToothInFile();
   const auto ticks = static_cast<std::uint64_t>(std::llround(cfg.duration / period));
+  VerdictChange last_verdict;
   double sum_t2 = 0, sum_r2 = 0;
   std::array<double, 6> sum_axis2{}, sum_abs_w{};
   auto last_progress = wall0;
@@ -214,6 +215,14 @@ SimRunResult runSimulation(const SimRunConfig& cfg) {
     if (r.verdict == Verdict::kFreeze && res.freeze_time < 0) res.freeze_time = static_cast<double>(r.t_ns) * 1e-9;
     if (r.verdict == Verdict::kHrc) ++res.hrc_ticks;
     observed_state = r.state;
+    if (r.verdict != last_verdict.verdict || r.reason != last_verdict.reason) {
+      if (res.verdict_changes < static_cast<int>(res.verdict_log.size())) {
+        res.verdict_log[static_cast<std::size_t>(res.verdict_changes)] = {static_cast<double>(r.t_ns) * 1e-9, r.verdict, r.reason};
+      }
+      ++res.verdict_changes;
+      last_verdict = {0, r.verdict, r.reason};
+    }
+    if (r.apex_warning && res.first_apex_warning < 0) res.first_apex_warning = static_cast<double>(r.t_ns) * 1e-9;
     if (r.transition != fsm::Transition::kNone) {
       if (res.timeline_count < static_cast<int>(res.timeline.size())) {
         StateChange& sc = res.timeline[static_cast<std::size_t>(res.timeline_count)];

@@ -285,3 +285,31 @@ TEST(SimClosedLoop, ProcedureIdleHoldsTheArmUntilStart) {
   EXPECT_EQ(r.final_state, dentibot::fsm::ProcedureState::kIdle);
   EXPECT_LT(r.max_translation_error, 0.05e-3);
 }
+
+TEST(SimClosedLoop, ProcedureRoundOnTheAcrylicCanal) {
+  // The README's main job: canal A1, the S1 file, the patient on the circle
+  // at 2.5 mm/s, k_f = 0 (docs/procedure.md): one whole round, the file
+  // intact and the apical force inside S2, the apex warning before the apex.
+  SimRunConfig cfg;
+  cfg.procedure = true;
+  cfg.canal = dentibot::sim::findCanalModel("A1");
+  cfg.file_size = dentibot::sim::findFileSize("S1");
+  cfg.insertion_depth = -1e-3;
+  cfg.k_f = 0.0;
+  cfg.duration = 60.0;
+  const SimRunResult r = runSimulation(cfg);
+  using dentibot::fsm::Transition;
+  ASSERT_EQ(r.timeline_count, 4);
+  const Transition want[] = {Transition::kStart, Transition::kContactForce, Transition::kApexReached,
+                             Transition::kDisengaged};
+  for (int k = 0; k < 4; ++k) EXPECT_EQ(r.timeline[static_cast<std::size_t>(k)].transition, want[k]) << k;
+  EXPECT_EQ(r.final_state, dentibot::fsm::ProcedureState::kIdle);
+  EXPECT_GE(r.treatment_ended_at, r.timeline[3].t);
+  EXPECT_EQ(r.verdict, Verdict::kOk) << toString(r.reason);
+  EXPECT_FALSE(r.file_fractured);
+  EXPECT_FALSE(r.ledge);
+  EXPECT_LT(r.max_apical_force, 3.9);
+  EXPECT_GT(r.first_apex_warning, r.timeline[1].t);
+  EXPECT_LT(r.first_apex_warning, r.timeline[2].t);
+  EXPECT_GT(r.max_true_depth, cfg.canal->length_mm * 1e-3 - 1e-3);  // the tip got to the working length
+}

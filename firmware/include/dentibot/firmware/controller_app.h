@@ -69,6 +69,7 @@ struct ControllerConfig {
   bool run_procedure = false;
   fsm::ProcedureConfig procedure;
   const control::CanalModel* canal = nullptr;  // preoperative model: depth along its path
+  double apex_warning_distance = 1e-3;  // m: warn when the tip is this close to the canal length
 };
 
 // One published record per tick.
@@ -92,6 +93,7 @@ struct ControllerRecord {
   double depth = 0.0;          // m, measured insertion depth
   double desired_force = 0.0;  // N
   double spin_rpm = 0.0;
+  bool apex_warning = false;   // the tip within apex_warning_distance of the canal length
 };
 
 class ControllerApp {

@@ -68,7 +68,17 @@ struct StateChange {
   double depth = 0;  // m, measured, when it happened
 };
 
+// A change of the supervisor's verdict, with its cause.
+struct VerdictChange {
+  double t = 0;
+  Verdict verdict = Verdict::kOk;
+  FreezeReason reason = FreezeReason::kNone;
+};
+
 struct SimRunResult {
+  std::array<VerdictChange, 64> verdict_log{};
+  int verdict_changes = 0;     // recorded (the first 64)
+  double first_apex_warning = -1;  // s
   std::array<StateChange, 64> timeline{};
   int timeline_count = 0;  // changes recorded (the first 64)
   int reverse_events = 0;
