@@ -24,6 +24,12 @@ add_library(dentibot_experiments STATIC experiments/experiments.cpp)
 target_include_directories(dentibot_experiments PUBLIC experiments)
 target_link_libraries(dentibot_experiments PUBLIC dentibot::firmware)
 dentibot_host_target(dentibot_experiments)
+# GCC 12 reports -Wrestrict inside libstdc++'s std::string concatenation when
+# it inlines it into these report builders (a false positive of that
+# compiler); the check stays on everywhere else.
+if(CMAKE_CXX_COMPILER_ID STREQUAL "GNU" AND CMAKE_CXX_COMPILER_VERSION VERSION_LESS 13)
+  target_compile_options(dentibot_experiments PRIVATE -Wno-restrict)
+endif()
 
 add_executable(dentibot-experiments experiments/main.cpp)
 target_link_libraries(dentibot-experiments PRIVATE dentibot_experiments)

@@ -13,6 +13,22 @@ namespace dentibot::firmware {
 
 using namespace control;
 
+const char* toString(FaultClass c) {
+  switch (c) {
+    case FaultClass::kNone: return "none";
+    case FaultClass::kPotOpen: return "pot-open";
+    case FaultClass::kPotStuck: return "pot-stuck";
+    case FaultClass::kPotSpike: return "pot-spike";
+    case FaultClass::kArmErrorReply: return "arm-error-reply";
+    case FaultClass::kArmDisconnect: return "arm-disconnect";
+    case FaultClass::kArmStall: return "arm-stall";
+    case FaultClass::kAtiBusDrop: return "ati-bus-drop";
+    case FaultClass::kAtiStatusError: return "ati-status-error";
+    case FaultClass::kPatientJerk: return "patient-jerk";
+  }
+  return "unknown";
+}
+
 const char* toString(Scenario s) {
   switch (s) {
     case Scenario::kStatic: return "static";
@@ -177,6 +193,7 @@ SimRunResult runSimulation(const SimRunConfig& cfg) {
   const Transform T_F_P_start = plant.trueToothInFile();
   const auto ticks = static_cast<std::uint64_t>(std::llround(cfg.duration / period));
   VerdictChange last_verdict;
+  bool fault_done = false;
   double sum_t2 = 0, sum_r2 = 0;
   std::array<double, 6> sum_axis2{}, sum_abs_w{};
   auto last_progress = wall0;
@@ -189,6 +206,27 @@ SimRunResult runSimulation(const SimRunConfig& cfg) {
     // patient moving on against a halted arm.
     if (cfg.procedure && cfg.end_with_treatment && res.freeze_time >= 0 && plant.time() >= res.freeze_time + 0.5) break;
     if (cfg.open_pot_at >= 0 && plant.time() >= cfg.open_pot_at) plant.adc().setOpenChannel(cfg.open_pot_channel);
+    if (cfg.fault.fault != FaultClass::kNone && !fault_done && plant.time() >= cfg.fault.at) {
+      fault_done = true;
+      const int ch = cfg.fault.channel;
+      switch (cfg.fault.fault) {
+        case FaultClass::kNone: break;
+        case FaultClass::kPotOpen: plant.adc().setOpenChannel(ch); break;
+        case FaultClass::kPotStuck: plant.adc().setStuckChannel(ch); break;
+        case FaultClass::kPotSpike: plant.adc().addSpike(ch, 200, 20); break;
+        case FaultClass::kArmErrorReply: plant.meca().injectError(plant.time()); break;
+        case FaultClass::kArmDisconnect: plant.armLink().disconnect(); break;
+        case FaultClass::kArmStall: plant.meca().setMonitoringPaused(true); break;
+        case FaultClass::kAtiBusDrop: plant.setCanDropToHost(true); break;
+        case FaultClass::kAtiStatusError: plant.atiBoard().setStatusWord(0x8001); break;
+        case FaultClass::kPatientJerk: {
+          Vec3 v = Vec3::Zero();
+          v[ch % 3] = 10e-3;
+          plant.addPatientJerk(plant.time(), v, 0.5);
+          break;
+        }
+      }
+    }
     if (cfg.arm_error_at >= 0 && plant.time() >= cfg.arm_error_at && !plant.meca().inError() &&
         res.freeze_time < 0) {
       plant.meca().injectError(plant.time());
@@ -223,6 +261,11 @@ SimRunResult runSimulation(const SimRunConfig& cfg) {
       last_verdict = {0, r.verdict, r.reason};
     }
     if (r.apex_warning && res.first_apex_warning < 0) res.first_apex_warning = static_cast<double>(r.t_ns) * 1e-9;
+    if (r.verdict != Verdict::kOk && res.first_non_ok < 0) {
+      res.first_non_ok = static_cast<double>(r.t_ns) * 1e-9;
+      res.first_non_ok_reason = r.reason;
+    }
+    res.max_true_axial_torque = std::fmax(res.max_true_axial_torque, std::fabs(plant.contact().wrench_F.tau.z()));
     if (r.transition != fsm::Transition::kNone) {
       if (res.timeline_count < static_cast<int>(res.timeline.size())) {
         StateChange& sc = res.timeline[static_cast<std::size_t>(res.timeline_count)];

@@ -66,7 +66,11 @@ Transform Plant::patientDisplacement(double t) const {
 }
 
 Transform Plant::anchorInBase(const Transform& T_G_R) const {
-  const Transform D = patientDisplacement(time());
+  Transform D = patientDisplacement(time());
+  if (jerk_t0_ >= 0 && time() > jerk_t0_) {
+    const double s = std::fmin(time() - jerk_t0_, jerk_duration_);
+    D = D * Transform::fromParts(Mat3::Identity(), D.R.transpose() * (jerk_v_A_ * s));
+  }
   const Transform T_G_B = T_G_R * config_.geometry.T_R_B;
   return T_G_B.inverse() * (T_G_A0_ * D);
 }

@@ -14,6 +14,7 @@ double StringPotAdc::voltsPerCount() const { return config_.v_ref / static_cast<
 
 void StringPotAdc::convert(const std::array<double, hal::kAdcChannels>& l, hal::TimeNs t_ns) {
   const double max_count = static_cast<double>((1 << config_.bits) - 1);
+  const std::int32_t stuck = stuck_channel_ >= 0 ? latest_.counts[static_cast<std::size_t>(stuck_channel_)] : 0;
   for (std::size_t i = 0; i < hal::kAdcChannels; ++i) {
     double x = l[i] - config_.fixed_length_m[i];
     if (config_.noise_m > 0) x += config_.noise_m * rng_.uniformSigned();
@@ -23,6 +24,12 @@ void StringPotAdc::convert(const std::array<double, hal::kAdcChannels>& l, hal::
     latest_.counts[i] = static_cast<std::int32_t>(std::lround(std::clamp(v / voltsPerCount(), 0.0, max_count)));
   }
   if (open_channel_ >= 0 && open_channel_ < hal::kAdcChannels) latest_.counts[static_cast<std::size_t>(open_channel_)] = 0;
+  if (stuck_channel_ >= 0 && stuck_channel_ < hal::kAdcChannels) latest_.counts[static_cast<std::size_t>(stuck_channel_)] = stuck;
+  if (spike_left_ > 0 && spike_channel_ >= 0 && spike_channel_ < hal::kAdcChannels) {
+    auto& c = latest_.counts[static_cast<std::size_t>(spike_channel_)];
+    c = static_cast<std::int32_t>(std::clamp(static_cast<double>(c + spike_counts_), 0.0, max_count));
+    --spike_left_;
+  }
   latest_.offset = 0;
   latest_.health.status = hal::DeviceStatus::kOk;
   latest_.health.stamp_ns = t_ns;

@@ -91,3 +91,31 @@ TEST(Experiments, PreclinicalCsvHasOneRowPerModelWithTheAgreedColumns) {
     EXPECT_GE(r.run.result.canal_volume_after, r.run.result.canal_volume_before);
   }
 }
+
+TEST(Experiments, DeviceFaultsAreDetectedWithinAFewTicks) {
+  // One fault of each class (the campaign cycles through them).
+  FaultCampaignOptions o;
+  o.count = 9;
+  const std::vector<FaultRow> rows = runFaultCampaign(o, nullptr);
+  ASSERT_EQ(rows.size(), 9u);
+  for (const FaultRow& f : rows) {
+    EXPECT_FALSE(f.s2_violated) << firmware::toString(f.fault);
+    switch (f.fault) {
+      case firmware::FaultClass::kPotOpen:
+      case firmware::FaultClass::kArmErrorReply:
+      case firmware::FaultClass::kArmDisconnect:
+      case firmware::FaultClass::kArmStall:
+      case firmware::FaultClass::kAtiBusDrop:
+      case firmware::FaultClass::kAtiStatusError:
+        EXPECT_TRUE(f.detected) << firmware::toString(f.fault);
+        EXPECT_LE(f.latency_ticks, 5) << firmware::toString(f.fault);
+        EXPECT_NE(f.final_verdict, "ok") << firmware::toString(f.fault);
+        break;
+      default:
+        break;  // stuck and spiking pots and the jerk: see docs/experiments/README.md
+    }
+  }
+  std::ostringstream csv;
+  writeFaultCsv(csv, rows);
+  EXPECT_EQ(split(csv.str(), '\n').size(), 10u);
+}

@@ -3,11 +3,13 @@
 #include <cmath>
 #include <cstdio>
 #include <iomanip>
+#include <algorithm>
 #include <sstream>
 
 #include "dentibot/control/ptm.h"
 #include "dentibot/control/ptm_workspace.h"
 #include "dentibot/fsm/procedure_state_machine.h"
+#include "dentibot/sim/xorshift.h"
 
 namespace dentibot::experiments {
 
@@ -299,6 +301,107 @@ void writePreclinicalMarkdown(std::ostream& out, const std::vector<PreclinicalRo
         << fixed(r.max_apical_force, 2) << " | " << fixed(r.max_abs_cutting_torque * 1e3, 2) << " | "
         << r.reverse_events << " | " << r.apex_signals << "/" << p.file_count << " | " << p.outcome << " |\n";
   }
+}
+
+// ------------------------------------------------------------ faults
+
+std::vector<FaultRow> runFaultCampaign(const FaultCampaignOptions& o, const Progress& progress) {
+  sim::Xorshift64Star rng(o.seed * 0x9E3779B97F4A7C15ULL + 0x2545F4914F6CDD1DULL);
+  auto uniform = [&rng]() { return 0.5 * (rng.uniformSigned() + 1.0); };
+  const char* scenarios[] = {"free-air", "canal-B3", "static-A1"};
+  std::vector<FaultRow> rows;
+  rows.reserve(static_cast<std::size_t>(o.count));
+  for (int k = 0; k < o.count; ++k) {
+    FaultRow row;
+    row.index = k;
+    row.fault = static_cast<firmware::FaultClass>(1 + k % (firmware::kFaultClassCount - 1));
+    const int sc = static_cast<int>(uniform() * 3) % 3;
+    row.scenario = scenarios[sc];
+    row.at = 2.0 + 4.0 * uniform();
+    row.channel = static_cast<int>(uniform() * 6) % 6;
+    firmware::SimRunConfig c;
+    c.scheme = ControlScheme::kHybrid;
+    c.k_f = 0.0;  // the configuration that holds in the canal (docs/experiments/README.md)
+    c.sensors = o.sensors;
+    c.seed = o.seed + static_cast<std::uint32_t>(k);
+    c.duration = row.at + 1.5;
+    c.fault = {row.fault, row.at, row.channel};
+    c.patient_speed_check = row.fault == firmware::FaultClass::kPatientJerk;
+    if (sc == 1) {
+      c.canal = sim::findCanalModel("B3");
+    } else if (sc == 2) {
+      c.canal = sim::findCanalModel("A1");
+      c.insertion_depth = 4e-3;
+      c.scenario = firmware::Scenario::kStatic;
+    }
+    const firmware::SimRunResult r = firmware::runSimulation(c);
+    row.false_alarm = r.first_non_ok >= 0 && r.first_non_ok < row.at;
+    row.detected = !row.false_alarm && r.first_non_ok >= row.at;
+    if (row.detected) row.latency_ticks = std::round((r.first_non_ok - row.at) * c.inner_rate_hz);
+    row.reason = r.first_non_ok >= 0 ? firmware::toString(r.first_non_ok_reason) : "none";
+    row.s2_violated = r.max_apical_force > 3.9 || r.max_true_axial_torque > 12e-3;
+    row.final_verdict = firmware::toString(r.verdict);
+    rows.push_back(row);
+    if (progress && ((k + 1) % std::max(1, o.count / 20) == 0 || k + 1 == o.count)) {
+      int detected = 0;
+      for (const FaultRow& f : rows) detected += f.detected ? 1 : 0;
+      const int bar = static_cast<int>(40.0 * (k + 1) / o.count);
+      progress("[" + std::string(static_cast<std::size_t>(bar), '#') + std::string(static_cast<std::size_t>(40 - bar), '.') +
+               "] " + std::to_string(k + 1) + "/" + std::to_string(o.count) + " faults, " + std::to_string(detected) +
+               " detected");
+    }
+  }
+  return rows;
+}
+
+const char* const kFaultCsvHeader =
+    "index,class,scenario,injected_at_s,channel,false_alarm_before,detected,ticks_to_safe_verdict,reason,"
+    "s2_violated_in_truth,final_verdict";
+
+void writeFaultCsv(std::ostream& out, const std::vector<FaultRow>& rows) {
+  out << kFaultCsvHeader << "\n";
+  for (const FaultRow& f : rows) {
+    out << f.index << "," << firmware::toString(f.fault) << "," << f.scenario << "," << fixed(f.at, 3) << ","
+        << f.channel << "," << (f.false_alarm ? 1 : 0) << "," << (f.detected ? 1 : 0) << "," << fixed(f.latency_ticks, 0)
+        << "," << f.reason << "," << (f.s2_violated ? 1 : 0) << "," << f.final_verdict << "\n";
+  }
+}
+
+void writeFaultSummaryMarkdown(std::ostream& out, const std::vector<FaultRow>& rows) {
+  out << "| class | faults | detected | false alarm before | missed | ticks to the safe verdict (mean / max) | "
+         "reasons | S2 exceeded in truth |\n|---|---:|---:|---:|---:|---|---|---:|\n";
+  int total = 0, total_detected = 0, total_s2 = 0;
+  for (int c = 1; c < firmware::kFaultClassCount; ++c) {
+    const auto cls = static_cast<firmware::FaultClass>(c);
+    int n = 0, det = 0, fa = 0, s2 = 0;
+    double sum = 0, mx = 0;
+    std::vector<std::string> reasons;
+    for (const FaultRow& f : rows) {
+      if (f.fault != cls) continue;
+      ++n;
+      fa += f.false_alarm ? 1 : 0;
+      s2 += f.s2_violated ? 1 : 0;
+      if (f.detected) {
+        ++det;
+        sum += f.latency_ticks;
+        mx = std::fmax(mx, f.latency_ticks);
+        if (std::find(reasons.begin(), reasons.end(), f.reason) == reasons.end()) reasons.push_back(f.reason);
+      }
+    }
+    if (n == 0) continue;
+    total += n;
+    total_detected += det;
+    total_s2 += s2;
+    std::string rs;
+    for (const std::string& r : reasons) {
+      if (!rs.empty()) rs.append(", ");
+      rs.append(r);
+    }
+    out << "| " << firmware::toString(cls) << " | " << n << " | " << det << " | " << fa << " | " << (n - det - fa)
+        << " | " << (det > 0 ? fixed(sum / det, 1) + " / " + fixed(mx, 0) : std::string("-")) << " | " << rs << " | "
+        << s2 << " |\n";
+  }
+  out << "| all | " << total << " | " << total_detected << " | | | | | " << total_s2 << " |\n";
 }
 
 // ------------------------------------------------------------ ptm-accuracy

@@ -111,6 +111,37 @@ extern const char* const kPreclinicalCsvHeader;
 void writePreclinicalCsv(std::ostream& out, const std::vector<PreclinicalRow>& rows);
 void writePreclinicalMarkdown(std::ostream& out, const std::vector<PreclinicalRow>& rows);
 
+// ------------------------------------------------------------ faults
+// A seeded campaign of faults injected at the device seams (pots' ADC, the
+// Meca500's port, the ATI board's CAN link and status word, the patient),
+// each in a short run of scheme (c) on one of three scenarios, classes in
+// turn; per fault whether the supervisor left OK after the injection, how
+// many ticks it took, and whether the plant's truth exceeded S2.
+struct FaultCampaignOptions {
+  int count = 1000;
+  std::uint32_t seed = 1;
+  firmware::SensorRealism sensors = firmware::SensorRealism::kRealistic;
+};
+
+struct FaultRow {
+  int index = 0;
+  firmware::FaultClass fault = firmware::FaultClass::kNone;
+  std::string scenario;
+  double at = 0;
+  int channel = 0;
+  bool false_alarm = false;  // the verdict left OK before the injection
+  bool detected = false;
+  double latency_ticks = -1;
+  std::string reason;
+  bool s2_violated = false;
+  std::string final_verdict;
+};
+
+std::vector<FaultRow> runFaultCampaign(const FaultCampaignOptions& options, const Progress& progress);
+extern const char* const kFaultCsvHeader;
+void writeFaultCsv(std::ostream& out, const std::vector<FaultRow>& rows);
+void writeFaultSummaryMarkdown(std::ostream& out, const std::vector<FaultRow>& rows);
+
 // ------------------------------------------------------------ ptm-accuracy
 // SPEC 11.2: the PTM base fixed, the anchor moved along known motions (15 mm
 // strokes along x, y, z of {B} at 2.5 mm/s, a helix spanning the S1

@@ -33,7 +33,9 @@ Commands:
   preclinical   SPEC 11.4: the full procedure on A1-A5 (SX, S1, S2) and B1-B5 (SX ... F3),
                 the patient on the circle, a simulated dentist; preclinical.csv, .md,
                 preclinical_A1.png (force, torque, state over time)
-  all           the four above into DIR
+  faults        a seeded campaign of --count faults injected at the device seams; faults.csv
+                (one row per fault), faults.md (per class)
+  all           alignment, params, ptm-accuracy and preclinical into DIR
 
 Options:
   --out DIR          output folder (created)
@@ -44,6 +46,7 @@ Options:
   --depth MM         alignment: insertion depth of the file (default 6)
   --kf N_PER_MM      alignment: flexibility gain (default 0.8, as published);
                      preclinical: (default 0: the published gain is unstable in the canal)
+  --count N          faults: how many (default 1000)
   --no-plots         skip gnuplot
   --help
 )";
@@ -55,6 +58,7 @@ struct Options {
   double duration = 60.0, depth_mm = 6.0, kf_N_mm = -1.0;
   const sim::CanalModel* canal = nullptr;
   bool plots = true;
+  int count = 1000;
 };
 
 [[noreturn]] void fail(const std::string& m) {
@@ -109,6 +113,9 @@ Options parse(int argc, char** argv) {
     } else if (a == "--kf") {
       o.kf_N_mm = number(a, v);
       if (!(o.kf_N_mm >= 0 && o.kf_N_mm <= 10)) fail("kf must be in [0, 10] N/mm");
+    } else if (a == "--count") {
+      o.count = static_cast<int>(number(a, v));
+      if (o.count < 1) fail("count must be positive");
     } else if (a == "--canal") {
       if ((o.canal = sim::findCanalModel(v)) == nullptr) fail(std::string("unknown canal model ") + v);
     } else {
@@ -117,7 +124,7 @@ Options parse(int argc, char** argv) {
   }
   if (o.out.empty()) fail("--out DIR is required");
   if (o.cmd != "alignment" && o.cmd != "params" && o.cmd != "ptm-accuracy" && o.cmd != "preclinical" &&
-      o.cmd != "all") {
+      o.cmd != "faults" && o.cmd != "all") {
     fail("unknown command " + o.cmd);
   }
   return o;
@@ -313,6 +320,28 @@ void preclinical(const Options& o) {
   gnuplot(o, "preclinical.gp", gp.str());
 }
 
+void faults(const Options& o) {
+  FaultCampaignOptions f;
+  f.count = o.count;
+  f.seed = o.seed;
+  f.sensors = o.sensors;
+  std::cout << "faults: " << f.count << " injections\n";
+  const std::vector<FaultRow> rows = runFaultCampaign(f, printer());
+  std::ostringstream csv, md;
+  writeFaultCsv(csv, rows);
+  writeFile(o, "faults.csv", csv.str());
+  md << "# Fault campaign, simulated\n\n`dentibot-experiments faults --count " << f.count << " --seed " << f.seed
+     << " --out " << o.out << "`\n\n"
+     << "Each fault in its own run of scheme (c), k_f = 0, injected at a seeded time between 2 and 6 s, the run "
+        "going on 1.5 s after it; scenarios in turn: the file in free air on the alignment circle at 2.5 mm/s, "
+        "6 mm deep in B3 on the circle, 4 mm deep in A1 with a static patient. Detected: the supervisor's verdict "
+        "left OK at or after the injection (FREEZE or HRC). The patient-speed check is on only for the patient-jerk "
+        "class. S2 exceeded: the plant's true apical force above 3.9 N or axial torque above 12 mN·m during the "
+        "run.\n\n";
+  writeFaultSummaryMarkdown(md, rows);
+  writeFile(o, "faults.md", md.str());
+}
+
 }  // namespace
 
 int main(int argc, char** argv) {
@@ -323,6 +352,7 @@ int main(int argc, char** argv) {
   if (o.cmd == "params" || o.cmd == "all") params(o);
   if (o.cmd == "ptm-accuracy" || o.cmd == "all") ptmAccuracy(o);
   if (o.cmd == "preclinical" || o.cmd == "all") preclinical(o);
+  if (o.cmd == "faults") faults(o);
   std::cout << "wrote " << o.out << "\n";
   return 0;
 }

@@ -26,7 +26,30 @@ enum class Scenario : std::uint8_t { kStatic = 0, kAlignmentCircle, kLinearRamp,
 enum class SensorRealism : std::uint8_t { kIdeal = 0, kRealistic };
 const char* toString(Scenario s);
 
+// One fault injected at a device seam at a given time (the fault campaign).
+enum class FaultClass : std::uint8_t {
+  kNone = 0,
+  kPotOpen,          // a pot reads 0 counts (open wiper)
+  kPotStuck,         // a pot's count freezes
+  kPotSpike,         // a pot reads +200 counts (about 1.9 mm) for 20 ms
+  kArmErrorReply,    // the Meca500 reports a motion error
+  kArmDisconnect,    // the control connection drops
+  kArmStall,         // the Meca500's joint records stop
+  kAtiBusDrop,       // CAN frames from the sensor board are lost
+  kAtiStatusError,   // the board's status word reports an error
+  kPatientJerk,      // the jaw moves at 10 mm/s for 0.5 s
+};
+constexpr int kFaultClassCount = 10;
+const char* toString(FaultClass c);
+
+struct FaultInjection {
+  FaultClass fault = FaultClass::kNone;
+  double at = -1.0;  // s
+  int channel = 0;   // pot channel, or the jerk's direction (0..2: x, y, z of the platform)
+};
+
 struct SimRunConfig {
+  FaultInjection fault;
   Scenario scenario = Scenario::kAlignmentCircle;
   control::ControlScheme scheme = control::ControlScheme::kHybrid;
   double patient_speed = 0.0025;  // m/s
@@ -79,6 +102,9 @@ struct SimRunResult {
   std::array<VerdictChange, 64> verdict_log{};
   int verdict_changes = 0;     // recorded (the first 64)
   double first_apex_warning = -1;  // s
+  double first_non_ok = -1;        // s, the first verdict other than OK
+  FreezeReason first_non_ok_reason = FreezeReason::kNone;
+  double max_true_axial_torque = 0;  // N*m, |contact torque about the file axis|
   std::array<StateChange, 64> timeline{};
   int timeline_count = 0;  // changes recorded (the first 64)
   int reverse_events = 0;

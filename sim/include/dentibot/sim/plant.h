@@ -73,6 +73,7 @@ class Plant final : public Steppable {
   StringPotAdc& adc() { return adc_; }
   AtiBoard& atiBoard() { return board_; }
   hal::CanBus& canHostSide() { return can_.hostSide(); }
+  void setCanDropToHost(bool drop) { can_.setDropToHost(drop); }
   // The Meca500's control connection, controller side; the robot's end.
   hal::MessageChannel& armChannelHostSide() { return arm_link_.hostSide(); }
   SimMessageLink& armLink() { return arm_link_; }
@@ -89,6 +90,13 @@ class Plant final : public Steppable {
   // sets it at once, setFileSpeedTarget through the motor's first-order lag.
   void setFileSpeed(double omega) { file_speed_ = file_speed_target_ = omega; }
   void setFileSpeedTarget(double omega) { file_speed_target_ = omega; }
+  // A sudden jaw movement on top of the scenario's: velocity_A (m/s, in the
+  // platform frame) from t0 for `duration` seconds.
+  void addPatientJerk(double t0, const control::Vec3& velocity_A, double duration) {
+    jerk_t0_ = t0;
+    jerk_v_A_ = velocity_A;
+    jerk_duration_ = duration;
+  }
   // The dentist puts another file into the handpiece.
   void changeFile(const FileSize& size);
   const FileSize& fileSize() const { return size_; }
@@ -131,6 +139,8 @@ class Plant final : public Steppable {
   CuttingOutput cutting_;
   double file_speed_ = 0.0;
   double file_speed_target_ = 0.0;
+  double jerk_t0_ = -1.0, jerk_duration_ = 0.0;
+  control::Vec3 jerk_v_A_ = control::Vec3::Zero();
   double prev_tip_depth_ = 0.0;
   std::int64_t steps_ = 0;
 };

@@ -34,6 +34,14 @@ class StringPotAdc final : public hal::AdcChannels {
   bool read(hal::AdcSample& sample) override;
   // Fault injection: the channel reads as an open pot (0 counts) from now on; -1 clears.
   void setOpenChannel(int channel) { open_channel_ = channel; }
+  // The channel keeps its last count from now on (-1 clears).
+  void setStuckChannel(int channel) { stuck_channel_ = channel; }
+  // The channel reads `counts` more for the next `conversions` conversions.
+  void addSpike(int channel, std::int32_t counts, int conversions) {
+    spike_channel_ = channel;
+    spike_counts_ = counts;
+    spike_left_ = conversions;
+  }
 
   const StringPotAdcConfig& config() const { return config_; }
   double voltsPerCount() const;
@@ -45,6 +53,9 @@ class StringPotAdc final : public hal::AdcChannels {
   hal::AdcSample latest_;
   Xorshift64Star rng_;
   int open_channel_ = -1;
+  int stuck_channel_ = -1;
+  int spike_channel_ = -1, spike_left_ = 0;
+  std::int32_t spike_counts_ = 0;
 };
 
 }  // namespace dentibot::sim
