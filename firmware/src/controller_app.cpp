@@ -87,6 +87,10 @@ void ControllerApp::estimate() {
   if (!have_strings_ || !strings_valid_) return;
   StringLengths l;
   for (int i = 0; i < kPtmStrings; ++i) l[i] = strings_.length_m[static_cast<std::size_t>(i)];
+  // How far any string moved since the last sample (plausibility).
+  string_step_ = have_last_lengths_ ? (l - last_lengths_).cwiseAbs().maxCoeff() : 0.0;
+  last_lengths_ = l;
+  have_last_lengths_ = true;
   stroke_margin_ = 1.0;
   for (int i = 0; i < kPtmStrings; ++i) {
     stroke_margin_ = std::fmin(stroke_margin_, ptm_.stroke().half_stroke - std::fabs(l[i] - ptm_.stroke().nominal_length[i]));
@@ -121,6 +125,7 @@ void ControllerApp::supervise(std::int64_t now_ns) {
   // steer nor stop them.
   in.ptm = {usesPtm(), have_strings_ || !strings_valid_, strings_valid_, now_ns - last_string_ns_};
   in.ptm_solution_ok = !(have_strings_ && strings_valid_) || ptm_solution_.ok();
+  in.string_step = string_step_;
   in.measurements_finite = wrench_F_.vector().allFinite() && T_F_P_meas_.t.allFinite() && T_F_P_meas_.R.allFinite();
   in.command_finite = last_command_finite_;
   in.command_speed_ratio = last_command_speed_ratio_;

@@ -14,6 +14,7 @@ const char* toString(SafetyReason r) {
     case SafetyReason::kStalePtm: return "stale-ptm";
     case SafetyReason::kPtmDevice: return "ptm-device";
     case SafetyReason::kPtmSolver: return "ptm-solver";
+    case SafetyReason::kPtmImplausible: return "ptm-implausible";
     case SafetyReason::kNonFiniteMeasurement: return "non-finite-measurement";
     case SafetyReason::kNonFiniteCommand: return "non-finite-command";
     case SafetyReason::kCommandOverLimit: return "command-over-limit";
@@ -50,6 +51,9 @@ SupervisorVerdict supervise(const SupervisorConfig& c, const SupervisorInputs& i
     if (r != SafetyReason::kNone) return freeze(r);
   }
   if (in.ptm.required && in.ptm.started && !in.ptm_solution_ok) return freeze(SafetyReason::kPtmSolver);
+  if (in.ptm.required && in.ptm.started && !(in.string_step <= c.max_string_step)) {
+    return freeze(SafetyReason::kPtmImplausible);
+  }
   if (!in.measurements_finite || !std::isfinite(in.apical_force) || !std::isfinite(in.axial_torque)) {
     return freeze(SafetyReason::kNonFiniteMeasurement);
   }

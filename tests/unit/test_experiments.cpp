@@ -102,6 +102,7 @@ TEST(Experiments, DeviceFaultsAreDetectedWithinAFewTicks) {
     EXPECT_FALSE(f.s2_violated) << firmware::toString(f.fault);
     switch (f.fault) {
       case firmware::FaultClass::kPotOpen:
+      case firmware::FaultClass::kPotSpike:
       case firmware::FaultClass::kArmErrorReply:
       case firmware::FaultClass::kArmDisconnect:
       case firmware::FaultClass::kArmStall:
@@ -112,7 +113,7 @@ TEST(Experiments, DeviceFaultsAreDetectedWithinAFewTicks) {
         EXPECT_NE(f.final_verdict, "ok") << firmware::toString(f.fault);
         break;
       default:
-        break;  // stuck and spiking pots and the jerk: see docs/experiments/README.md
+        break;  // stuck pots and the jerk: see docs/experiments/README.md
     }
   }
   std::ostringstream csv;

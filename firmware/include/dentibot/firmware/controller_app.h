@@ -163,6 +163,9 @@ class ControllerApp {
   double last_command_speed_ratio_ = 0.0;
   bool timing_fault_ = false;
   double stroke_margin_ = 1.0;
+  control::StringLengths last_lengths_ = control::StringLengths::Zero();
+  bool have_last_lengths_ = false;
+  double string_step_ = 0.0;
   control::PatientSpeedEstimator patient_speed_;
   fsm::SupervisorVerdict last_check_;
 

@@ -5,7 +5,8 @@
 // holds is the reason. The caller latches FREEZE and logs every change.
 //
 // FREEZE: a data feed older than max_data_age (2 ticks) or invalid, a
-// device error (arm, force sensor, pots), PTM non-convergence, a non-finite
+// device error (arm, force sensor, pots), PTM non-convergence, a string
+// length jumping further in one sample than any motion allows, a non-finite
 // measurement or command, a command beyond the arm's speed limits after the
 // sanitising chain, an executive overrun, the patient faster than the
 // tolerable speed (S3: 2.5 mm/s, 1 deg/s), a load at or beyond the S2 limits.
@@ -30,6 +31,7 @@ enum class SafetyReason : std::uint8_t {
   kStalePtm,
   kPtmDevice,
   kPtmSolver,
+  kPtmImplausible,  // a string length jumped further in one sample than any motion allows
   kNonFiniteMeasurement,
   kNonFiniteCommand,
   kCommandOverLimit,
@@ -55,6 +57,7 @@ struct DataFeed {
 struct SupervisorInputs {
   DataFeed arm, wrench, ptm;
   bool ptm_solution_ok = true;
+  double string_step = 0.0;          // m, the largest change of a string length since the last sample
   bool measurements_finite = true;
   bool command_finite = true;
   double command_speed_ratio = 0.0;  // max_i |qdot_i| / limit_i of the command sent
@@ -77,6 +80,9 @@ struct SupervisorConfig {
   double patient_speed_limit = 2.5e-3;        // m/s (S3)
   double patient_angular_speed_limit = 0.017453292519943295;  // rad/s (1 deg/s)
   double stroke_margin = 2e-3;                // m
+  // A string cannot move further per sample than the patient and the arm
+  // together (well under 150 mm/s) plus the pots' 0.2 mm quantisation.
+  double max_string_step = 1.5e-3;            // m per sample
   double command_speed_tolerance = 1.0 + 1e-9;  // ratio to the arm's limit
 };
 
