@@ -38,8 +38,14 @@ if(DENTIBOT_BUILD_TOOLS)
 endif()
 
 # Allocation counting replaces the global operator new: its own binary.
+# Counts operator new for the zero-allocation tests and bench_sim.
+add_library(dentibot_allocation_counter OBJECT support/allocation_counter.cpp)
+target_include_directories(dentibot_allocation_counter PUBLIC support)
+dentibot_host_target(dentibot_allocation_counter)
+
 add_executable(dentibot_no_allocation_tests unit/test_no_allocation.cpp)
-target_link_libraries(dentibot_no_allocation_tests PRIVATE dentibot::control dentibot::firmware GTest::gtest_main)
+target_link_libraries(dentibot_no_allocation_tests PRIVATE dentibot_allocation_counter dentibot::control dentibot::firmware
+                      GTest::gtest_main)
 dentibot_host_target(dentibot_no_allocation_tests)
 if(NOT DENTIBOT_SANITIZE)
   # The sanitizers' runtime replaces operator new itself.
@@ -61,7 +67,7 @@ if(DENTIBOT_BUILD_BENCHMARKS)
   target_compile_options(bench_control PRIVATE -Wall -Wextra)
 
   add_executable(bench_sim bench/bench_sim.cpp)
-  target_link_libraries(bench_sim PRIVATE dentibot::firmware benchmark::benchmark)
+  target_link_libraries(bench_sim PRIVATE dentibot_allocation_counter dentibot::firmware benchmark::benchmark)
   target_compile_options(bench_sim PRIVATE -Wall -Wextra)
 endif()
 

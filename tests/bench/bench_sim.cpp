@@ -1,29 +1,12 @@
 // bench_sim: simulated seconds per wall-clock second of the alignment
 // scenario (controller under the executive + plant at 1 kHz), one core, and
 // the heap allocations made during each 60 s run (the loop must make none:
-// this binary counts every operator new).
+// tests/support/allocation_counter.cpp counts every operator new).
 #include <benchmark/benchmark.h>
 
-#include <atomic>
-#include <cstdlib>
-#include <new>
-
+#include "allocation_counter.h"
 #include "dentibot/firmware/sim_run.h"
 
-namespace {
-std::atomic<long> g_allocations{0};
-}
-
-void* operator new(std::size_t n) {
-  g_allocations.fetch_add(1, std::memory_order_relaxed);
-  if (void* p = std::malloc(n == 0 ? 1 : n)) return p;
-  throw std::bad_alloc();
-}
-void* operator new[](std::size_t n) { return operator new(n); }
-void operator delete(void* p) noexcept { std::free(p); }
-void operator delete[](void* p) noexcept { std::free(p); }
-void operator delete(void* p, std::size_t) noexcept { std::free(p); }
-void operator delete[](void* p, std::size_t) noexcept { std::free(p); }
 
 namespace {
 
@@ -34,9 +17,9 @@ void BM_AlignmentScenario60s(benchmark::State& st) {
   double sim_s = 0;
   long allocations = 0;
   for (auto _ : st) {
-    const long before = g_allocations.load();
+    const long before = dentibot::test_support::heapAllocations();
     const auto r = dentibot::firmware::runSimulation(cfg);
-    allocations += g_allocations.load() - before;
+    allocations += dentibot::test_support::heapAllocations() - before;
     benchmark::DoNotOptimize(r.rms_translation_error);
     sim_s += 60.0;
   }

@@ -16,26 +16,8 @@
 #include "dentibot/control/tcp_calibration.h"
 #include "dentibot/control/twist_mapping.h"
 #include "dentibot/firmware/sim_run.h"
+#include "allocation_counter.h"
 
-namespace {
-std::atomic<long> g_allocations{0};
-}
-
-void* operator new(std::size_t n) {
-  g_allocations.fetch_add(1, std::memory_order_relaxed);
-  if (void* p = std::malloc(n == 0 ? 1 : n)) return p;
-  throw std::bad_alloc();
-}
-void* operator new[](std::size_t n) { return operator new(n); }
-void* operator new(std::size_t n, const std::nothrow_t&) noexcept {
-  g_allocations.fetch_add(1, std::memory_order_relaxed);
-  return std::malloc(n == 0 ? 1 : n);
-}
-void* operator new[](std::size_t n, const std::nothrow_t& t) noexcept { return operator new(n, t); }
-void operator delete(void* p) noexcept { std::free(p); }
-void operator delete[](void* p) noexcept { std::free(p); }
-void operator delete(void* p, std::size_t) noexcept { std::free(p); }
-void operator delete[](void* p, std::size_t) noexcept { std::free(p); }
 
 using namespace dentibot::control;
 
@@ -46,9 +28,9 @@ constexpr int kCalls = 10000;
 template <typename F>
 long allocationsDuring(F&& f) {
   Eigen::internal::set_is_malloc_allowed(false);
-  const long before = g_allocations.load();
+  const long before = dentibot::test_support::heapAllocations();
   for (int i = 0; i < kCalls; ++i) f(i);
-  const long after = g_allocations.load();
+  const long after = dentibot::test_support::heapAllocations();
   Eigen::internal::set_is_malloc_allowed(true);
   return after - before;
 }
@@ -59,10 +41,10 @@ volatile double g_sink = 0.0;  // keeps the optimiser from removing the calls
 
 TEST(NoAllocation, CounterSeesAnAllocation) {
   // The counter itself works: a std::vector growth is counted.
-  const long before = g_allocations.load();
+  const long before = dentibot::test_support::heapAllocations();
   std::vector<int> v(100);
   g_sink = v[0];
-  EXPECT_GT(g_allocations.load(), before);
+  EXPECT_GT(dentibot::test_support::heapAllocations(), before);
 }
 
 TEST(NoAllocation, ArmKinematicsAndTwistMapping) {
@@ -137,9 +119,9 @@ TEST(NoAllocation, WholeSimulatedRunThroughTheExecutive) {
   // Controller, executive, HAL devices, plant: 10 simulated seconds, no files.
   dentibot::firmware::SimRunConfig cfg;
   cfg.duration = 10.0;
-  const long before = g_allocations.load();
+  const long before = dentibot::test_support::heapAllocations();
   const auto r = dentibot::firmware::runSimulation(cfg);
-  EXPECT_EQ(g_allocations.load() - before, 0);
+  EXPECT_EQ(dentibot::test_support::heapAllocations() - before, 0);
   EXPECT_EQ(r.ticks, 1000u);
 }
 
@@ -152,8 +134,8 @@ TEST(NoAllocation, SimulatedProcedureWithTheStateMachine) {
   cfg.canal = dentibot::sim::findCanalModel("A1");
   cfg.file_size = dentibot::sim::findFileSize("F3");
   cfg.insertion_depth = -1e-3;
-  const long before = g_allocations.load();
+  const long before = dentibot::test_support::heapAllocations();
   const auto r = dentibot::firmware::runSimulation(cfg);
-  EXPECT_EQ(g_allocations.load() - before, 0);
+  EXPECT_EQ(dentibot::test_support::heapAllocations() - before, 0);
   EXPECT_GE(r.timeline_count, 2);  // it started and met the canal
 }
