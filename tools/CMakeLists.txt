@@ -1,3 +1,8 @@
+# Report files and gnuplot runs shared by the tools.
+add_library(dentibot_report_output STATIC common/report_output.cpp)
+target_include_directories(dentibot_report_output PUBLIC common)
+dentibot_host_target(dentibot_report_output)
+
 # PTM design analyses: a library (tested in tests/) and the program.
 add_library(dentibot_ptm_analysis STATIC ptm-analysis/ptm_analysis.cpp)
 target_include_directories(dentibot_ptm_analysis PUBLIC ptm-analysis)
@@ -5,7 +10,7 @@ target_link_libraries(dentibot_ptm_analysis PUBLIC dentibot::control ccd::ccd)
 dentibot_host_target(dentibot_ptm_analysis)
 
 add_executable(dentibot-ptm-analysis ptm-analysis/main.cpp)
-target_link_libraries(dentibot-ptm-analysis PRIVATE dentibot_ptm_analysis)
+target_link_libraries(dentibot-ptm-analysis PRIVATE dentibot_ptm_analysis dentibot_report_output)
 dentibot_host_target(dentibot-ptm-analysis)
 install(TARGETS dentibot-ptm-analysis RUNTIME DESTINATION bin)
 
@@ -32,6 +37,6 @@ if(CMAKE_CXX_COMPILER_ID STREQUAL "GNU" AND CMAKE_CXX_COMPILER_VERSION VERSION_L
 endif()
 
 add_executable(dentibot-experiments experiments/main.cpp)
-target_link_libraries(dentibot-experiments PRIVATE dentibot_experiments)
+target_link_libraries(dentibot-experiments PRIVATE dentibot_experiments dentibot_report_output)
 dentibot_host_target(dentibot-experiments)
 install(TARGETS dentibot-experiments RUNTIME DESTINATION bin)

@@ -10,6 +10,7 @@
 #include <vector>
 
 #include "experiments.h"
+#include "report_output.h"
 
 using namespace dentibot;
 using namespace dentibot::experiments;
@@ -131,16 +132,11 @@ Options parse(int argc, char** argv) {
 }
 
 void writeFile(const Options& o, const std::string& name, const std::string& text) {
-  std::ofstream f(o.out + "/" + name);
-  if (!f) fail("cannot write " + o.out + "/" + name);
-  f << text;
+  if (!dentibot::tools::writeTextFile(o.out + "/" + name, text)) fail("cannot write " + o.out + "/" + name);
 }
 
 void gnuplot(const Options& o, const std::string& script_name, const std::string& script) {
-  writeFile(o, script_name, script);
-  if (!o.plots) return;
-  const std::string cmd = "cd '" + o.out + "' && gnuplot '" + script_name + "'";
-  if (std::system(cmd.c_str()) != 0) std::cerr << "warning: gnuplot failed on " << script_name << "\n";
+  if (!dentibot::tools::writeGnuplotScript(o.out, script_name, script, o.plots)) fail("cannot write " + script_name);
 }
 
 Progress printer() {

@@ -15,6 +15,7 @@
 
 #include "dentibot/control/ptm_workspace.h"
 #include "ptm_analysis.h"
+#include "report_output.h"
 
 using namespace dentibot::ptm_analysis;
 using dentibot::control::ptmNominalPose;
@@ -82,17 +83,11 @@ class ProgressBar {
 };
 
 void writeFile(const std::string& path, const std::string& text) {
-  std::ofstream f(path);
-  if (!f) fail("cannot write " + path);
-  f << text;
+  if (!dentibot::tools::writeTextFile(path, text)) fail("cannot write " + path);
 }
 
 void gnuplot(const Options& o, const std::string& script_name, const std::string& script) {
-  const std::string path = o.out + "/" + script_name;
-  writeFile(path, script);
-  if (!o.plots) return;
-  const std::string cmd = "cd '" + o.out + "' && gnuplot '" + script_name + "'";
-  if (std::system(cmd.c_str()) != 0) std::cerr << "warning: gnuplot failed on " << path << "\n";
+  if (!dentibot::tools::writeGnuplotScript(o.out, script_name, script, o.plots)) fail("cannot write " + script_name);
 }
 
 std::string fmt(double v, int prec = 4) {
