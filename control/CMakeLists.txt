@@ -15,6 +15,7 @@ add_library(dentibot_control STATIC
   src/pd_controller.cpp
   src/hybrid_controller.cpp
   src/patient_speed_estimator.cpp
+  src/patient_pose_filter.cpp
   src/canal_path.cpp
 )
 add_library(dentibot::control ALIAS dentibot_control)

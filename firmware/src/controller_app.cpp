@@ -21,6 +21,7 @@ ControllerApp::ControllerApp(const ControllerDevices& devices, const ControllerC
       kin_(config.arm),
       ptm_(ptmPublishedGeometry(), PtmSolver::strokeAt(ptmPublishedGeometry(), ptmNominalPose(), 0.019), config.ptm),
       ptm_pose_(poseFromTransform(ptmNominalPose())),
+      pose_filter_(config.pose_filter),
       patient_speed_(static_cast<int>(std::lround(config.patient_speed_window / config.params.inner_period))),
       scheme_now_(config.run_procedure ? ControlScheme::kAdmittanceOnly : config.scheme) {}
 
@@ -98,10 +99,18 @@ void ControllerApp::estimate() {
   ptm_solution_ = ptm_.forwardKinematics(l, ptm_pose_);
   if (ptm_solution_.ok()) {
     ptm_pose_ = ptm_solution_.pose;
-    T_F_P_meas_ = cfg_.geometry.toothInFile(transformFromPose(ptm_pose_));
+    const Transform T_F_P_ptm = cfg_.geometry.toothInFile(transformFromPose(ptm_pose_));
+    if (have_joints_) {
+      // The tooth in the world, filtered, then seen again from the file at
+      // the arm's current pose (the arm's own motion stays unfiltered).
+      const Transform T_G_F = arm_state_.T_G_R * cfg_.geometry.T_R_F;
+      const Transform& T_G_P = pose_filter_.update(T_G_F * T_F_P_ptm, cfg_.params.inner_period);
+      T_F_P_meas_ = T_G_F.inverse() * T_G_P;
+      patient_speed_.push(T_G_P);
+    } else {
+      T_F_P_meas_ = T_F_P_ptm;
+    }
     have_estimate_ = true;
-    // The tooth in the world, for the patient's speed.
-    if (have_joints_) patient_speed_.push(arm_state_.T_G_R * cfg_.geometry.T_R_F * T_F_P_meas_);
     if (!have_desired_ && !cfg_.run_procedure) {  // experiments: p_d from the first estimate
       T_F_P_desired_ = T_F_P_meas_;
       have_desired_ = true;

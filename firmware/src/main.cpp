@@ -43,6 +43,8 @@ const char* kUsage =
     "  --ka K            admittance gain k_a on x and y (default 0.8, as published)\n"
     "  --file SIZE       SX | S1 | S2 | F1 | F2 | F3 (default: a generic 0.3 -> 1.2 mm file)\n"
     "  --spin RPM        constant handpiece speed, + cutting direction (default 0: not rotating)\n"
+    "  --pose-filter T   smoothing theta of the patient-pose filter, in [0, 1) (default 0.9;\n"
+    "                    off: the raw PTM pose drives the loop, as published)\n"
     "  --deadband on|off admittance input dead-band (default on; off: the published filter alone)\n"
     "  --out DIR         write DIR/trace.csv (per tick), DIR/summary.csv and DIR/summary.md\n"
     "  --speed-check on|off  the supervisor's S3 patient-speed freeze (default off: the SPEC 11\n"
@@ -187,6 +189,12 @@ int main(int argc, char** argv) {
       } else {
         return usageError("speed-check must be on or off, not ", v);
       }
+    } else if (std::strcmp(a, "--pose-filter") == 0) {
+      const double th = std::strcmp(v, "off") == 0 ? 0.0 : std::atof(v);
+      if (!(th >= 0.0 && th < 1.0) || (th == 0.0 && std::strcmp(v, "off") != 0 && std::strcmp(v, "0") != 0)) {
+        return usageError("pose-filter must be off or a theta in [0, 1), not ", v);
+      }
+      cfg.pose_filter_theta = th;
     } else if (std::strcmp(a, "--deadband") == 0) {
       if (std::strcmp(v, "on") == 0) {
         cfg.admittance_deadband = true;

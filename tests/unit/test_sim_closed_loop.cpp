@@ -52,9 +52,9 @@ TEST(SimClosedLoop, TrackingErrorIsTheVelocityLagOfTheInnerLoop) {
 
 TEST(SimClosedLoop, RealisticSensorsTrackWellInsideS3OnAverage) {
   // With the pots' 0.2 mm resolution the PTM estimate carries about 1 mm of
-  // noise at the tooth (docs/ptm: mean tip error 0.97 mm at e = 0.2 mm) and
-  // the loop follows it: the RMS error stays well inside S3, single peaks
-  // can exceed 2 mm (README, `dentibot sim`).
+  // noise at the tooth (docs/ptm: mean tip error 0.97 mm at e = 0.2 mm); the
+  // patient-pose filter takes most of it out of the loop and the RMS error
+  // stays well inside S3.
   SimRunConfig cfg;
   cfg.duration = 60.0;
   const SimRunResult r = runSimulation(cfg);
@@ -164,6 +164,30 @@ TEST(SimClosedLoop, HybridSchemeTracksTheToothInTheCanalWithinS3) {
   EXPECT_EQ(r.executive.tick_overruns, 0u);
   EXPECT_EQ(r.executive.slips, 0u);
   for (const auto& t : r.executive.tasks) EXPECT_EQ(t.overruns, 0u) << t.runs;
+}
+
+TEST(SimClosedLoop, PoseFilterQuietsThePtmNoiseInTheLoop) {
+  // Scheme c with the published k_f, 6 mm deep in B3, realistic sensors: the
+  // same run with the raw PTM pose (theta 0) and with the patient-pose filter.
+  // The filter must take most of the PTM noise out of the tracking error and
+  // of the supervisor's patient-speed estimate, and keep every tick in S3.
+  SimRunConfig cfg;
+  cfg.duration = 60.0;
+  cfg.canal = dentibot::sim::findCanalModel("B3");
+  cfg.pose_filter_theta = 0.0;
+  const SimRunResult raw = runSimulation(cfg);
+  cfg.pose_filter_theta = 0.9;
+  const SimRunResult filtered = runSimulation(cfg);
+  std::printf("raw: RMS %.3f mm, max %.3f mm, %.2f deg/s; filtered: RMS %.3f mm, max %.3f mm, %.2f deg/s\n",
+              raw.rms_translation_error * 1e3, raw.max_translation_error * 1e3,
+              dentibot::control::radToDeg(raw.max_patient_angular_speed_estimate), filtered.rms_translation_error * 1e3,
+              filtered.max_translation_error * 1e3,
+              dentibot::control::radToDeg(filtered.max_patient_angular_speed_estimate));
+  EXPECT_EQ(filtered.verdict, Verdict::kOk) << toString(filtered.reason);
+  EXPECT_LT(filtered.max_translation_error, 2e-3);
+  EXPECT_LT(filtered.rms_translation_error, 0.6 * raw.rms_translation_error);
+  EXPECT_LT(filtered.max_patient_angular_speed_estimate, 0.5 * raw.max_patient_angular_speed_estimate);
+  EXPECT_LT(filtered.max_patient_speed_estimate, 0.8 * raw.max_patient_speed_estimate);
 }
 
 TEST(SimClosedLoop, AdmittanceOnlyNeitherFollowsTheRotationNorKeepsUp) {

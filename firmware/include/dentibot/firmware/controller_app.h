@@ -25,6 +25,7 @@
 #include "dentibot/control/twist_mapping.h"
 #include "dentibot/firmware/executive.h"
 #include "dentibot/fsm/safety_supervisor.h"
+#include "dentibot/control/patient_pose_filter.h"
 #include "dentibot/control/patient_speed_estimator.h"
 #include "dentibot/hal/arm_port.h"
 #include "dentibot/hal/handpiece_motor.h"
@@ -62,6 +63,10 @@ struct ControllerConfig {
   control::GravityParams gravity;  // identified at start-up (SPEC 4.2)
   fsm::SupervisorConfig supervisor;  // S2 limits and margins, S3 speeds, data age (2 ticks)
   double patient_speed_window = 1.0;  // s, of the patient speed estimate
+  // The tooth's pose in the world is filtered before the relative pose is
+  // recomposed with the arm's (control/patient_pose_filter.h); theta 0: the
+  // raw PTM pose, as published.
+  control::PatientPoseFilterConfig pose_filter;
   // The procedure of SPEC 8: the state machine decides the mode (HRC:
   // admittance only; automatic: the hybrid controller with the desired
   // force along z), the file's rotation, and when p_d is recorded. Off: the
@@ -166,6 +171,7 @@ class ControllerApp {
   control::StringLengths last_lengths_ = control::StringLengths::Zero();
   bool have_last_lengths_ = false;
   double string_step_ = 0.0;
+  control::PatientPoseFilter pose_filter_;
   control::PatientSpeedEstimator patient_speed_;
   fsm::SupervisorVerdict last_check_;
 

@@ -77,6 +77,7 @@ struct SimRunConfig {
   // peaks above the limit by design.
   bool patient_speed_check = false;
   bool admittance_deadband = true;         // false: the published admittance without the input dead-band
+  double pose_filter_theta = 0.9;          // the patient-pose filter's smoothing (0: the raw PTM pose)
   double open_pot_at = -1.0;      // s: string pot open_pot_channel reads open from then on (-1: never)
   int open_pot_channel = 0;
   double arm_error_at = -1.0;     // s: the robot reports a motion error then (-1: never)
