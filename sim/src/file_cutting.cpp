@@ -11,6 +11,8 @@ using control::Vec3;
 
 namespace {
 
+constexpr double kSlideRegularisation = 1e-4;  // m/s: below it friction fades linearly
+
 constexpr FileSize make(const char* n, double tip_mm, double taper) {
   FileSize f{};
   for (int i = 0; i < 3 && n[i] != '\0'; ++i) f.name[i] = n[i];
@@ -60,13 +62,81 @@ double CanalShaping::volume() const {
   return v;
 }
 
-CuttingOutput CanalShaping::step(const FileSize& file, const Transform& T_P_F, double omega, double v_axial,
+double CanalShaping::interferenceLoad(double interference) const {
+  return std::fmin(cfg_.wall_stiffness * interference, cfg_.wall_yield_load);  // N/m
+}
+
+double CanalShaping::wallSlope(double z) const {
+  // The narrowing wall's inclination, -dr_c/dz, by central differences.
+  const double apex = profile_.apexDepth();
+  const double h = profile_.spacing();
+  const double z0 = std::fmax(0.0, z - h), z1 = std::fmin(apex, z + h);
+  return (profile_.radiusAtDepth(z0) - profile_.radiusAtDepth(z1)) / (z1 - z0);
+}
+
+CanalShaping::Engagement CanalShaping::engagement(const FileSize& file, const Transform& T_P_F) const {
+  Engagement e;
+  const double L = file.working_length;
+  const double ds = L / kStations;
+  double moment = 0.0;
+  for (int k = 0; k < kStations; ++k) {
+    const double u = (k + 0.5) * ds;
+    const double z = T_P_F.apply(Vec3(0, 0, L - u)).z();
+    if (z <= 0.0 || z > profile_.apexDepth()) continue;
+    const double interference = file.radiusFromTip(u) - profile_.radiusAtDepth(z);
+    if (interference <= 0.0) continue;
+    const double Fr = interferenceLoad(interference) * ds;
+    e.radial += Fr;
+    e.wedge += Fr * std::fmax(0.0, wallSlope(z));
+    moment += Fr * file.radiusFromTip(u);
+  }
+  if (e.radial > 0.0) e.radius = moment / e.radial;
+  return e;
+}
+
+double CanalShaping::solveCompression(const Engagement& e, double omega, double v_axial, double dt) const {
+  const double k = cfg_.axial_stiffness;
+  const double friction = cfg_.rub_friction * e.radial;
+  if (friction <= 0.0) return e.wedge / k;  // nothing holds the file: the spring carries the wedge's push only
+  // Balance of the spring and the wall on the engaged part, which slides in
+  // at v_e:  k d = wedge + mu Fr v_e / |(v_e, omega r, eps)|.  With
+  // g = (k d - wedge) / (mu Fr) in (-1, 1): v_e = c g / sqrt(1 - g^2). The
+  // compression follows the feed less the sliding, implicitly:
+  //   d = d_old + (v_axial - v_e(d)) dt,
+  // whose left minus right side grows with d: bisection on the g interval.
+  const double c = std::sqrt(omega * e.radius * omega * e.radius + kSlideRegularisation * kSlideRegularisation);
+  double lo = (e.wedge - friction) / k, hi = (e.wedge + friction) / k;
+  for (int i = 0; i < 60; ++i) {
+    const double d = 0.5 * (lo + hi);
+    const double g = std::clamp((k * d - e.wedge) / friction, -1.0 + 1e-12, 1.0 - 1e-12);
+    const double v_e = c * g / std::sqrt(1.0 - g * g);
+    if (d - compression_ - (v_axial - v_e) * dt > 0.0) {
+      hi = d;
+    } else {
+      lo = d;
+    }
+  }
+  return 0.5 * (lo + hi);
+}
+
+CuttingOutput CanalShaping::step(const FileSize& file, const Transform& T_P_F_feed, double omega, double v_feed,
                                  double tip_lateral_force, double dt) {
   CuttingOutput out;
   const double L = file.working_length;
-  const double tip_depth = T_P_F.apply(Vec3(0, 0, L)).z();
-  deepest_tip_ = std::fmax(deepest_tip_, tip_depth);
+  deepest_tip_ = std::fmax(deepest_tip_, T_P_F_feed.apply(Vec3(0, 0, L)).z());
   if (fractured_) return out;  // the fragment stays behind; the handpiece feels nothing of it
+  // The engaged file lags the handpiece's feed by the chain's compression.
+  Transform T_P_F = T_P_F_feed;
+  double v_axial = v_feed;
+  if (cfg_.axial_stiffness > 0.0 && dt > 0.0) {
+    const Transform lagged = T_P_F_feed * Transform::fromParts(control::Mat3::Identity(), Vec3(0, 0, -compression_));
+    const double d = solveCompression(engagement(file, lagged), omega, v_feed, dt);
+    v_axial = v_feed - (d - compression_) / dt;
+    compression_ = d;
+    T_P_F = T_P_F_feed * Transform::fromParts(control::Mat3::Identity(), Vec3(0, 0, -compression_));
+  }
+  out.compression = compression_;
+  const double tip_depth = T_P_F.apply(Vec3(0, 0, L)).z();
   const bool rotating = std::fabs(omega) > 1.0;
   const bool forward = omega > 1.0;
   const double ds = L / kStations;
@@ -81,16 +151,22 @@ CuttingOutput CanalShaping::step(const FileSize& file, const Transform& T_P_F, d
     const double r_f = file.radiusFromTip(u);
     const double interference = r_f - r_c;
     if (interference <= 0.0) continue;
-    const double q = std::fmin(cfg_.wall_stiffness * interference, cfg_.wall_yield_load);  // N/m
+    const double q = interferenceLoad(interference);
     const double Fr = q * ds;
     out.radial_load += Fr;
     out.engaged_length += ds;
     // The narrowing wall's inclination pushes the file back out.
-    const double slope = (profile_.radiusAtDepth(std::fmax(0.0, z - h)) - profile_.radiusAtDepth(std::fmin(apex, z + h))) /
-                         (std::fmin(apex, z + h) - std::fmax(0.0, z - h));
-    out.axial_force -= Fr * std::fmax(0.0, slope);
-    if (!rotating) out.axial_force -= cfg_.rub_friction * Fr * std::tanh(v_axial / 1e-4);
-    torque += (forward ? cfg_.cutting_coefficient * (1.0 + debris_) : cfg_.rub_friction) * Fr * r_f;
+    out.axial_force -= Fr * std::fmax(0.0, wallSlope(z));
+    // The wall's tangential force opposes the surface's sliding velocity
+    // (axial v, circumferential omega r_f): its axial share resists the feed,
+    // its circumferential share is the torque. Continuous through omega = 0.
+    const double v_t = omega * r_f;
+    const double v_slide = std::sqrt(v_axial * v_axial + v_t * v_t + kSlideRegularisation * kSlideRegularisation);
+    out.axial_force -= cfg_.rub_friction * Fr * v_axial / v_slide;
+    if (rotating) {
+      torque += (forward ? cfg_.cutting_coefficient * (1.0 + debris_) : cfg_.rub_friction) * Fr * r_f *
+                std::fabs(v_t) / v_slide;
+    }
     if (forward) {
       // Archard: area removed per time = k * q * sliding speed, spread as a ring.
       const double dr = cfg_.wear_coefficient * q * omega * r_f / (2.0 * kPi * r_c) * dt;

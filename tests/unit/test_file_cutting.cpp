@@ -29,6 +29,7 @@ CuttingConfig unbreakable() {
   CuttingConfig c;
   c.fracture_torque = c.fracture_force = 1e9;
   c.wall_yield_load = 1e12;
+  c.axial_stiffness = 0.0;  // the laws on a rigid feed; the chain's compliance has its own test
   return c;
 }
 // {F} on the canal axis with the tip at depth d.
@@ -83,7 +84,9 @@ TEST(CanalShaping, WedgePushAndTorqueMatchTheIntegralOverTheEngagedLength) {
   EXPECT_EQ(still.removed_volume, 0.0);
   // Not rotating and pushed further in: wall friction resists too.
   const CuttingOutput sliding = shaping.step(f, fileAtDepth(d), 0.0, 1e-3, 0.0, 1e-3);
-  EXPECT_NEAR(-sliding.axial_force, push + cfg.rub_friction * still.radial_load, 0.05 * push);
+  // (Coulomb, regularised below 0.1 mm/s: at 1 mm/s 0.995 of mu Fr.)
+  EXPECT_NEAR(-sliding.axial_force, push + cfg.rub_friction * still.radial_load * 1e-3 / std::hypot(1e-3, 1e-4),
+              0.05 * push);
   // Backwards: rubbing only; forwards: cutting, mu_cut / mu_rub times more.
   const CuttingOutput back = shaping.step(f, fileAtDepth(d), -26.2, 0.0, 0.0, 1e-6);
   EXPECT_NEAR(back.torque, cfg.rub_friction * torque, 0.05 * cfg.rub_friction * torque);  // opposes -omega
@@ -188,4 +191,35 @@ TEST(CanalShaping, TheWallYieldsAtItsHardness) {
   CanalProfile profile2(cone());
   CanalShaping elastic(profile2, unbreakable());
   EXPECT_GT(elastic.step(f, fileAtDepth(8e-3), 0.0, 0.0, 0.0, 1e-3).radial_load, 5 * o.radial_load);
+}
+
+TEST(CanalShaping, TheFeedChainsComplianceSoftensAStuckFile) {
+  // A file that does not turn, held by wall friction (the wall at its yield
+  // load), fed at 1 mm/s for 10 ms. Rigid, the wall's push jumps at once by
+  // the full friction mu * Fr; with the chain's stiffness k the engaged part
+  // sticks (it creeps only at the friction's regularisation), so the
+  // compression grows by the feed v t and the push by k v t.
+  CuttingConfig rigid_cfg, soft_cfg;
+  rigid_cfg.fracture_torque = rigid_cfg.fracture_force = 1e9;
+  rigid_cfg.axial_stiffness = 0.0;
+  soft_cfg = rigid_cfg;
+  soft_cfg.axial_stiffness = 1e4;
+  CanalProfile rigid_profile(cone()), soft_profile(cone());
+  CanalShaping rigid(rigid_profile, rigid_cfg), soft(soft_profile, soft_cfg);
+  const FileSize& f = *findFileSize("F1");
+  const double v = 1e-3, dt = 1e-4, d0 = 8e-3;
+  const CuttingOutput still = rigid.step(f, fileAtDepth(d0), 0.0, 0.0, 0.0, dt);
+  const double mu_fr = rigid_cfg.rub_friction * still.radial_load;
+  const CuttingOutput rigid_push = rigid.step(f, fileAtDepth(d0 + v * dt), 0.0, v, 0.0, dt);
+  EXPECT_NEAR(-rigid_push.axial_force - (-still.axial_force), mu_fr * v / std::hypot(v, 1e-4), 0.02 * mu_fr);
+  // The compliant chain.
+  const int n = 100;
+  const CuttingOutput first = soft.step(f, fileAtDepth(d0 + v * dt), 0.0, v, 0.0, dt);
+  CuttingOutput out = first;
+  for (int i = 2; i <= n; ++i) out = soft.step(f, fileAtDepth(d0 + v * i * dt), 0.0, v, 0.0, dt);
+  const double fed = v * (n - 1) * dt;
+  ASSERT_LT(soft_cfg.axial_stiffness * fed, 0.2 * mu_fr);  // the friction holds the whole feed
+  EXPECT_NEAR(out.compression - first.compression, fed, 0.05 * fed);
+  EXPECT_NEAR(-out.axial_force - (-first.axial_force), soft_cfg.axial_stiffness * fed,
+              0.05 * soft_cfg.axial_stiffness * fed);
 }

@@ -5,10 +5,12 @@
 // - the radial load on each engaged station, q = min(k_wall * h, q_yield)
 //   per unit length (h: the file's radius beyond the canal's; beyond the
 //   wall's hardness it yields instead of pushing harder), whose axial component
-//   (the wall's inclination dr_c/dz) pushes the file back, plus axial wall
-//   friction when the file does not rotate;
+//   (the wall's inclination dr_c/dz) pushes the file back, plus wall
+//   friction opposing the surface's sliding velocity (axial feed and
+//   circumferential omega * r_f): mostly axial when the file turns slowly or
+//   stops, mostly torque when it turns at speed;
 // - the cutting torque while rotating forward, tangential force mu_cut * q
-//   at the file's radius, multiplied by (1 + debris): the debris grows with
+//   at the file's radius (its sliding share), multiplied by (1 + debris): the debris grows with
 //   the volume cut and is cleared while the file turns backwards, which
 //   only rubs (mu_rub), so the torque drops after a reverse;
 // - material removal (Archard): the canal's radius at an engaged depth grows
@@ -63,6 +65,12 @@ struct CuttingConfig {
   double ledge_force = 1.0;             // N, lateral on the tip station
   double ledge_time = 0.2;              // s
   double over_instrumentation = 0.5e-3; // m past the apex
+  // The axial stiffness of the chain that feeds the file (arm, handpiece
+  // chuck, the file itself), our estimate; 0: rigid. The engaged file then
+  // lags the handpiece by the compression k^-1 * (wall push): where the wall
+  // holds it by friction (the file stopping as it reverses), the push grows
+  // at k times the feed instead of jumping to the friction limit.
+  double axial_stiffness = 1e4;         // N/m
 };
 
 struct CuttingOutput {
@@ -71,6 +79,7 @@ struct CuttingOutput {
   double radial_load = 0.0;   // N, sum over the engaged stations
   double engaged_length = 0.0;  // m
   double removed_volume = 0.0;  // m^3 this step
+  double compression = 0.0;     // m, the engaged file behind the handpiece's feed (+: pushed back)
 };
 
 // Works on the canal's radius profile, which the lateral contact reads too.
@@ -92,6 +101,7 @@ class CanalShaping {
   bool fractured() const { return fractured_; }
   bool ledge() const { return ledge_; }
   double deepestTip() const { return deepest_tip_; }  // m, deepest tip depth seen
+  double compression() const { return compression_; }  // m, see CuttingConfig::axial_stiffness
   const CanalProfile& profile() const { return profile_; }
 
  private:
@@ -102,6 +112,17 @@ class CanalShaping {
   double ledge_timer_ = 0.0;
   bool fractured_ = false, ledge_ = false;
   double deepest_tip_ = 0.0;
+  double compression_ = 0.0;
+  // The wall's push-back from the taper (>= 0), the total radial load and
+  // its load-weighted file radius at a file pose.
+  struct Engagement {
+    double wedge = 0.0, radial = 0.0, radius = 0.0;
+  };
+  Engagement engagement(const FileSize& file, const control::Transform& T_P_F) const;
+  double interferenceLoad(double interference) const;
+  double wallSlope(double z) const;
+  // The compression after a step of dt with the handpiece feeding at v_axial.
+  double solveCompression(const Engagement& e, double omega, double v_axial, double dt) const;
 };
 
 }  // namespace dentibot::sim
