@@ -36,6 +36,9 @@ void ControllerApp::runTask(TaskId task, std::uint64_t tick, std::int64_t now_ns
     case TaskId::kSample: sample(now_ns); break;
     case TaskId::kEstimate: estimate(); break;
     case TaskId::kSupervise: supervise(now_ns); break;
+    case TaskId::kProcedure:
+      if (cfg_.run_procedure) stepProcedure();
+      break;
     case TaskId::kDecide: decide(); break;
     case TaskId::kControl: control(); break;
     case TaskId::kActuate: actuate(); break;
@@ -66,7 +69,7 @@ void ControllerApp::sample(std::int64_t now_ns) {
   wrench_valid_ = wrench_sample_.health.status != hal::DeviceStatus::kDeviceError &&
                   wrench_sample_.health.status != hal::DeviceStatus::kInvalid;
   dev_.wrench.requestSample();
-  // The dentist's input: kept until the next outer-loop step takes it.
+  // The dentist's input: kept until the procedure step takes it.
   hal::OperatorInputSample op;
   if (dev_.operator_input != nullptr && dev_.operator_input->poll(op) && op.event != hal::OperatorEvent::kNone) {
     pending_command_ = static_cast<fsm::OperatorCommand>(op.event);
@@ -165,7 +168,7 @@ void ControllerApp::stepProcedure() {
   in.axial_torque = std::fabs(wrench_F_.tau.z());
   in.depth = depth_;
   const fsm::ProcedureStep st = fsm::step(cfg_.procedure, proc_state_, in, proc_timers_);
-  proc_timers_ = fsm::advanceTimers(cfg_.procedure, proc_state_, st, in, cfg_.params.outer_period, proc_timers_);
+  proc_timers_ = fsm::advanceTimers(cfg_.procedure, proc_state_, st, in, cfg_.params.inner_period, proc_timers_);
   if (st.record_desired_pose) {  // p_d on leaving Idle (and on resuming); the admittance starts afresh
     T_F_P_desired_ = T_F_P_meas_;
     have_desired_ = true;
@@ -188,10 +191,7 @@ void ControllerApp::stepProcedure() {
 
 void ControllerApp::decide() {
   Vec6 xi_d = Vec6::Zero();
-  if (cfg_.run_procedure) {
-    stepProcedure();
-    xi_d[2] = proc_out_.desired_force;
-  }
+  if (cfg_.run_procedure) xi_d[2] = proc_out_.desired_force;  // the procedure step ran this tick
   const double feed_limit =
       cfg_.run_procedure && proc_out_.mode == fsm::ControlMode::kAutomatic ? cfg_.procedure.max_feed_speed : 0.0;
   outerLoopStep(cfg_.params, scheme_now_, OuterLoopInputs{have_wrench_ ? wrench_F_ : Wrench{}, xi_d, feed_limit},

@@ -41,7 +41,8 @@ const char* kUsage =
     "                    negative: above the entrance)\n"
     "  --kf N_PER_MM     flexibility compensator gain k_f on x and y (default 0.8, as published)\n"
     "  --ka K            admittance gain k_a on x and y (default 0.8, as published)\n"
-    "  --file SIZE       SX | S1 | S2 | F1 | F2 | F3 (default: a generic 0.3 -> 1.2 mm file)\n"
+    "  --file SIZE[,...] SX | S1 | S2 | F1 | F2 | F3 (default: a generic 0.3 -> 1.2 mm file); with\n"
+    "                    --procedure a sequence (S1,S2,F1) is used in turn, one round per file\n"
     "  --spin RPM        constant handpiece speed, + cutting direction (default 0: not rotating)\n"
     "  --pose-filter T   smoothing theta of the patient-pose filter, in [0, 1) (default 0.9;\n"
     "                    off: the raw PTM pose drives the loop, as published)\n"
@@ -230,7 +231,28 @@ int main(int argc, char** argv) {
       if (!found) return usageError("no canal model in ", v);
       cfg.canal = &loaded;
     } else if (std::strcmp(a, "--file") == 0) {
-      if ((cfg.file_size = sim::findFileSize(v)) == nullptr) return usageError("unknown file size ", v);
+      // One size, or a sequence for the dentist's rounds: S1,S2,F1.
+      cfg.dentist.file_count = 0;
+      const char* p = v;
+      while (*p != '\0') {
+        char name[4] = {};
+        int n = 0;
+        while (p[n] != '\0' && p[n] != ',' && n < 3) {
+          name[n] = p[n];
+          ++n;
+        }
+        const sim::FileSize* f = sim::findFileSize(name);
+        if (f == nullptr || (p[n] != '\0' && p[n] != ',') ||
+            cfg.dentist.file_count >= static_cast<int>(cfg.dentist.files.size())) {
+          return usageError("file must be a size or a comma-separated sequence of up to six, not ", v);
+        }
+        cfg.dentist.files[static_cast<std::size_t>(cfg.dentist.file_count++)] = f;
+        p += n;
+        if (*p == ',') ++p;
+      }
+      if (cfg.dentist.file_count == 0) return usageError("no file size in ", v);
+      cfg.file_size = cfg.dentist.files[0];
+      if (cfg.dentist.file_count == 1) cfg.dentist.file_count = 0;  // one round with the plant's file
     } else if (std::strcmp(a, "--sensors") == 0) {
       if (std::strcmp(v, "ideal") == 0) {
         cfg.sensors = firmware::SensorRealism::kIdeal;

@@ -34,6 +34,8 @@ bool SimDentist::poll(hal::OperatorInputSample& sample) {
   sample.health.stamp_ns = clock_.now();
   const double t = plant_.time();
   const bool idle = state_ == fsm::ProcedureState::kIdle;
+  const double dt = last_poll_ >= 0.0 ? t - last_poll_ : 0.0;
+  last_poll_ = t;
   if (ended_) return false;
   if (!idle) left_idle_ = true;
   if (!started_ && t >= next_start_ && idle) {
@@ -41,8 +43,40 @@ bool SimDentist::poll(hal::OperatorInputSample& sample) {
     left_idle_ = false;
     apex_signalled_ = false;
     idle_since_ = -1.0;
+    if (!flush_pending_) {  // a new round (not the same file after irrigation)
+      resumes_ = 0;
+      shaping_time_ = 0.0;
+    }
+    flush_pending_ = false;
     sample.event = hal::OperatorEvent::kStart;
     return true;
+  }
+  // Troubleshooting: resume after the reaction time, a bounded number of times.
+  if (started_ && state_ == fsm::ProcedureState::kHrcWait) {
+    if (hrc_since_ < 0.0) hrc_since_ = t;
+    if (t - hrc_since_ < script_.hrc_reaction) return false;
+    hrc_since_ = t;  // pressed: the next press after another reaction time
+    if (resumes_ < script_.max_resumes) {
+      ++resumes_;
+      ++resumes_total_;
+      sample.event = hal::OperatorEvent::kResume;
+      return true;
+    }
+    ended_ = true;
+    ended_at_ = t;
+    sample.event = hal::OperatorEvent::kEndTreatment;
+    return true;
+  }
+  hrc_since_ = -1.0;
+  if (state_ == fsm::ProcedureState::kCleaningShaping) {
+    shaping_time_ += dt;
+    if (script_.flush_every > 0.0 && shaping_time_ >= script_.flush_every && !apex_signalled_) {
+      shaping_time_ = 0.0;
+      flush_pending_ = true;
+      ++flushes_;
+      sample.event = hal::OperatorEvent::kFlushNeeded;
+      return true;
+    }
   }
   const CanalModel* canal = plant_.config().canal;
   if (canal != nullptr && started_ && !apex_signalled_ && state_ == fsm::ProcedureState::kCleaningShaping) {
@@ -58,6 +92,11 @@ bool SimDentist::poll(hal::OperatorInputSample& sample) {
   if (started_ && left_idle_ && idle) {
     // The round is over: the next file, or the end of the treatment.
     if (idle_since_ < 0) idle_since_ = t;
+    if (flush_pending_) {  // irrigation, then the same file again
+      started_ = false;
+      next_start_ = t + script_.flush_time;
+      return false;
+    }
     if (t - idle_since_ < script_.end_after_idle) return false;
     ++round_;
     started_ = false;

@@ -337,3 +337,38 @@ TEST(SimClosedLoop, ProcedureRoundOnTheAcrylicCanal) {
   EXPECT_LT(r.first_apex_warning, r.timeline[2].t);
   EXPECT_GT(r.max_true_depth, cfg.canal->length_mm * 1e-3 - 1e-3);  // the tip got to the working length
 }
+
+TEST(SimClosedLoop, ProcedureFlushAndReturnToThePreviousDepth) {
+  // The same round with a dentist who irrigates after each 1.5 s of
+  // Cleaning & Shaping: flush needed -> Disengage -> Idle, irrigation, start
+  // again with the same file; the insertion ends on the wall again (contact
+  // force) or at the previous round's depth, and the round reaches the apex.
+  SimRunConfig cfg;
+  cfg.procedure = true;
+  cfg.canal = dentibot::sim::findCanalModel("A1");
+  cfg.file_size = dentibot::sim::findFileSize("S1");
+  cfg.insertion_depth = -1e-3;
+  cfg.k_f = 0.0;
+  cfg.duration = 90.0;
+  cfg.dentist.flush_every = 1.5;
+  const SimRunResult r = runSimulation(cfg);
+  using dentibot::fsm::Transition;
+  std::string seen;
+  for (int k = 0; k < r.timeline_count; ++k) {
+    seen += std::string(toString(r.timeline[static_cast<std::size_t>(k)].transition)) + " ";
+  }
+  std::printf("%s\n", seen.c_str());
+  ASSERT_GE(r.timeline_count, 8) << seen;
+  const Transition want[] = {Transition::kStart, Transition::kContactForce, Transition::kFlushNeeded,
+                             Transition::kDisengaged, Transition::kStart};
+  for (int k = 0; k < 5; ++k) EXPECT_EQ(r.timeline[static_cast<std::size_t>(k)].transition, want[k]) << k << ": " << seen;
+  const Transition again = r.timeline[5].transition;
+  EXPECT_TRUE(again == Transition::kContactForce || again == Transition::kPreviousDepth) << seen;
+  EXPECT_EQ(r.timeline[static_cast<std::size_t>(r.timeline_count - 2)].transition, Transition::kApexReached) << seen;
+  EXPECT_EQ(r.timeline[static_cast<std::size_t>(r.timeline_count - 1)].transition, Transition::kDisengaged) << seen;
+  EXPECT_EQ(r.final_state, dentibot::fsm::ProcedureState::kIdle);
+  EXPECT_EQ(r.verdict, Verdict::kOk) << toString(r.reason);
+  EXPECT_FALSE(r.file_fractured);
+  // The restart waited for the irrigation.
+  EXPECT_GE(r.timeline[4].t - r.timeline[3].t, cfg.dentist.flush_time);
+}

@@ -1,6 +1,6 @@
 // The cyclic executive: a constexpr task table on the inner-loop tick. Per
-// tick, in table order: sample -> estimate -> supervise -> decide (every
-// outer-loop divider-th tick) -> control -> actuate -> publish. Every task
+// tick, in table order: sample -> estimate -> supervise -> procedure ->
+// decide (every outer-loop divider-th tick) -> control -> actuate -> publish. Every task
 // is timed with the injected clock; its maximum and its overruns of budget
 // are counted, and a tick that overruns its period or wakes late (slip) is
 // reported to the application as a fault for the supervisor, not a log line.
@@ -16,8 +16,8 @@
 
 namespace dentibot::firmware {
 
-enum class TaskId : std::uint8_t { kSample = 0, kEstimate, kSupervise, kDecide, kControl, kActuate, kPublish };
-constexpr int kTaskCount = 7;
+enum class TaskId : std::uint8_t { kSample = 0, kEstimate, kSupervise, kProcedure, kDecide, kControl, kActuate, kPublish };
+constexpr int kTaskCount = 8;
 
 struct TaskSpec {
   TaskId id;
@@ -30,6 +30,7 @@ constexpr std::array<TaskSpec, kTaskCount> kTaskTable{{
     {TaskId::kSample, "sample", false, 1'000'000},
     {TaskId::kEstimate, "estimate", false, 1'000'000},
     {TaskId::kSupervise, "supervise", false, 200'000},
+    {TaskId::kProcedure, "procedure", false, 200'000},
     {TaskId::kDecide, "decide", true, 500'000},
     {TaskId::kControl, "control", false, 500'000},
     {TaskId::kActuate, "actuate", false, 500'000},

@@ -6,8 +6,10 @@
 // - SimDentist (hal::OperatorInput): presses start once the devices have
 //   settled, signals "apex reached" when the true tip is within a margin of
 //   the working length (the canal length), and ends the treatment when the
-//   round is over. It watches the controller's procedure state, as the
-//   dentist watches the GUI.
+//   round is over; in HrcWait it resumes after a reaction time (a bounded
+//   number of times), and it may irrigate at intervals (flush needed, then
+//   the same file again). It watches the controller's procedure state, as
+//   the dentist watches the GUI.
 #pragma once
 
 #include <array>
@@ -42,6 +44,17 @@ struct DentistScript {
   std::array<const FileSize*, 6> files{};
   int file_count = 0;
   double change_time = 2.0;          // s
+  // Troubleshooting in HrcWait: the dentist presses resume after this
+  // reaction time, at most max_resumes times in a round; after that the
+  // treatment is ended from HrcWait.
+  double hrc_reaction = 1.0;         // s
+  int max_resumes = 3;
+  // Irrigation: after this many seconds of Cleaning & Shaping in a round the
+  // dentist signals "flush needed"; back in Idle the canal is irrigated for
+  // flush_time and the same file starts again (the insertion then goes back
+  // to the previous round's depth). 0: never.
+  double flush_every = 0.0;          // s
+  double flush_time = 2.0;           // s
 };
 
 class SimDentist final : public hal::OperatorInput {
@@ -53,6 +66,8 @@ class SimDentist final : public hal::OperatorInput {
   double endedAt() const { return ended_at_; }
   int roundsStarted() const { return round_ + (started_ ? 1 : 0); }
   int apexSignals() const { return apex_signals_; }
+  int resumes() const { return resumes_total_; }
+  int flushes() const { return flushes_; }
 
  private:
   double ended_at_ = -1.0;
@@ -65,6 +80,11 @@ class SimDentist final : public hal::OperatorInput {
   double next_start_ = 0.0;
   int round_ = 0;  // rounds finished
   int apex_signals_ = 0;
+  double hrc_since_ = -1.0;
+  int resumes_ = 0, resumes_total_ = 0;  // in this round, in all
+  double shaping_time_ = 0.0, last_poll_ = -1.0;  // s of Cleaning & Shaping since the last start
+  bool flush_pending_ = false;  // flush signalled: the next Idle is an irrigation, not the round's end
+  int flushes_ = 0;
 };
 
 }  // namespace dentibot::sim
