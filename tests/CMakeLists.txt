@@ -24,6 +24,7 @@ add_executable(dentibot_unit_tests
   unit/test_safety_supervisor.cpp
   unit/test_patient_speed_estimator.cpp
   unit/test_patient_pose_filter.cpp
+  unit/test_sim_operators.cpp
   unit/test_file_cutting.cpp
 )
 target_link_libraries(dentibot_unit_tests PRIVATE dentibot::fsm dentibot::control dentibot::hal dentibot::drivers dentibot::sim dentibot::firmware GTest::gtest_main)
