@@ -9,6 +9,7 @@ add_library(dentibot_sim STATIC
   src/canal_model.cpp
   src/file_contact.cpp
   src/file_cutting.cpp
+  src/file_size.cpp
   src/sim_message_link.cpp
   src/meca500_emulator.cpp
   src/sim_operators.cpp

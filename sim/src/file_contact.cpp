@@ -1,5 +1,7 @@
 #include "dentibot/sim/file_contact.h"
 
+#include "dentibot/sim/file_size.h"
+
 #include <algorithm>
 #include <cmath>
 
@@ -8,6 +10,7 @@ namespace dentibot::sim {
 using namespace control;
 
 double EndoFile::radiusAt(double s) const {
+  if (size != nullptr) return size->radiusFromTip(working_length - s);
   const double f = std::clamp(s / working_length, 0.0, 1.0);
   if (taper >= 0.0) return 0.5 * std::fmin(base_diameter, tip_diameter + taper * (1.0 - f) * working_length);
   return 0.5 * (base_diameter + f * (tip_diameter - base_diameter));

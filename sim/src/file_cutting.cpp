@@ -13,40 +13,7 @@ namespace {
 
 constexpr double kSlideRegularisation = 1e-4;  // m/s: below it friction fades linearly
 
-constexpr FileSize make(const char* n, double tip_mm, double taper) {
-  FileSize f{};
-  for (int i = 0; i < 3 && n[i] != '\0'; ++i) f.name[i] = n[i];
-  f.tip_diameter = tip_mm * 1e-3;
-  f.taper = taper;
-  return f;
-}
-
-// ProTaper Universal, simplified to one mean taper per file (our values).
-constexpr std::array<FileSize, 6> kSizes{{
-    make("SX", 0.19, 0.09),
-    make("S1", 0.17, 0.06),
-    make("S2", 0.20, 0.07),
-    make("F1", 0.20, 0.07),
-    make("F2", 0.25, 0.08),
-    make("F3", 0.30, 0.09),
-}};
-
 }  // namespace
-
-double FileSize::radiusFromTip(double u) const {
-  return 0.5 * std::fmin(max_diameter, tip_diameter + taper * std::clamp(u, 0.0, working_length));
-}
-
-const FileSize* findFileSize(const char* name) {
-  for (const FileSize& f : kSizes) {
-    if (f.name[0] == name[0] && f.name[1] == name[1] && f.name[2] == name[2] && (name[2] == '\0' || name[3] == '\0')) {
-      return &f;
-    }
-  }
-  return nullptr;
-}
-int fileSizeCount() { return static_cast<int>(kSizes.size()); }
-const FileSize& fileSizeAt(int i) { return kSizes[static_cast<std::size_t>(i)]; }
 
 CanalShaping::CanalShaping(CanalProfile& profile, const CuttingConfig& config) : profile_(profile), cfg_(config) {
   initial_volume_ = volume();

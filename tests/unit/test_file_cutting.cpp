@@ -32,6 +32,13 @@ CuttingConfig unbreakable() {
   c.axial_stiffness = 0.0;  // the laws on a rigid feed; the chain's compliance has its own test
   return c;
 }
+// A file of one straight taper (0.20 mm, 7 %), for the laws' closed forms.
+FileSize straightFile() {
+  FileSize f;
+  f.tip_diameter = 0.20e-3;
+  f.taper = 0.07;
+  return f;
+}
 // {F} on the canal axis with the tip at depth d.
 Transform fileAtDepth(double d, double L = 16e-3) {
   return Transform::fromParts(control::Mat3::Identity(), Vec3(0, 0, d - L));
@@ -42,9 +49,36 @@ TEST(FileSize, ProTaperLikeSizes) {
   ASSERT_EQ(fileSizeCount(), 6);
   const FileSize* f1 = findFileSize("F1");
   ASSERT_NE(f1, nullptr);
+  // F1: 0.20 mm and 7 % to D3, then the taper falls linearly to 2 % at D14:
+  // d(5 mm) = 0.41 + 0.07 * 2 - 0.05 * 2^2 / 22 mm.
   EXPECT_NEAR(f1->radiusFromTip(0), 0.10e-3, 1e-15);
-  EXPECT_NEAR(f1->radiusFromTip(5e-3), 0.5 * (0.20e-3 + 0.07 * 5e-3), 1e-15);
-  EXPECT_NEAR(f1->radiusFromTip(16e-3), 0.6e-3, 1e-15);  // capped at the 1.2 mm shaft
+  EXPECT_NEAR(f1->radiusFromTip(2e-3), 0.5 * 0.34e-3, 1e-15);
+  EXPECT_NEAR(f1->radiusFromTip(5e-3), 0.5 * (0.41 + 0.14 - 0.05 * 4.0 / 22.0) * 1e-3, 1e-15);
+  EXPECT_NEAR(f1->radiusFromTip(16e-3), 0.5 * f1->diameter[14] + 0.5 * (f1->diameter[14] - f1->diameter[13]) * 2.0,
+              1e-15);
+  // S1: 0.17 mm, 2 % at the tip growing to D14 = 1.20 mm: d = 0.17 + 0.02 u + (0.75 / 196) u^2.
+  const FileSize* s1 = findFileSize("S1");
+  EXPECT_NEAR(s1->radiusFromTip(7e-3), 0.5 * (0.17 + 0.14 + 0.75 / 4.0) * 1e-3, 1e-15);
+  EXPECT_NEAR(s1->radiusFromTip(14e-3), 0.6e-3, 1e-15);
+  EXPECT_NEAR(s1->radiusFromTip(16e-3), 0.6e-3, 1e-15);  // capped at the 1.2 mm shaft
+  // Linear between the millimetre marks.
+  EXPECT_NEAR(s1->radiusFromTip(2.5e-3), 0.25 * (s1->diameter[2] + s1->diameter[3]), 1e-15);
+  // Shapers' tapers grow towards the shank, finishers' fall above D3.
+  for (const char* n : {"S1", "S2"}) {
+    const FileSize& f = *findFileSize(n);
+    for (int k = 1; k + 1 < FileSize::kKnots; ++k) {
+      EXPECT_GT(f.diameter[k + 1] - f.diameter[k], f.diameter[k] - f.diameter[k - 1] - 1e-15) << n << " " << k;
+    }
+  }
+  for (const char* n : {"F1", "F2", "F3"}) {
+    const FileSize& f = *findFileSize(n);
+    for (int k = 3; k + 1 < FileSize::kKnots; ++k) {
+      EXPECT_LT(f.diameter[k + 1] - f.diameter[k], f.diameter[k] - f.diameter[k - 1] + 1e-15) << n << " " << k;
+    }
+  }
+  // S2 and F1 share a tip but not a shape.
+  EXPECT_EQ(findFileSize("S2")->tip_diameter, f1->tip_diameter);
+  EXPECT_LT(findFileSize("S2")->radiusFromTip(2e-3), f1->radiusFromTip(2e-3));
   EXPECT_EQ(findFileSize("F4"), nullptr);
   EXPECT_EQ(findFileSize("F"), nullptr);
   EXPECT_LT(findFileSize("S1")->tip_diameter, findFileSize("F3")->tip_diameter);
@@ -58,7 +92,7 @@ TEST(CanalShaping, WedgePushAndTorqueMatchTheIntegralOverTheEngagedLength) {
   CanalProfile profile(cone());
   const CuttingConfig cfg = unbreakable();
   CanalShaping shaping(profile, cfg);
-  const FileSize& f = *findFileSize("F1");
+  const FileSize f = straightFile();
   const double d = 8e-3;
   const double kc = 0.2 / 12.0;
   const double a = 0.3e-3 - kc * d;
@@ -98,7 +132,7 @@ TEST(CanalShaping, WedgePushAndTorqueMatchTheIntegralOverTheEngagedLength) {
 TEST(CanalShaping, CuttingWidensTheCanalToTheFileAndDebrisClearsBackwards) {
   CanalProfile profile(cone());
   CanalShaping shaping(profile, unbreakable());
-  const FileSize& f = *findFileSize("F1");
+  const FileSize f = straightFile();
   const Transform T = fileAtDepth(8e-3);
   const double v0 = shaping.volume();
   EXPECT_NEAR(v0, shaping.initialVolume(), 1e-18);
@@ -206,7 +240,7 @@ TEST(CanalShaping, TheFeedChainsComplianceSoftensAStuckFile) {
   soft_cfg.axial_stiffness = 1e4;
   CanalProfile rigid_profile(cone()), soft_profile(cone());
   CanalShaping rigid(rigid_profile, rigid_cfg), soft(soft_profile, soft_cfg);
-  const FileSize& f = *findFileSize("F1");
+  const FileSize f = straightFile();
   const double v = 1e-3, dt = 1e-4, d0 = 8e-3;
   const CuttingOutput still = rigid.step(f, fileAtDepth(d0), 0.0, 0.0, 0.0, dt);
   const double mu_fr = rigid_cfg.rub_friction * still.radial_load;

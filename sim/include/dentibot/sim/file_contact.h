@@ -19,6 +19,8 @@
 
 namespace dentibot::sim {
 
+struct FileSize;
+
 struct EndoFile {
   double working_length = 0.016;   // m
   double tip_diameter = 0.3e-3;    // m
@@ -29,6 +31,7 @@ struct EndoFile {
   double neck_length = 0.005;      // m, from the chuck to the origin of {F} (21 mm file, 16 mm working part)
   double friction = 0.3;           // wall friction coefficient (NiTi on dentin/resin, our choice)
   double slip_velocity = 1e-4;     // m/s, regularisation of Coulomb friction: mu N tanh(v / v_slip)
+  const FileSize* size = nullptr;  // when set, its diameter profile (tip_diameter, taper and base unused)
   double radiusAt(double s) const;   // s from the origin of {F} towards the tip
 };
 

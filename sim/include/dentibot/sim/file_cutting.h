@@ -32,23 +32,9 @@
 #include "dentibot/control/spatial.h"
 #include "dentibot/sim/canal_model.h"
 #include "dentibot/sim/file_contact.h"
+#include "dentibot/sim/file_size.h"
 
 namespace dentibot::sim {
-
-// ProTaper-like file sizes (SPEC 1): tip diameter, a mean taper, capped at
-// the 1.2 mm shaft; 16 mm working part.
-struct FileSize {
-  char name[4] = {};
-  double tip_diameter = 0.0;  // m
-  double taper = 0.0;         // diameter per length
-  double max_diameter = 1.2e-3;
-  double working_length = 16e-3;
-  // Radius at distance u from the tip along the working part.
-  double radiusFromTip(double u) const;
-};
-const FileSize* findFileSize(const char* name);  // SX, S1, S2, F1, F2, F3
-int fileSizeCount();
-const FileSize& fileSizeAt(int index);
 
 struct CuttingConfig {
   double wall_stiffness = 4.5e9;        // N/m per m: radial, dentin (E ~ 18 GPa) / 4
@@ -71,6 +57,18 @@ struct CuttingConfig {
   // holds it by friction (the file stopping as it reverses), the push grows
   // at k times the feed instead of jumping to the friction limit.
   double axial_stiffness = 1e4;         // N/m
+
+  // The wall of the training blocks of SPEC 11.4 (acrylic and resin):
+  // E ~ 3 GPa, hardness ~0.2 GPa; Archard's dimensional coefficient scales
+  // with 1 / H, so the same load removes three times what it removes in
+  // dentin. The defaults above are dentin's.
+  static CuttingConfig resinBlock() {
+    CuttingConfig c;
+    c.wall_stiffness = 3e9 / 4.0;
+    c.wall_yield_load = 0.2e9 * 20e-6;
+    c.wear_coefficient = 3.0 * 4e-10;
+    return c;
+  }
 };
 
 struct CuttingOutput {
