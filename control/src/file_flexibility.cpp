@@ -37,4 +37,16 @@ FileDeflection fileDeflection(const FileFlexibilityParams& params, const Wrench&
   return out;
 }
 
+double entranceContactStiffness(const FileFlexibilityParams& p, double depth) {
+  const double l_e = std::fmax(1e-3, p.length - std::fmax(0.0, depth));
+  return 3.0 * p.youngs_modulus * p.secondMoment() / (l_e * l_e * l_e);
+}
+
+double depthScheduledAdmittanceGain(const FileFlexibilityParams& p, double k_a, double b_a, double outer_period,
+                                    double depth, double max_loop_gain) {
+  if (!(max_loop_gain > 0.0) || depth <= 0.0) return k_a;
+  const double loop_gain = k_a / b_a * entranceContactStiffness(p, depth) * outer_period;
+  return loop_gain > max_loop_gain ? k_a * max_loop_gain / loop_gain : k_a;
+}
+
 }  // namespace dentibot::control

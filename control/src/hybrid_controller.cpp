@@ -52,10 +52,14 @@ OuterLoopOutput outerLoopStep(const ControlParameters& params, ControlScheme sch
     const AdmittanceAxisState before = state.admittance[i];
     state.admittance[i] =
         admittanceAxisStep(params.admittance[i], params.outer_period, e[static_cast<int>(i)], state.admittance[i]);
+    // Bounded feed towards the apex (+z) and, when asked, bounded retraction.
+    // The velocity is held at the limit and the position follows it.
     if (i == 2 && in.feed_speed_limit > 0.0 && state.admittance[i].v > in.feed_speed_limit) {
-      // Bounded feed towards the apex (+z); backing out is not limited. The
-      // velocity is held at the limit and the position follows it.
       state.admittance[i].v = in.feed_speed_limit;
+      state.admittance[i].p = before.p + state.admittance[i].v * params.outer_period;
+    }
+    if (i == 2 && in.retract_speed_limit > 0.0 && state.admittance[i].v < -in.retract_speed_limit) {
+      state.admittance[i].v = -in.retract_speed_limit;
       state.admittance[i].p = before.p + state.admittance[i].v * params.outer_period;
     }
     out.p_adm[static_cast<int>(i)] = state.admittance[i].p;

@@ -192,10 +192,23 @@ void ControllerApp::stepProcedure() {
 void ControllerApp::decide() {
   Vec6 xi_d = Vec6::Zero();
   if (cfg_.run_procedure) xi_d[2] = proc_out_.desired_force;  // the procedure step ran this tick
-  const double feed_limit =
-      cfg_.run_procedure && proc_out_.mode == fsm::ControlMode::kAutomatic ? cfg_.procedure.max_feed_speed : 0.0;
-  outerLoopStep(cfg_.params, scheme_now_, OuterLoopInputs{have_wrench_ ? wrench_F_ : Wrench{}, xi_d, feed_limit},
-                hybrid_);
+  // The bounded feed in the automated states; in HRC with the tip in the
+  // canal (the file not turning, held by the wall) both ways.
+  const bool automatic = cfg_.run_procedure && proc_out_.mode == fsm::ControlMode::kAutomatic;
+  const bool hrc_in_canal = cfg_.run_procedure && !automatic && have_estimate_ && depth_ > 0.0;
+  const double feed_limit = automatic || hrc_in_canal ? cfg_.procedure.max_feed_speed : 0.0;
+  OuterLoopInputs oin{have_wrench_ ? wrench_F_ : Wrench{}, xi_d, feed_limit};
+  oin.retract_speed_limit = hrc_in_canal ? cfg_.procedure.max_retract_speed : 0.0;
+  if (cfg_.run_procedure && cfg_.max_lateral_loop_gain > 0.0 && have_estimate_ && depth_ > 0.0) {
+    ControlParameters p = cfg_.params;  // the lateral gains scheduled on the depth
+    for (int i = 0; i < 2; ++i) {
+      AdmittanceAxisParams& a = p.admittance[static_cast<std::size_t>(i)];
+      a.k_a = depthScheduledAdmittanceGain(p.flexibility, a.k_a, a.b_a, p.outer_period, depth_, cfg_.max_lateral_loop_gain);
+    }
+    outerLoopStep(p, scheme_now_, oin, hybrid_);
+  } else {
+    outerLoopStep(cfg_.params, scheme_now_, oin, hybrid_);
+  }
 }
 
 void ControllerApp::control() {

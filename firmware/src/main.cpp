@@ -44,6 +44,7 @@ const char* kUsage =
     "  --file SIZE[,...] SX | S1 | S2 | F1 | F2 | F3 (default: a generic 0.3 -> 1.2 mm file); with\n"
     "                    --procedure a sequence (S1,S2,F1) is used in turn, one round per file\n"
     "  --spin RPM        constant handpiece speed, + cutting direction (default 0: not rotating)\n"
+    "  --wall MATERIAL   resin (default: the acrylic and resin training blocks of SPEC 11.4) | dentin\n"
     "  --pose-filter T   smoothing theta of the patient-pose filter, in [0, 1) (default 0.9;\n"
     "                    off: the raw PTM pose drives the loop, as published)\n"
     "  --deadband on|off admittance input dead-band (default on; off: the published filter alone)\n"
@@ -189,6 +190,14 @@ int main(int argc, char** argv) {
         cfg.patient_speed_check = false;
       } else {
         return usageError("speed-check must be on or off, not ", v);
+      }
+    } else if (std::strcmp(a, "--wall") == 0) {
+      if (std::strcmp(v, "resin") == 0) {
+        cfg.wall = firmware::WallMaterial::kResinBlock;
+      } else if (std::strcmp(v, "dentin") == 0) {
+        cfg.wall = firmware::WallMaterial::kDentin;
+      } else {
+        return usageError("wall must be resin or dentin, not ", v);
       }
     } else if (std::strcmp(a, "--pose-filter") == 0) {
       const double th = std::strcmp(v, "off") == 0 ? 0.0 : std::atof(v);

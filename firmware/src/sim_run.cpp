@@ -105,6 +105,7 @@ SimRunResult runSimulation(const SimRunConfig& cfg) {
     pc.canal = cfg.canal;
   }
   pc.file_size = cfg.file_size;
+  pc.cutting = cfg.wall == WallMaterial::kDentin ? sim::CuttingConfig{} : sim::CuttingConfig::resinBlock();
   switch (cfg.scenario) {
     case Scenario::kStatic: pc.motion = sim::PatientMotionKind::kStatic; break;
     case Scenario::kAlignmentCircle: pc.motion = sim::PatientMotionKind::kSlantedCircle; break;
@@ -232,6 +233,7 @@ SimRunResult runSimulation(const SimRunConfig& cfg) {
         res.freeze_time < 0) {
       plant.meca().injectError(plant.time());
     }
+    if (cfg.procedure) dentist.guide();
     exec.run(app, 1);
     // The record of this tick, with the plant's truth at the same instant.
     ControllerRecord r;

@@ -53,6 +53,7 @@ void Plant::changeFile(const FileSize& size) {
   config_.file.tip_diameter = size.tip_diameter;
   config_.file.taper = size.taper;
   config_.file.base_diameter = size.max_diameter;
+  config_.file.size = &size_;  // the contact model reads the same diameter profile
 }
 
 Transform Plant::patientDisplacement(double t) const {
@@ -115,9 +116,14 @@ void Plant::sampleSensors() {
     if (shaping_.fractured()) contact_ = FileContact{};  // the stump no longer reaches the wall
     contact_.wrench_F.f.z() += cutting_.axial_force;
     contact_.wrench_F.tau.z() += cutting_.torque;
+  }
+  // The file's contact and the dentist's hand, both at {F}, moved to the sensor origin.
+  const Vec3 f_F = contact_.wrench_F.f + hand_F_.f;
+  const Vec3 tau_F = contact_.wrench_F.tau + hand_F_.tau;
+  if (f_F.squaredNorm() > 0.0 || tau_F.squaredNorm() > 0.0) {
     const Transform T_S_F = Transform::fromParts(trueR_R_S(), config_.geometry.T_R_S.t).inverse() * config_.geometry.T_R_F;
-    w_S.f += T_S_F.R * contact_.wrench_F.f;
-    w_S.tau += T_S_F.R * contact_.wrench_F.tau + T_S_F.t.cross(T_S_F.R * contact_.wrench_F.f);
+    w_S.f += T_S_F.R * f_F;
+    w_S.tau += T_S_F.R * tau_F + T_S_F.t.cross(T_S_F.R * f_F);
   }
   board_.setTrueWrench(w_S);
   board_.process();

@@ -116,4 +116,36 @@ bool SimDentist::poll(hal::OperatorInputSample& sample) {
   return false;
 }
 
+void SimDentist::guide() {
+  using control::Vec3;
+  const double t = plant_.time();
+  const bool hrc = state_ == fsm::ProcedureState::kHrcWait || (state_ == fsm::ProcedureState::kIdle && t > 0.0);
+  if (!script_.hold_in_hrc || !hrc || ended_) {
+    holding_ = false;
+    plant_.setHandWrench(control::Wrench{});
+    return;
+  }
+  const control::Transform T_P_F = plant_.trueToothInFile().inverse();
+  if (!holding_ || held_in_ != state_) {
+    hold_T_P_F_ = T_P_F;
+    if (state_ == fsm::ProcedureState::kHrcWait) hold_T_P_F_.t -= script_.hrc_relief * T_P_F.R.col(2);
+    holding_ = true;
+    held_in_ = state_;
+    last_guide_t_ = -1.0;
+  }
+  // The error in {F}: where the hand wants the file, seen from the file.
+  const Vec3 e_F = T_P_F.R.transpose() * (hold_T_P_F_.t - T_P_F.t);
+  Vec3 rot_F = control::rotationVector(T_P_F.R.transpose() * hold_T_P_F_.R);
+  rot_F.z() = 0.0;
+  const double dt = last_guide_t_ >= 0.0 ? t - last_guide_t_ : 0.0;
+  const Vec3 de_F = dt > 0.0 ? Vec3((e_F - last_error_F_) / dt) : Vec3::Zero();
+  last_error_F_ = e_F;
+  last_guide_t_ = t;
+  Vec3 f = script_.hand_stiffness * e_F + script_.hand_damping * de_F;
+  if (f.norm() > script_.hand_max_force) f *= script_.hand_max_force / f.norm();
+  Vec3 tau = script_.hand_rot_stiffness * rot_F;
+  if (tau.norm() > script_.hand_max_torque) tau *= script_.hand_max_torque / tau.norm();
+  plant_.setHandWrench(control::Wrench{f, tau});
+}
+
 }  // namespace dentibot::sim

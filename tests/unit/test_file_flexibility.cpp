@@ -54,3 +54,22 @@ TEST(FileFlexibility, InactiveAtOrBelowThreshold) {
   const FileDeflection a = fileDeflection(p, Wrench{Vec3(0.031, 0, 0), Vec3(0, 0.031 * 0.016, 0)});
   EXPECT_TRUE(a.active_x);
 }
+
+TEST(FileFlexibility, DepthScheduledLateralGainKeepsTheLoopGainBounded) {
+  // Hand values: E I = 80e9 * pi (0.6e-3)^4 / 64 = 5.089e-4 N m^2.
+  const FileFlexibilityParams p;
+  const double EI = 80e9 * kPi * std::pow(0.6e-3, 4) / 64.0;
+  EXPECT_NEAR(entranceContactStiffness(p, 9.5e-3), 3.0 * EI / std::pow(6.5e-3, 3), 1e-9);
+  EXPECT_NEAR(entranceContactStiffness(p, 0.0), 3.0 * EI / std::pow(16e-3, 3), 1e-9);
+  EXPECT_NEAR(entranceContactStiffness(p, 20e-3), 3.0 * EI / 1e-9, 1e-3);  // l_e floored at 1 mm
+  // The published lateral admittance: k_a 0.8, b_a 40, T 0.05 s.
+  // 2 mm deep: k = 556 N/m, loop gain 0.02 * 556 * 0.05 = 0.56 < 1: unchanged.
+  EXPECT_EQ(depthScheduledAdmittanceGain(p, 0.8, 40.0, 0.05, 2e-3, 1.0), 0.8);
+  // 9.5 mm deep: k = 5558 N/m, loop gain 5.56: k_a scaled to 0.8 / 5.56.
+  const double k = 3.0 * EI / std::pow(6.5e-3, 3);
+  EXPECT_NEAR(depthScheduledAdmittanceGain(p, 0.8, 40.0, 0.05, 9.5e-3, 1.0), 0.8 / (0.8 / 40.0 * k * 0.05), 1e-12);
+  EXPECT_NEAR(depthScheduledAdmittanceGain(p, 0.8, 40.0, 0.05, 9.5e-3, 1.0) / 40.0 * k * 0.05, 1.0, 1e-12);
+  // Off, or above the entrance: the published gain.
+  EXPECT_EQ(depthScheduledAdmittanceGain(p, 0.8, 40.0, 0.05, 9.5e-3, 0.0), 0.8);
+  EXPECT_EQ(depthScheduledAdmittanceGain(p, 0.8, 40.0, 0.05, -1e-3, 1.0), 0.8);
+}

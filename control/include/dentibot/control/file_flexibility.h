@@ -35,4 +35,17 @@ struct FileDeflection {
 
 FileDeflection fileDeflection(const FileFlexibilityParams& params, const Wrench& wrench_F);
 
+// The file's lateral stiffness at the canal entrance with the tip `depth`
+// inside: the same cantilever, loaded at l_e = length - depth from {F}:
+// k = 3 E I / l_e^3 (N/m; l_e at least 1 mm).
+double entranceContactStiffness(const FileFlexibilityParams& params, double depth);
+
+// A lateral admittance gain scheduled on the insertion depth: the outer
+// loop integrates the contact force through that stiffness, with a gain per
+// outer sample of (k_a / b_a) k T; above max_loop_gain the gain is lowered
+// so that the product stays at max_loop_gain (an integrator with the loop's
+// delays rings from about 1 and diverges near 2, docs/experiments/README.md).
+double depthScheduledAdmittanceGain(const FileFlexibilityParams& params, double k_a, double b_a, double outer_period,
+                                    double depth, double max_loop_gain);
+
 }  // namespace dentibot::control

@@ -63,6 +63,10 @@ struct OuterLoopInputs {
   // Feed speed limit on the z admittance towards the apex (m/s, <= 0: none):
   // the procedure's bound on how fast the force loop may advance the file.
   double feed_speed_limit = 0.0;
+  // And away from it (m/s, <= 0: none): with the file held in the canal the
+  // axial contact is stiff, and the published z admittance (0.04 m/s per N)
+  // would turn a newton into a lunge of centimetres per second either way.
+  double retract_speed_limit = 0.0;
 };
 
 struct OuterLoopOutput {

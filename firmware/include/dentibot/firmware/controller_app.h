@@ -75,6 +75,11 @@ struct ControllerConfig {
   fsm::ProcedureConfig procedure;
   const control::CanalModel* canal = nullptr;  // preoperative model: depth along its path
   double apex_warning_distance = 1e-3;  // m: warn when the tip is this close to the canal length
+  // Procedure: the lateral (x, y) admittance gain is lowered with the
+  // insertion depth so that its loop gain against the file's bending
+  // stiffness at the entrance stays at most this (control/file_flexibility.h;
+  // <= 0: the published gain at every depth).
+  double max_lateral_loop_gain = 1.0;
 };
 
 // One published record per tick.

@@ -24,6 +24,9 @@ namespace dentibot::firmware {
 // bounded by patient_speed and 1 deg/s (seeded).
 enum class Scenario : std::uint8_t { kStatic = 0, kAlignmentCircle, kLinearRamp, kRandom };
 enum class SensorRealism : std::uint8_t { kIdeal = 0, kRealistic };
+// The canal wall the file cuts: the training blocks of SPEC 11.4 (acrylic,
+// resin) or dentin (sim/file_cutting.h).
+enum class WallMaterial : std::uint8_t { kResinBlock = 0, kDentin };
 const char* toString(Scenario s);
 
 // One fault injected at a device seam at a given time (the fault campaign).
@@ -62,6 +65,7 @@ struct SimRunConfig {
   const sim::CanalModel* canal = nullptr;  // none: file in free air
   double insertion_depth = 0.006;          // m, file tip below the canal entrance at the start
   const sim::FileSize* file_size = nullptr;  // nullptr: the generic 0.3 -> 1.2 mm file
+  WallMaterial wall = WallMaterial::kResinBlock;
   double file_speed_rpm = 0.0;             // constant handpiece speed (+ cutting direction)
   // A procedure (SPEC 8): the state machine runs, the simulated dentist
   // presses start, signals the apex and ends the round; the handpiece turns

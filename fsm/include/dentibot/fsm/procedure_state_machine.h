@@ -85,6 +85,13 @@ struct ProcedureConfig {
   // choice: rotary NiTi files are advanced at about 1 mm/s; the published z
   // admittance alone would drive the free file at 16 mm/s for 0.4 N).
   double max_feed_speed = 1e-3;                          // m/s
+  // In the HRC states with the tip in the canal (depth > 0) the z
+  // admittance moves the file at most max_feed_speed inwards and
+  // max_retract_speed outwards (our choice: the file does not turn there,
+  // the wall holds it by friction, that axial contact is stiff, ~1e4 N/m,
+  // and the published z admittance against it is unstable at 20 Hz;
+  // docs/procedure.md).
+  double max_retract_speed = 5e-3;                       // m/s
 };
 
 enum class Transition : std::uint8_t {

@@ -97,6 +97,10 @@ class Plant final : public Steppable {
     jerk_v_A_ = velocity_A;
     jerk_duration_ = duration;
   }
+  // The dentist's hand on the handpiece: a wrench on it at {F} (in {F}),
+  // which the force sensor measures with everything else on the handpiece.
+  void setHandWrench(const control::Wrench& w_F) { hand_F_ = w_F; }
+  const control::Wrench& handWrench() const { return hand_F_; }
   // The dentist puts another file into the handpiece.
   void changeFile(const FileSize& size);
   const FileSize& fileSize() const { return size_; }
@@ -137,6 +141,7 @@ class Plant final : public Steppable {
   FileSize size_;
   FileContact contact_;
   CuttingOutput cutting_;
+  control::Wrench hand_F_;
   double file_speed_ = 0.0;
   double file_speed_target_ = 0.0;
   double jerk_t0_ = -1.0, jerk_duration_ = 0.0;

@@ -8,7 +8,8 @@
 //   the working length (the canal length), and ends the treatment when the
 //   round is over; in HrcWait it resumes after a reaction time (a bounded
 //   number of times), and it may irrigate at intervals (flush needed, then
-//   the same file again). It watches the controller's procedure state, as
+//   the same file again). In the HRC states its hand holds the handpiece
+//   steady against the tooth (HRC: the dentist moves the arm). It watches the controller's procedure state, as
 //   the dentist watches the GUI.
 #pragma once
 
@@ -55,6 +56,19 @@ struct DentistScript {
   // to the previous round's depth). 0: never.
   double flush_every = 0.0;          // s
   double flush_time = 2.0;           // s
+  // The hand: in the HRC states (Idle once started, HrcWait) the dentist
+  // holds the handpiece where it is against the tooth — the finger rest on
+  // the jaw moves the hand with the patient — and in HrcWait first draws the
+  // file back by hrc_relief along its axis. A spring-damper on the file's
+  // pose in the tooth frame, limited to what a hand does gently; the
+  // controller's admittance turns it into the arm's motion.
+  bool hold_in_hrc = true;
+  double hand_stiffness = 300.0;     // N/m
+  double hand_damping = 5.0;         // N*s/m
+  double hand_rot_stiffness = 0.2;   // N*m/rad, about x and y of {F} (the file's spin is free)
+  double hand_max_force = 3.0;       // N
+  double hand_max_torque = 0.05;     // N*m
+  double hrc_relief = 0.5e-3;        // m
 };
 
 class SimDentist final : public hal::OperatorInput {
@@ -66,6 +80,9 @@ class SimDentist final : public hal::OperatorInput {
   double endedAt() const { return ended_at_; }
   int roundsStarted() const { return round_ + (started_ ? 1 : 0); }
   int apexSignals() const { return apex_signals_; }
+  // The hand, once per tick before the controller runs: sets the plant's
+  // hand wrench (zero outside the HRC states).
+  void guide();
   int resumes() const { return resumes_total_; }
   int flushes() const { return flushes_; }
 
@@ -85,6 +102,11 @@ class SimDentist final : public hal::OperatorInput {
   double shaping_time_ = 0.0, last_poll_ = -1.0;  // s of Cleaning & Shaping since the last start
   bool flush_pending_ = false;  // flush signalled: the next Idle is an irrigation, not the round's end
   int flushes_ = 0;
+  bool holding_ = false;
+  fsm::ProcedureState held_in_ = fsm::ProcedureState::kIdle;
+  control::Transform hold_T_P_F_;  // where the hand keeps the file, in the tooth frame
+  control::Vec3 last_error_F_ = control::Vec3::Zero();
+  double last_guide_t_ = -1.0;
 };
 
 }  // namespace dentibot::sim
