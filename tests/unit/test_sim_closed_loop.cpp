@@ -339,7 +339,7 @@ TEST(SimClosedLoop, ProcedureRoundOnTheAcrylicCanal) {
 }
 
 TEST(SimClosedLoop, ProcedureFlushAndReturnToThePreviousDepth) {
-  // The same round with a dentist who irrigates after each 1.5 s of
+  // The same round with a dentist who irrigates after each 1.2 s of
   // Cleaning & Shaping: flush needed -> Disengage -> Idle, irrigation, start
   // again with the same file; the insertion ends on the wall again (contact
   // force) or at the previous round's depth, and the round reaches the apex.
@@ -350,7 +350,7 @@ TEST(SimClosedLoop, ProcedureFlushAndReturnToThePreviousDepth) {
   cfg.insertion_depth = -1e-3;
   cfg.k_f = 0.0;
   cfg.duration = 90.0;
-  cfg.dentist.flush_every = 1.5;
+  cfg.dentist.flush_every = 1.2;
   const SimRunResult r = runSimulation(cfg);
   using dentibot::fsm::Transition;
   std::string seen;
@@ -371,4 +371,56 @@ TEST(SimClosedLoop, ProcedureFlushAndReturnToThePreviousDepth) {
   EXPECT_FALSE(r.file_fractured);
   // The restart waited for the irrigation.
   EXPECT_GE(r.timeline[4].t - r.timeline[3].t, cfg.dentist.flush_time);
+}
+
+TEST(SimClosedLoop, ProcedureTreatmentWithReverseEvents) {
+  // The README's main job: canal A1, the files S1, S2, F1, F2 in turn, the
+  // patient on the circle at 2.5 mm/s (seed 1). Every round reaches the apex
+  // and comes back to Idle; the F2 round cuts hard enough to Reverse and
+  // goes on to the apex after it; no override, the file intact, the true
+  // apical force inside S2.
+  SimRunConfig cfg;
+  cfg.procedure = true;
+  cfg.canal = dentibot::sim::findCanalModel("A1");
+  cfg.insertion_depth = -1e-3;
+  cfg.k_f = 0.0;
+  cfg.duration = 150.0;
+  const char* files[] = {"S1", "S2", "F1", "F2"};
+  for (int i = 0; i < 4; ++i) cfg.dentist.files[static_cast<std::size_t>(i)] = dentibot::sim::findFileSize(files[i]);
+  cfg.dentist.file_count = 4;
+  cfg.file_size = cfg.dentist.files[0];
+  const SimRunResult r = runSimulation(cfg);
+  using dentibot::fsm::Transition;
+  std::string seen;
+  int apex = 0, disengaged = 0, reverse_then_shaping = 0, reverses_before_last_apex = 0;
+  bool in_reverse = false;
+  for (int k = 0; k < r.timeline_count; ++k) {
+    const Transition t = r.timeline[static_cast<std::size_t>(k)].transition;
+    seen += std::string(toString(t)) + " ";
+    if (t == Transition::kApexReached) ++apex;
+    if (t == Transition::kDisengaged) ++disengaged;
+    if (t == Transition::kTorqueOverLimit) {
+      in_reverse = true;
+      if (apex == 3) ++reverses_before_last_apex;
+    }
+    if (t == Transition::kReverseDone && in_reverse) {
+      ++reverse_then_shaping;
+      in_reverse = false;
+    }
+    EXPECT_NE(t, Transition::kHrcBySupervisor) << seen;
+    EXPECT_NE(t, Transition::kHrcTorqueAgain) << seen;
+    EXPECT_NE(t, Transition::kFreeze) << seen;
+  }
+  std::printf("%s\n", seen.c_str());
+  EXPECT_EQ(apex, 4) << seen;
+  EXPECT_EQ(disengaged, 4) << seen;
+  EXPECT_GE(reverses_before_last_apex, 1) << seen;
+  EXPECT_EQ(reverse_then_shaping, r.reverse_events) << seen;
+  EXPECT_EQ(r.final_state, dentibot::fsm::ProcedureState::kIdle);
+  EXPECT_GE(r.treatment_ended_at, 0.0);
+  EXPECT_EQ(r.verdict, Verdict::kOk) << toString(r.reason);
+  EXPECT_FALSE(r.file_fractured);
+  EXPECT_FALSE(r.ledge);
+  EXPECT_LT(r.max_apical_force, 3.9);
+  EXPECT_GT(r.canal_volume_after, r.canal_volume_before);
 }
