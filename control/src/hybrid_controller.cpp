@@ -58,6 +58,10 @@ OuterLoopOutput outerLoopStep(const ControlParameters& params, ControlScheme sch
       state.admittance[i].v = in.feed_speed_limit;
       state.admittance[i].p = before.p + state.admittance[i].v * params.outer_period;
     }
+    if (i == 2 && in.feed_stop && state.admittance[i].v > 0.0) {
+      state.admittance[i].v = 0.0;
+      state.admittance[i].p = before.p;
+    }
     if (i == 2 && in.retract_speed_limit > 0.0 && state.admittance[i].v < -in.retract_speed_limit) {
       state.admittance[i].v = -in.retract_speed_limit;
       state.admittance[i].p = before.p + state.admittance[i].v * params.outer_period;

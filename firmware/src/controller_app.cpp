@@ -167,6 +167,7 @@ void ControllerApp::stepProcedure() {
   in.axial_force = -wrench_F_.f.z();
   in.axial_torque = std::fabs(wrench_F_.tau.z());
   in.depth = depth_;
+  in.working_length = workingLength();
   const fsm::ProcedureStep st = fsm::step(cfg_.procedure, proc_state_, in, proc_timers_);
   proc_timers_ = fsm::advanceTimers(cfg_.procedure, proc_state_, st, in, cfg_.params.inner_period, proc_timers_);
   if (st.record_desired_pose) {  // p_d on leaving Idle (and on resuming); the admittance starts afresh
@@ -199,6 +200,7 @@ void ControllerApp::decide() {
   const double feed_limit = automatic || hrc_in_canal ? cfg_.procedure.max_feed_speed : 0.0;
   OuterLoopInputs oin{have_wrench_ ? wrench_F_ : Wrench{}, xi_d, feed_limit};
   oin.retract_speed_limit = hrc_in_canal ? cfg_.procedure.max_retract_speed : 0.0;
+  oin.feed_stop = cfg_.run_procedure && have_estimate_ && workingLength() > 0.0 && depth_ >= workingLength();
   if (cfg_.run_procedure && cfg_.max_lateral_loop_gain > 0.0 && have_estimate_ && depth_ > 0.0) {
     ControlParameters p = cfg_.params;  // the lateral gains scheduled on the depth
     for (int i = 0; i < 2; ++i) {

@@ -45,6 +45,7 @@ const char* toString(Transition t) {
     case Transition::kResume: return "resume";
     case Transition::kEndFromHrc: return "end-from-hrc";
     case Transition::kAcknowledgeFreeze: return "acknowledge-freeze";
+    case Transition::kWorkingLength: return "working-length";
   }
   return "unknown";
 }
@@ -70,6 +71,8 @@ bool guardHolds(const ProcedureConfig& c, Guard g, ProcedureState /*state*/, con
     case Guard::kBackAtEntrance: return in.depth <= c.depth_tolerance;
     case Guard::kResumeAllowed: return in.command == OperatorCommand::kResume && safe_to_automate;
     case Guard::kOperatorEnd: return in.command == OperatorCommand::kEndTreatment;
+    case Guard::kWorkingLengthReached:
+      return in.working_length > c.depth_tolerance && in.depth >= in.working_length - c.depth_tolerance;
     case Guard::kFreezeAcknowledged:
       return in.command == OperatorCommand::kEndTreatment && in.verdict == SafetyVerdict::kOk;
   }

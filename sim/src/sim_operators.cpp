@@ -82,7 +82,11 @@ bool SimDentist::poll(hal::OperatorInputSample& sample) {
   if (canal != nullptr && started_ && !apex_signalled_ && state_ == fsm::ProcedureState::kCleaningShaping) {
     const control::Transform T_P_F = plant_.trueToothInFile().inverse();
     const double depth = control::insertionDepth(*canal, T_P_F.apply(control::Vec3(0, 0, plant_.config().file.working_length)));
-    if (depth >= canal->length_mm * 1e-3 - script_.apex_margin) {
+    const FileSize& f = plant_.fileSize();
+    const bool auxiliary = f.name[0] == 'S' && f.name[1] == 'X';
+    const double working_length = auxiliary ? script_.auxiliary_fraction * canal->length_mm * 1e-3
+                                            : canal->length_mm * 1e-3 - script_.apex_margin;
+    if (depth >= working_length) {
       apex_signalled_ = true;
       ++apex_signals_;
       sample.event = hal::OperatorEvent::kApexReached;

@@ -67,6 +67,8 @@ struct OuterLoopInputs {
   // axial contact is stiff, and the published z admittance (0.04 m/s per N)
   // would turn a newton into a lunge of centimetres per second either way.
   double retract_speed_limit = 0.0;
+  // No further advance along +z at all (the tip at the working length).
+  bool feed_stop = false;
 };
 
 struct OuterLoopOutput {

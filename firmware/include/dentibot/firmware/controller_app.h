@@ -75,6 +75,12 @@ struct ControllerConfig {
   fsm::ProcedureConfig procedure;
   const control::CanalModel* canal = nullptr;  // preoperative model: depth along its path
   double apex_warning_distance = 1e-3;  // m: warn when the tip is this close to the canal length
+  // The working length, canal length minus this: the insertion ends there
+  // and the force loop does not advance the file beyond it (against
+  // over-instrumentation). 0: the canal length itself, so that the PTM's
+  // depth error (tenths of a millimetre) cannot hold the file short of where
+  // the dentist signals the apex.
+  double working_length_margin = 0.0;  // m
   // Procedure: the lateral (x, y) admittance gain is lowered with the
   // insertion depth so that its loop gain against the file's bending
   // stiffness at the entrance stays at most this (control/file_flexibility.h;
@@ -131,6 +137,9 @@ class ControllerApp {
   void estimate();
   void supervise(std::int64_t now_ns);
   void decide();
+  double workingLength() const {  // m, 0 without a canal model
+    return cfg_.canal != nullptr ? cfg_.canal->length_mm * 1e-3 - cfg_.working_length_margin : 0.0;
+  }
   void control();
   void actuate();
   void publish(std::uint64_t tick, std::int64_t now_ns);

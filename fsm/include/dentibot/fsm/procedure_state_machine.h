@@ -57,6 +57,7 @@ struct ProcedureInputs {
   double axial_force = 0.0;          // N, compensated, + pressing the file into the canal
   double axial_torque = 0.0;         // N*m, |cutting torque| about the file axis
   double depth = 0.0;                // m, tip along the canal's path below the entrance
+  double working_length = 0.0;       // m, from the canal model (0: no model loaded)
 };
 
 struct ProcedureTimers {
@@ -112,6 +113,7 @@ enum class Transition : std::uint8_t {
   kResume,               // HrcWait -> Insertion (p_d recorded)
   kEndFromHrc,           // HrcWait -> Idle
   kAcknowledgeFreeze,    // Frozen -> Idle: verdict OK again and the dentist ends the round
+  kWorkingLength,        // Insertion -> C&S: the working length reached without contact (our reading)
 };
 const char* toString(Transition t);
 
@@ -158,6 +160,7 @@ enum class Guard : std::uint8_t {
   kResumeAllowed,
   kOperatorEnd,
   kFreezeAcknowledged,
+  kWorkingLengthReached,
 };
 
 struct TransitionRow {
@@ -171,7 +174,7 @@ constexpr std::uint8_t bit(ProcedureState s) { return static_cast<std::uint8_t>(
 constexpr std::uint8_t kAutomaticStates = bit(ProcedureState::kInsertion) | bit(ProcedureState::kCleaningShaping) |
                                           bit(ProcedureState::kReverse) | bit(ProcedureState::kDisengage);
 
-constexpr std::array<TransitionRow, 16> kTransitionTable{{
+constexpr std::array<TransitionRow, 17> kTransitionTable{{
     // Overrides.
     {static_cast<std::uint8_t>(0x7F & ~bit(ProcedureState::kFrozen)), Guard::kVerdictFreeze, ProcedureState::kFrozen,
      Transition::kFreeze},
@@ -186,6 +189,10 @@ constexpr std::array<TransitionRow, 16> kTransitionTable{{
      Transition::kContactForce},
     {bit(ProcedureState::kInsertion), Guard::kPreviousDepthReached, ProcedureState::kCleaningShaping,
      Transition::kPreviousDepth},
+    // In a canal wider than the file nothing stops the insertion: it ends
+    // at the working length of the canal model (our reading of SPEC 8).
+    {bit(ProcedureState::kInsertion), Guard::kWorkingLengthReached, ProcedureState::kCleaningShaping,
+     Transition::kWorkingLength},
     {bit(ProcedureState::kCleaningShaping), Guard::kTorqueOverLimit, ProcedureState::kReverse,
      Transition::kTorqueOverLimit},
     {bit(ProcedureState::kCleaningShaping), Guard::kOperatorApex, ProcedureState::kDisengage,

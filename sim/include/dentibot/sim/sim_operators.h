@@ -5,7 +5,8 @@
 //   speed through the plant's speed lag;
 // - SimDentist (hal::OperatorInput): presses start once the devices have
 //   settled, signals "apex reached" when the true tip is within a margin of
-//   the working length (the canal length), and ends the treatment when the
+//   the working length (the canal length; for SX, which shapes the coronal
+//   part only, two thirds of it), and ends the treatment when the
 //   round is over; in HrcWait it resumes after a reaction time (a bounded
 //   number of times), and it may irrigate at intervals (flush needed, then
 //   the same file again). In the HRC states its hand holds the handpiece
@@ -38,6 +39,10 @@ class SimHandpiece final : public hal::HandpieceMotor {
 struct DentistScript {
   double start_at = 0.5;             // s: handpiece positioned, PTM connected
   double apex_margin = 0.5e-3;       // m short of the canal length: "apex reached"
+  // The auxiliary shaper SX works the coronal part only: its round ends
+  // ("apex reached", the file's working length) at this fraction of the
+  // canal length.
+  double auxiliary_fraction = 2.0 / 3.0;
   double end_after_idle = 0.5;       // s in Idle after the round before ending the treatment
   // Rounds with these files in turn (none: one round with the plant's file):
   // after each round back in Idle the dentist changes the file, and starts
