@@ -25,6 +25,8 @@ const char* toString(FaultClass c) {
     case FaultClass::kAtiBusDrop: return "ati-bus-drop";
     case FaultClass::kAtiStatusError: return "ati-status-error";
     case FaultClass::kPatientJerk: return "patient-jerk";
+    case FaultClass::kArmNanRecord: return "arm-nan-record";
+    case FaultClass::kExecutiveOverrun: return "executive-overrun";
   }
   return "unknown";
 }
@@ -40,6 +42,26 @@ const char* toString(Scenario s) {
 }
 
 namespace {
+
+// The executive's view of the controller, with a fault seam: the next run of
+// one task takes 15 ms of the (simulated) clock, as when the CPU is taken
+// away; the executive's own timing checks must see it.
+struct StallingApp {
+  ControllerApp& app;
+  sim::SimulatedClock& clock;
+  bool stall_pending = false;
+  TaskId stall_task = TaskId::kControl;
+  void runTask(TaskId id, std::uint64_t tick, std::int64_t now_ns) {
+    app.runTask(id, tick, now_ns);
+    if (stall_pending && stall_task == id) {
+      stall_pending = false;
+      clock.sleepUntil(clock.now() + 15'000'000);
+    }
+  }
+  void onTimingFaults(const TimingFaults& f) { app.onTimingFaults(f); }
+  bool keepRunning() const { return app.keepRunning(); }
+};
+
 
 // Working configuration of the arm: flange pointing down, wrist away from q5 = 0.
 JointVector workingPose() {
@@ -188,6 +210,7 @@ SimRunResult runSimulation(const SimRunConfig& cfg) {
   ec.period_ns = static_cast<std::int64_t>(std::llround(period * 1e9));
   ec.outer_divider = static_cast<int>(std::lround(cc.params.outer_period / period));
   CyclicExecutive exec(clock, ec);
+  StallingApp stalling{app, clock, false, TaskId::kControl};
 
   SimRunResult res;
   res.predicted_lag_error = cfg.patient_speed / cc.params.pd[0].k_p;
@@ -221,6 +244,8 @@ SimRunResult runSimulation(const SimRunConfig& cfg) {
         case FaultClass::kArmStall: plant.meca().setMonitoringPaused(true); break;
         case FaultClass::kAtiBusDrop: plant.setCanDropToHost(true); break;
         case FaultClass::kAtiStatusError: plant.atiBoard().setStatusWord(0x8001); break;
+        case FaultClass::kArmNanRecord: plant.meca().setCorruptJointRecords(true); break;
+        case FaultClass::kExecutiveOverrun: stalling.stall_pending = true; break;
         case FaultClass::kPatientJerk: {
           Vec3 v = Vec3::Zero();
           v[ch % 3] = 10e-3;
@@ -234,7 +259,7 @@ SimRunResult runSimulation(const SimRunConfig& cfg) {
       plant.meca().injectError(plant.time());
     }
     if (cfg.procedure) dentist.guide();
-    exec.run(app, 1);
+    exec.run(stalling, 1);
     // The record of this tick, with the plant's truth at the same instant.
     ControllerRecord r;
     bool have = false;

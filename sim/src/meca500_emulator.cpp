@@ -27,6 +27,13 @@ void Meca500Emulator::sendJoints(std::uint16_t code, double t, bool with_stamp) 
   if (with_stamp) {
     const auto t_us = static_cast<std::int64_t>(std::llround(t * 1e6)) + cfg_.robot_clock_offset_us;
     n = meca::formatReplyNumbers(tx_.data(), tx_.size(), code, t_us, deg, 6);
+    if (corrupt_records_ && n > 0) {
+      // The first joint value replaced by "nan": [code][stamp,nan,q2,...].
+      const int w = std::snprintf(tx_.data(), tx_.size(), "[%04u][%lld,nan,%.6f,%.6f,%.6f,%.6f,%.6f]",
+                                  static_cast<unsigned>(code), static_cast<long long>(t_us), deg[1], deg[2], deg[3],
+                                  deg[4], deg[5]);
+      n = w > 0 && static_cast<std::size_t>(w) < tx_.size() ? static_cast<std::size_t>(w) : 0;
+    }
   } else {
     char list[160];  // [2026][q1,...,q6]: no timestamp
     if (meca::formatNumberList(list, sizeof list, deg, 6) > 0) n = meca::formatReply(tx_.data(), tx_.size(), code, list);

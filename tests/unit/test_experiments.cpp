@@ -95,9 +95,9 @@ TEST(Experiments, PreclinicalCsvHasOneRowPerModelWithTheAgreedColumns) {
 TEST(Experiments, DeviceFaultsAreDetectedWithinAFewTicks) {
   // One fault of each class (the campaign cycles through them).
   FaultCampaignOptions o;
-  o.count = 9;
+  o.count = firmware::kFaultClassCount - 1;
   const std::vector<FaultRow> rows = runFaultCampaign(o, nullptr);
-  ASSERT_EQ(rows.size(), 9u);
+  ASSERT_EQ(rows.size(), static_cast<std::size_t>(o.count));
   for (const FaultRow& f : rows) {
     EXPECT_FALSE(f.s2_violated) << firmware::toString(f.fault);
     switch (f.fault) {
@@ -108,6 +108,8 @@ TEST(Experiments, DeviceFaultsAreDetectedWithinAFewTicks) {
       case firmware::FaultClass::kArmStall:
       case firmware::FaultClass::kAtiBusDrop:
       case firmware::FaultClass::kAtiStatusError:
+      case firmware::FaultClass::kArmNanRecord:
+      case firmware::FaultClass::kExecutiveOverrun:
         EXPECT_TRUE(f.detected) << firmware::toString(f.fault);
         EXPECT_LE(f.latency_ticks, 5) << firmware::toString(f.fault);
         EXPECT_NE(f.final_verdict, "ok") << firmware::toString(f.fault);
@@ -118,5 +120,5 @@ TEST(Experiments, DeviceFaultsAreDetectedWithinAFewTicks) {
   }
   std::ostringstream csv;
   writeFaultCsv(csv, rows);
-  EXPECT_EQ(split(csv.str(), '\n').size(), 10u);
+  EXPECT_EQ(split(csv.str(), '\n').size(), static_cast<std::size_t>(o.count) + 1);
 }

@@ -41,8 +41,10 @@ enum class FaultClass : std::uint8_t {
   kAtiBusDrop,       // CAN frames from the sensor board are lost
   kAtiStatusError,   // the board's status word reports an error
   kPatientJerk,      // the jaw moves at 10 mm/s for 0.5 s
+  kArmNanRecord,     // the Meca500's joint records carry "nan" for the first joint
+  kExecutiveOverrun, // the control task takes 15 ms once (the CPU taken away)
 };
-constexpr int kFaultClassCount = 10;
+constexpr int kFaultClassCount = 12;
 const char* toString(FaultClass c);
 
 struct FaultInjection {

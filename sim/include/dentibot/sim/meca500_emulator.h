@@ -36,6 +36,8 @@ class Meca500Emulator {
 
   void injectError(double t);
   void setMonitoringPaused(bool paused) { monitoring_paused_ = paused; }
+  // Joint records whose first value reads "nan" (a corrupted measurement).
+  void setCorruptJointRecords(bool corrupt) { corrupt_records_ = corrupt; }
 
   bool activated() const { return activated_; }
   bool homed() const { return homed_; }
@@ -57,6 +59,7 @@ class Meca500Emulator {
   bool ctrl_port_monitoring_ = false;
   bool monitor_joints_ = false;
   bool monitoring_paused_ = false;
+  bool corrupt_records_ = false;
   double monitoring_interval_ = 0.015;  // s
   double next_record_ = 0.0;
   std::uint32_t velocity_commands_ = 0, rejected_ = 0;
