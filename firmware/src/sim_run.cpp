@@ -27,6 +27,7 @@ const char* toString(FaultClass c) {
     case FaultClass::kPatientJerk: return "patient-jerk";
     case FaultClass::kArmNanRecord: return "arm-nan-record";
     case FaultClass::kExecutiveOverrun: return "executive-overrun";
+    case FaultClass::kCanalObstruction: return "canal-obstruction";
   }
   return "unknown";
 }
@@ -246,6 +247,7 @@ SimRunResult runSimulation(const SimRunConfig& cfg) {
         case FaultClass::kAtiStatusError: plant.atiBoard().setStatusWord(0x8001); break;
         case FaultClass::kArmNanRecord: plant.meca().setCorruptJointRecords(true); break;
         case FaultClass::kExecutiveOverrun: stalling.stall_pending = true; break;
+        case FaultClass::kCanalObstruction: plant.addObstruction(0.05e-3 * 1e3 * (ch % 6 + 1), 30e-3); break;
         case FaultClass::kPatientJerk: {
           Vec3 v = Vec3::Zero();
           v[ch % 3] = 10e-3;
@@ -373,6 +375,7 @@ SimRunResult runSimulation(const SimRunConfig& cfg) {
   res.executive = exec.stats();
   res.telemetry_dropped = ring.dropped();
   res.wrench_reinits = wrench.reinits();
+  res.fault_onset = plant.obstructionOnset();
   res.wall_seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - wall0).count();
   return res;
 }

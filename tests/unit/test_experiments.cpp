@@ -114,6 +114,10 @@ TEST(Experiments, DeviceFaultsAreDetectedWithinAFewTicks) {
         EXPECT_LE(f.latency_ticks, 5) << firmware::toString(f.fault);
         EXPECT_NE(f.final_verdict, "ok") << firmware::toString(f.fault);
         break;
+      case firmware::FaultClass::kCanalObstruction:
+        // Answered by the state machine's Reverse once the torque passes 8 mN*m.
+        EXPECT_TRUE(f.detected) << f.reason;
+        break;
       default:
         break;  // stuck pots and the jerk: see docs/experiments/README.md
     }

@@ -329,7 +329,20 @@ std::vector<FaultRow> runFaultCampaign(const FaultCampaignOptions& o, const Prog
     c.duration = row.at + 1.5;
     c.fault = {row.fault, row.at, row.channel};
     c.patient_speed_check = row.fault == firmware::FaultClass::kPatientJerk;
-    if (sc == 1) {
+    if (row.fault == firmware::FaultClass::kCanalObstruction) {
+      // Only a turning file meets it: a procedure with the F1 file started
+      // 7 mm deep in A1, the patient still; it engages when the file next
+      // cuts forward.
+      row.scenario = "procedure-A1";
+      c.procedure = true;
+      c.canal = sim::findCanalModel("A1");
+      c.file_size = sim::findFileSize("F1");
+      c.insertion_depth = 7e-3;
+      c.scenario = firmware::Scenario::kStatic;
+      row.at = 1.0 + 0.75 * (row.at - 2.0);  // 1-4 s: while the file cuts (C&S from about 0.9 to 5 s)
+      c.fault.at = row.at;
+      c.duration = row.at + 3.0;
+    } else if (sc == 1) {
       c.canal = sim::findCanalModel("B3");
     } else if (sc == 2) {
       c.canal = sim::findCanalModel("A1");
@@ -337,10 +350,31 @@ std::vector<FaultRow> runFaultCampaign(const FaultCampaignOptions& o, const Prog
       c.scenario = firmware::Scenario::kStatic;
     }
     const firmware::SimRunResult r = firmware::runSimulation(c);
-    row.false_alarm = r.first_non_ok >= 0 && r.first_non_ok < row.at;
-    row.detected = !row.false_alarm && r.first_non_ok >= row.at;
-    if (row.detected) row.latency_ticks = std::round((r.first_non_ok - row.at) * c.inner_rate_hz);
+    const double onset = r.fault_onset >= 0 ? r.fault_onset : row.at;
+    const bool applied = row.fault != firmware::FaultClass::kCanalObstruction || r.fault_onset >= 0;
+    row.false_alarm = r.first_non_ok >= 0 && r.first_non_ok < onset;
+    double handled_at = r.first_non_ok >= onset ? r.first_non_ok : -1.0;
     row.reason = r.first_non_ok >= 0 ? firmware::toString(r.first_non_ok_reason) : "none";
+    if (row.fault == firmware::FaultClass::kCanalObstruction) {
+      // The procedure answers a torque first: a Reverse (or an override)
+      // from the state machine counts as the safe reaction too.
+      for (int i = 0; i < r.timeline_count; ++i) {
+        const firmware::StateChange& sc_i = r.timeline[static_cast<std::size_t>(i)];
+        const bool safe = sc_i.transition == fsm::Transition::kTorqueOverLimit ||
+                          sc_i.transition == fsm::Transition::kHrcTorqueAgain ||
+                          sc_i.transition == fsm::Transition::kHrcBySupervisor ||
+                          sc_i.transition == fsm::Transition::kFreeze;
+        if (safe && sc_i.t >= onset) {
+          if (handled_at < 0 || sc_i.t < handled_at) {
+            handled_at = sc_i.t;
+            row.reason = std::string("state machine: ") + fsm::toString(sc_i.transition);
+          }
+          break;
+        }
+      }
+    }
+    row.detected = applied && !row.false_alarm && handled_at >= onset;
+    if (row.detected) row.latency_ticks = std::round((handled_at - onset) * c.inner_rate_hz);
     row.s2_violated = r.max_apical_force > 3.9 || r.max_true_axial_torque > 12e-3;
     row.final_verdict = firmware::toString(r.verdict);
     rows.push_back(row);

@@ -43,8 +43,10 @@ enum class FaultClass : std::uint8_t {
   kPatientJerk,      // the jaw moves at 10 mm/s for 0.5 s
   kArmNanRecord,     // the Meca500's joint records carry "nan" for the first joint
   kExecutiveOverrun, // the control task takes 15 ms once (the CPU taken away)
+  kCanalObstruction, // a procedure: the file meets an obstruction whose torque rises at
+                     // 0.05 * (channel + 1) mN*m per ms (channel 0..5) up to 30 mN*m
 };
-constexpr int kFaultClassCount = 12;
+constexpr int kFaultClassCount = 13;
 const char* toString(FaultClass c);
 
 struct FaultInjection {
@@ -129,6 +131,7 @@ struct SimRunResult {
   Verdict verdict = Verdict::kOk;
   FreezeReason reason = FreezeReason::kNone;
   double freeze_time = -1;                                      // s, -1: never
+  double fault_onset = -1;  // s, when an injected fault took effect (-1: at its injection time, or none)
   double max_joint_speed_after_freeze = 0;                      // rad/s, true, from one tick after the freeze
   std::array<double, 6> rms_axis_error{};    // true tooth-pose error per axis: m (x, y, z), rad (rotation vector)
   std::array<double, 6> mean_abs_wrench{};   // true contact wrench on the file per axis, N and N*m

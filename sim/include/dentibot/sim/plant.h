@@ -97,6 +97,17 @@ class Plant final : public Steppable {
     jerk_v_A_ = velocity_A;
     jerk_duration_ = duration;
   }
+  // An obstruction in the canal (a calcification gripping the file): armed
+  // now, it engages the next time the file turns forward and then resists it
+  // with a torque rising at `rate` (N*m/s) up to `max_torque`; it lets go
+  // when the file stops or turns backwards. obstructionOnset(): when it
+  // engaged (s), -1 before.
+  void addObstruction(double rate, double max_torque) {
+    obstruction_armed_ = true;
+    obstruction_rate_ = rate;
+    obstruction_max_ = max_torque;
+  }
+  double obstructionOnset() const { return obstruction_onset_; }
   // The dentist's hand on the handpiece: a wrench on it at {F} (in {F}),
   // which the force sensor measures with everything else on the handpiece.
   void setHandWrench(const control::Wrench& w_F) { hand_F_ = w_F; }
@@ -145,6 +156,8 @@ class Plant final : public Steppable {
   double file_speed_ = 0.0;
   double file_speed_target_ = 0.0;
   double jerk_t0_ = -1.0, jerk_duration_ = 0.0;
+  bool obstruction_armed_ = false;
+  double obstruction_rate_ = 0.0, obstruction_max_ = 0.0, obstruction_onset_ = -1.0, obstruction_torque_ = 0.0;
   control::Vec3 jerk_v_A_ = control::Vec3::Zero();
   double prev_tip_depth_ = 0.0;
   std::int64_t steps_ = 0;
