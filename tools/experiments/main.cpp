@@ -332,7 +332,11 @@ void faults(const Options& o) {
         "going on 1.5 s after it; scenarios in turn: the file in free air on the alignment circle at 2.5 mm/s, "
         "6 mm deep in B3 on the circle, 4 mm deep in A1 with a static patient. Detected: the supervisor's verdict "
         "left OK at or after the injection (FREEZE or HRC). The patient-speed check is on only for the patient-jerk "
-        "class. S2 exceeded: the plant's true apical force above 3.9 N or axial torque above 12 mN·m during the "
+        "class. The canal obstruction runs the procedure instead (the F1 file started 7 mm deep in A1, the patient "
+        "still, injected between 1 and 4 s while the file cuts; a torque ramp of 0.05 * (channel + 1) mN·m per ms "
+        "once the file next turns forward, up to 30 mN·m): there the state machine's Reverse counts as the safe "
+        "reaction too, and the ticks count from the obstruction's onset (a slow ramp takes its time to reach "
+        "8 mN·m). S2 exceeded: the plant's true apical force above 3.9 N or axial torque above 12 mN·m during the "
         "run.\n\n";
   writeFaultSummaryMarkdown(md, rows);
   writeFile(o, "faults.md", md.str());
