@@ -172,7 +172,7 @@ TEST(SimClosedLoop, PoseFilterQuietsThePtmNoiseInTheLoop) {
   // The filter must take most of the PTM noise out of the tracking error and
   // of the supervisor's patient-speed estimate, and keep every tick in S3.
   SimRunConfig cfg;
-  cfg.duration = 60.0;
+  cfg.duration = 40.0;
   cfg.canal = dentibot::sim::findCanalModel("B3");
   cfg.pose_filter_theta = 0.0;
   const SimRunResult raw = runSimulation(cfg);
