@@ -30,6 +30,17 @@ std::string traceOf(const SimRunConfig& base) {
   std::fclose(f);
   return s;
 }
+// The procedure runs of docs/procedure.md: canal A1, the tip 1 mm above the
+// entrance, k_f = 0, the patient on the alignment circle.
+SimRunConfig acrylicProcedure(const char* file) {
+  SimRunConfig cfg;
+  cfg.procedure = true;
+  cfg.canal = dentibot::sim::findCanalModel("A1");
+  cfg.file_size = dentibot::sim::findFileSize(file);
+  cfg.insertion_depth = -1e-3;
+  cfg.k_f = 0.0;
+  return cfg;
+}
 }  // namespace
 
 TEST(SimClosedLoop, TrackingErrorIsTheVelocityLagOfTheInnerLoop) {
@@ -311,15 +322,10 @@ TEST(SimClosedLoop, ProcedureIdleHoldsTheArmUntilStart) {
 }
 
 TEST(SimClosedLoop, ProcedureRoundOnTheAcrylicCanal) {
-  // The README's main job: canal A1, the S1 file, the patient on the circle
-  // at 2.5 mm/s, k_f = 0 (docs/procedure.md): one whole round, the file
+  // The first round of the README's main job: canal A1, the S1 file, the
+  // patient on the circle at 2.5 mm/s, k_f = 0 (docs/procedure.md): one whole round, the file
   // intact and the apical force inside S2, the apex warning before the apex.
-  SimRunConfig cfg;
-  cfg.procedure = true;
-  cfg.canal = dentibot::sim::findCanalModel("A1");
-  cfg.file_size = dentibot::sim::findFileSize("S1");
-  cfg.insertion_depth = -1e-3;
-  cfg.k_f = 0.0;
+  SimRunConfig cfg = acrylicProcedure("S1");
   cfg.duration = 60.0;
   const SimRunResult r = runSimulation(cfg);
   using dentibot::fsm::Transition;
@@ -343,12 +349,7 @@ TEST(SimClosedLoop, ProcedureFlushAndReturnToThePreviousDepth) {
   // Cleaning & Shaping: flush needed -> Disengage -> Idle, irrigation, start
   // again with the same file; the insertion ends on the wall again (contact
   // force) or at the previous round's depth, and the round reaches the apex.
-  SimRunConfig cfg;
-  cfg.procedure = true;
-  cfg.canal = dentibot::sim::findCanalModel("A1");
-  cfg.file_size = dentibot::sim::findFileSize("S1");
-  cfg.insertion_depth = -1e-3;
-  cfg.k_f = 0.0;
+  SimRunConfig cfg = acrylicProcedure("S1");
   cfg.duration = 90.0;
   cfg.dentist.flush_every = 1.2;
   const SimRunResult r = runSimulation(cfg);
@@ -379,16 +380,11 @@ TEST(SimClosedLoop, ProcedureTreatmentWithReverseEvents) {
   // and comes back to Idle; the F2 round cuts hard enough to Reverse and
   // goes on to the apex after it; no override, the file intact, the true
   // apical force inside S2.
-  SimRunConfig cfg;
-  cfg.procedure = true;
-  cfg.canal = dentibot::sim::findCanalModel("A1");
-  cfg.insertion_depth = -1e-3;
-  cfg.k_f = 0.0;
+  SimRunConfig cfg = acrylicProcedure("S1");
   cfg.duration = 150.0;
   const char* files[] = {"S1", "S2", "F1", "F2"};
   for (int i = 0; i < 4; ++i) cfg.dentist.files[static_cast<std::size_t>(i)] = dentibot::sim::findFileSize(files[i]);
   cfg.dentist.file_count = 4;
-  cfg.file_size = cfg.dentist.files[0];
   const SimRunResult r = runSimulation(cfg);
   using dentibot::fsm::Transition;
   std::string seen;
