@@ -44,6 +44,8 @@ const char* kUsage =
     "  --file SIZE[,...] SX | S1 | S2 | F1 | F2 | F3 (default: a generic 0.3 -> 1.2 mm file); with\n"
     "                    --procedure a sequence (S1,S2,F1) is used in turn, one round per file\n"
     "  --spin RPM        constant handpiece speed, + cutting direction (default 0: not rotating)\n"
+    "  --lateral-schedule on|off  procedure: lateral admittance gain lowered with the depth (default\n"
+    "                    on; off: the published gain at every depth)\n"
     "  --wall MATERIAL   resin (default: the acrylic and resin training blocks of SPEC 11.4) | dentin\n"
     "  --pose-filter T   smoothing theta of the patient-pose filter, in [0, 1) (default 0.9;\n"
     "                    off: the raw PTM pose drives the loop, as published)\n"
@@ -190,6 +192,14 @@ int main(int argc, char** argv) {
         cfg.patient_speed_check = false;
       } else {
         return usageError("speed-check must be on or off, not ", v);
+      }
+    } else if (std::strcmp(a, "--lateral-schedule") == 0) {
+      if (std::strcmp(v, "on") == 0) {
+        cfg.lateral_gain_schedule = true;
+      } else if (std::strcmp(v, "off") == 0) {
+        cfg.lateral_gain_schedule = false;
+      } else {
+        return usageError("lateral-schedule must be on or off, not ", v);
       }
     } else if (std::strcmp(a, "--wall") == 0) {
       if (std::strcmp(v, "resin") == 0) {

@@ -173,6 +173,7 @@ SimRunResult runSimulation(const SimRunConfig& cfg) {
   if (cfg.k_a_lateral >= 0) cc.params.admittance[0].k_a = cc.params.admittance[1].k_a = cfg.k_a_lateral;
   if (!cfg.admittance_deadband) cc.params.admittance_deadband.setZero();
   cc.pose_filter.theta = cfg.pose_filter_theta;
+  if (!cfg.lateral_gain_schedule) cc.max_lateral_loop_gain = 0.0;
   // Start-up gravity calibration (SPEC 4.2): readings of the board in free
   // air at a dozen arm orientations around the working pose, identified by
   // least squares; the controller keeps only what it identified.

@@ -72,6 +72,7 @@ std::vector<ClosedLoopRun> runAlignment(const AlignmentOptions& o, const Progres
       c.canal = canal;
       c.insertion_depth = o.depth;
       c.k_f = o.k_f;
+      c.pose_filter_theta = o.pose_filter_theta;
       const std::string label = std::string("alignment_") + toString(scheme) + "_" + fixed(v * 1e3, 1);
       runs.push_back(runClosedLoop(label, c, tracePath(o.trace_dir, label)));
       const firmware::SimRunResult& r = runs.back().result;

@@ -41,6 +41,7 @@ struct AlignmentOptions {
   double depth = 0.006;                                 // m
   const sim::CanalModel* canal = nullptr;               // nullptr: B3
   double k_f = -1.0;                                    // N/m; < 0: published
+  double pose_filter_theta = 0.9;                       // 0: the raw PTM pose
   std::uint32_t seed = 1;
   firmware::SensorRealism sensors = firmware::SensorRealism::kRealistic;
   std::string trace_dir;  // empty: no traces

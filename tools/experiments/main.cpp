@@ -47,6 +47,7 @@ Options:
   --depth MM         alignment: insertion depth of the file (default 6)
   --kf N_PER_MM      alignment: flexibility gain (default 0.8, as published);
                      preclinical: (default 0: the published gain is unstable in the canal)
+  --pose-filter T    alignment: patient-pose filter theta in [0, 1) (default 0.9; off: raw PTM pose)
   --count N          faults: how many (default 1000)
   --no-plots         skip gnuplot
   --help
@@ -56,7 +57,7 @@ struct Options {
   std::string cmd, out;
   std::uint32_t seed = 1;
   firmware::SensorRealism sensors = firmware::SensorRealism::kRealistic;
-  double duration = 60.0, depth_mm = 6.0, kf_N_mm = -1.0;
+  double duration = 60.0, depth_mm = 6.0, kf_N_mm = -1.0, pose_filter = 0.9;
   const sim::CanalModel* canal = nullptr;
   bool plots = true;
   int count = 1000;
@@ -114,6 +115,9 @@ Options parse(int argc, char** argv) {
     } else if (a == "--kf") {
       o.kf_N_mm = number(a, v);
       if (!(o.kf_N_mm >= 0 && o.kf_N_mm <= 10)) fail("kf must be in [0, 10] N/mm");
+    } else if (a == "--pose-filter") {
+      o.pose_filter = std::string(v) == "off" ? 0.0 : number(a, v);
+      if (!(o.pose_filter >= 0 && o.pose_filter < 1)) fail("pose-filter must be off or in [0, 1)");
     } else if (a == "--count") {
       o.count = static_cast<int>(number(a, v));
       if (o.count < 1) fail("count must be positive");
@@ -155,6 +159,7 @@ std::string commandLine(const Options& o, const std::string& cmd) {
     if (o.canal != nullptr) s << " --canal " << o.canal->name;
     if (o.depth_mm != 6.0) s << " --depth " << o.depth_mm;
     if (o.kf_N_mm >= 0) s << " --kf " << o.kf_N_mm;
+    if (o.pose_filter != 0.9) s << " --pose-filter " << (o.pose_filter == 0.0 ? std::string("off") : std::to_string(o.pose_filter));
   }
   return s.str();
 }
@@ -170,6 +175,7 @@ void alignment(const Options& o) {
   a.depth = o.depth_mm * 1e-3;
   a.canal = o.canal;
   a.k_f = o.kf_N_mm >= 0 ? o.kf_N_mm * 1e3 : -1.0;
+  a.pose_filter_theta = o.pose_filter;
   a.seed = o.seed;
   a.sensors = o.sensors;
   a.trace_dir = o.out + "/traces";

@@ -86,6 +86,7 @@ struct SimRunConfig {
   bool patient_speed_check = false;
   bool admittance_deadband = true;         // false: the published admittance without the input dead-band
   double pose_filter_theta = 0.9;          // the patient-pose filter's smoothing (0: the raw PTM pose)
+  bool lateral_gain_schedule = true;       // procedure: the depth-scheduled lateral admittance gain (off: published)
   double open_pot_at = -1.0;      // s: string pot open_pot_channel reads open from then on (-1: never)
   int open_pot_channel = 0;
   double arm_error_at = -1.0;     // s: the robot reports a motion error then (-1: never)
