@@ -1,15 +1,23 @@
-# firmware: composition root, cyclic executive, the dentibot program.
+# firmware: the controller core and its two composition roots.
+#
+#   dentibot_firmware   the core: cyclic executive, controller tasks, telemetry
+#                       ring, the monotonic clock. Knows devices only through
+#                       hal/ interfaces; links neither sim/ nor a concrete driver.
+#   dentibot_robot_root the robot's composition root: devices built from the
+#                       configuration, RT set-up, watchdog; the `dentibot`
+#                       program (run, check-config, latency, calibrate).
+#   dentibot_sim_root   the simulator's composition root: the plant behind the
+#                       HAL; the `dentibot-sim` program, which `dentibot sim`
+#                       runs (the robot binary itself holds no simulator code,
+#                       tests/check_no_sim_code.cmake).
 add_library(dentibot_firmware STATIC
   src/controller_app.cpp
   src/monotonic_clock.cpp
-  src/sim_run.cpp
 )
 add_library(dentibot::firmware ALIAS dentibot_firmware)
 target_include_directories(dentibot_firmware PUBLIC include)
-target_link_libraries(dentibot_firmware PUBLIC dentibot::fsm dentibot::control dentibot::sim dentibot::hal dentibot::drivers)
+target_link_libraries(dentibot_firmware PUBLIC dentibot::fsm dentibot::control dentibot::hal)
 dentibot_product_target(dentibot_firmware)
 
-add_executable(dentibot src/main.cpp)
-target_link_libraries(dentibot PRIVATE dentibot::firmware)
-dentibot_product_target(dentibot)
-install(TARGETS dentibot RUNTIME DESTINATION bin)
+add_subdirectory(sim_root)
+add_subdirectory(robot_root)

@@ -27,7 +27,7 @@ add_executable(dentibot_unit_tests
   unit/test_sim_operators.cpp
   unit/test_file_cutting.cpp
 )
-target_link_libraries(dentibot_unit_tests PRIVATE dentibot::fsm dentibot::control dentibot::hal dentibot::drivers dentibot::sim dentibot::firmware GTest::gtest_main)
+target_link_libraries(dentibot_unit_tests PRIVATE dentibot::fsm dentibot::control dentibot::hal dentibot::drivers dentibot::sim dentibot::sim_root GTest::gtest_main)
 dentibot_host_target(dentibot_unit_tests)
 gtest_discover_tests(dentibot_unit_tests DISCOVERY_TIMEOUT 60)
 
@@ -46,7 +46,7 @@ target_include_directories(dentibot_allocation_counter PUBLIC support)
 dentibot_host_target(dentibot_allocation_counter)
 
 add_executable(dentibot_no_allocation_tests unit/test_no_allocation.cpp)
-target_link_libraries(dentibot_no_allocation_tests PRIVATE dentibot_allocation_counter dentibot::control dentibot::firmware
+target_link_libraries(dentibot_no_allocation_tests PRIVATE dentibot_allocation_counter dentibot::control dentibot::sim_root
                       GTest::gtest_main)
 dentibot_host_target(dentibot_no_allocation_tests)
 if(NOT DENTIBOT_SANITIZE)
@@ -57,7 +57,7 @@ endif()
 # The product libraries carry no exception machinery and no operator new.
 add_test(NAME product_libraries_have_no_exceptions
   COMMAND ${CMAKE_COMMAND} -DNM=${CMAKE_NM}
-          "-DLIBS=$<TARGET_FILE:dentibot_control>;$<TARGET_FILE:dentibot_hal>;$<TARGET_FILE:dentibot_drivers>;$<TARGET_FILE:dentibot_sim>;$<TARGET_FILE:dentibot_firmware>;$<TARGET_FILE:dentibot_fsm>"
+          "-DLIBS=$<TARGET_FILE:dentibot_control>;$<TARGET_FILE:dentibot_hal>;$<TARGET_FILE:dentibot_drivers>;$<TARGET_FILE:dentibot_sim>;$<TARGET_FILE:dentibot_firmware>;$<TARGET_FILE:dentibot_sim_root>;$<TARGET_FILE:dentibot_fsm>"
           -P ${CMAKE_CURRENT_SOURCE_DIR}/check_no_exceptions.cmake)
 
 if(DENTIBOT_BUILD_BENCHMARKS)
@@ -69,7 +69,7 @@ if(DENTIBOT_BUILD_BENCHMARKS)
   target_compile_options(bench_control PRIVATE -Wall -Wextra)
 
   add_executable(bench_sim bench/bench_sim.cpp)
-  target_link_libraries(bench_sim PRIVATE dentibot_allocation_counter dentibot::firmware benchmark::benchmark)
+  target_link_libraries(bench_sim PRIVATE dentibot_allocation_counter dentibot::sim_root benchmark::benchmark)
   target_compile_options(bench_sim PRIVATE -Wall -Wextra)
 endif()
 

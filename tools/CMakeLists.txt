@@ -27,7 +27,7 @@ install(TARGETS dentibot-calc RUNTIME DESTINATION bin)
 # in tests/) and the program.
 add_library(dentibot_experiments STATIC experiments/experiments.cpp)
 target_include_directories(dentibot_experiments PUBLIC experiments)
-target_link_libraries(dentibot_experiments PUBLIC dentibot::firmware)
+target_link_libraries(dentibot_experiments PUBLIC dentibot::sim_root)
 dentibot_host_target(dentibot_experiments)
 # GCC 12 reports -Wrestrict inside libstdc++'s std::string concatenation when
 # it inlines it into these report builders (a false positive of that

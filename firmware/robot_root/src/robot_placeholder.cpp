@@ -1,0 +1,1 @@
+namespace dentibot::firmware::robot {}

@@ -1,0 +1,13 @@
+# The simulator's composition root: the controller core against the plant.
+add_library(dentibot_sim_root STATIC
+  src/sim_run.cpp
+)
+add_library(dentibot::sim_root ALIAS dentibot_sim_root)
+target_include_directories(dentibot_sim_root PUBLIC include)
+target_link_libraries(dentibot_sim_root PUBLIC dentibot::firmware dentibot::sim dentibot::drivers)
+dentibot_product_target(dentibot_sim_root)
+
+add_executable(dentibot-sim src/sim_main.cpp)
+target_link_libraries(dentibot-sim PRIVATE dentibot::sim_root)
+dentibot_product_target(dentibot-sim)
+install(TARGETS dentibot-sim RUNTIME DESTINATION bin)
