@@ -6,6 +6,12 @@ add_library(dentibot_drivers STATIC
   src/meca500_protocol.cpp
   src/meca500_driver.cpp
   src/tcp_message_channel.cpp
+  src/can_error_frame.cpp
+  src/socketcan_bus.cpp
+  src/cia402_codec.cpp
+  src/cia402_handpiece.cpp
+  src/iio_adc.cpp
+  src/evdev_input.cpp
 )
 add_library(dentibot::drivers ALIAS dentibot_drivers)
 target_include_directories(dentibot_drivers PUBLIC include)

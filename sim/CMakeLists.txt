@@ -13,6 +13,7 @@ add_library(dentibot_sim STATIC
   src/sim_message_link.cpp
   src/meca500_emulator.cpp
   src/sim_operators.cpp
+  src/cia402_drive_emulator.cpp
 )
 add_library(dentibot::sim ALIAS dentibot_sim)
 target_include_directories(dentibot_sim PUBLIC include)

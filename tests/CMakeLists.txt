@@ -26,6 +26,10 @@ add_executable(dentibot_unit_tests
   unit/test_patient_pose_filter.cpp
   unit/test_sim_operators.cpp
   unit/test_file_cutting.cpp
+  unit/test_socketcan_bus.cpp
+  unit/test_cia402.cpp
+  unit/test_iio_adc.cpp
+  unit/test_evdev_input.cpp
 )
 target_link_libraries(dentibot_unit_tests PRIVATE dentibot::fsm dentibot::control dentibot::hal dentibot::drivers dentibot::sim dentibot::sim_root GTest::gtest_main)
 dentibot_host_target(dentibot_unit_tests)

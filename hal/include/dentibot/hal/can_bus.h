@@ -20,7 +20,13 @@ struct CanFrame {
   std::uint32_t id = 0;  // with flag bits, as can_frame.can_id
   std::uint8_t len = 0;  // 0..8
   std::uint8_t data[8] = {};
-  TimeNs stamp_ns = 0;   // receive time (SO_TIMESTAMP on SocketCAN)
+  // When the transport received the frame, on the executive's monotonic
+  // clock (hal/clock.h): the time every age is computed from.
+  TimeNs stamp_ns = 0;
+  // The kernel's own receive stamp where the transport has one
+  // (SO_TIMESTAMPNS: wall-clock time, CLOCK_REALTIME), kept for diagnosis
+  // only; 0 when absent. Never compared with the executive's clock.
+  TimeNs device_stamp_ns = 0;
 };
 
 enum class CanIoResult : std::uint8_t { kOk = 0, kTimeout, kWouldBlock, kBusError, kClosed };
@@ -31,6 +37,7 @@ struct CanBusCounters {
   std::uint32_t rx_overflows = 0;  // SO_RXQ_OVFL
   std::uint32_t error_frames = 0;
   std::uint32_t tx_failures = 0;
+  std::uint32_t reopens = 0;       // the interface went away and was opened again
 };
 
 class CanBus {

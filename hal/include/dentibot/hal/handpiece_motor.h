@@ -37,7 +37,9 @@ struct HandpieceState {
   std::uint16_t statusword = 0;
   Cia402State state = Cia402State::kUnknown;
   double speed_rpm = 0.0;       // signed, measured
-  double motor_current_a = 0.0; // torque proxy
+  double motor_current_a = 0.0; // torque proxy (drives that report current)
+  double torque_nm = 0.0;       // signed, at the file, from the drive's actual torque
+  std::uint16_t last_emergency_code = 0;  // CiA 301 EMCY error code, 0: none
   SampleHealth health;
 };
 
