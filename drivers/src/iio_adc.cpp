@@ -5,6 +5,7 @@
 #include <unistd.h>
 
 #include <cerrno>
+#include <cstdarg>
 #include <cmath>
 #include <cstdio>
 #include <cstdlib>
@@ -13,6 +14,15 @@
 namespace dentibot::drivers {
 
 namespace {
+
+// snprintf into a path buffer; false when it did not fit.
+__attribute__((format(printf, 3, 4))) bool pathf(char* out, std::size_t cap, const char* fmt, ...) {
+  va_list ap;
+  va_start(ap, fmt);
+  const int n = std::vsnprintf(out, cap, fmt, ap);
+  va_end(ap);
+  return n >= 0 && static_cast<std::size_t>(n) < cap;
+}
 
 constexpr const char* kDefaultSysfs = "/sys/bus/iio/devices";
 constexpr const char* kDefaultDev = "/dev";
@@ -159,7 +169,7 @@ void IioAdc::close() {
     buffer_fd_ = -1;
     char path[320];
     int err = 0;
-    std::snprintf(path, sizeof path, "%s/buffer/enable", device_dir_.data());
+    (void)pathf(path, sizeof path, "%s/buffer/enable", device_dir_.data());
     (void)writeAttr(path, "0", err);  // best effort: the device may be gone
   }
 }
@@ -174,9 +184,9 @@ bool IioAdc::open(const IioAdcConfig& config, char* error, std::size_t capacity)
   int err = 0;
   // Resolve the device directory.
   if (allDigits(dev)) {
-    std::snprintf(device_dir_.data(), device_dir_.size(), "%s/iio:device%s", root, dev);
+    (void)pathf(device_dir_.data(), device_dir_.size(), "%s/iio:device%s", root, dev);
   } else if (std::strncmp(dev, "iio:device", 10) == 0) {
-    std::snprintf(device_dir_.data(), device_dir_.size(), "%s/%s", root, dev);
+    (void)pathf(device_dir_.data(), device_dir_.size(), "%s/%s", root, dev);
   } else {
     DIR* d = ::opendir(root);
     if (d == nullptr) {
@@ -186,9 +196,9 @@ bool IioAdc::open(const IioAdcConfig& config, char* error, std::size_t capacity)
     bool found = false;
     while (const dirent* e = ::readdir(d)) {
       if (std::strncmp(e->d_name, "iio:device", 10) != 0) continue;
-      std::snprintf(attr, sizeof attr, "%s/%s/name", root, e->d_name);
+      (void)pathf(attr, sizeof attr, "%s/%s/name", root, e->d_name);
       if (readAttr(attr, text, sizeof text, err) && std::strcmp(text, dev) == 0) {
-        std::snprintf(device_dir_.data(), device_dir_.size(), "%s/%s", root, e->d_name);
+        (void)pathf(device_dir_.data(), device_dir_.size(), "%s/%s", root, e->d_name);
         found = true;
         break;
       }
@@ -205,9 +215,9 @@ bool IioAdc::open(const IioAdcConfig& config, char* error, std::size_t capacity)
   for (std::size_t i = 0; i < cfg_.channels.size(); ++i) {
     const int ch = cfg_.channels[i];
     double s = 0;
-    std::snprintf(attr, sizeof attr, "%s/in_voltage%d_scale", device_dir_.data(), ch);
+    (void)pathf(attr, sizeof attr, "%s/in_voltage%d_scale", device_dir_.data(), ch);
     if (!readAttr(attr, text, sizeof text, err)) {
-      std::snprintf(attr, sizeof attr, "%s/in_voltage_scale", device_dir_.data());
+      (void)pathf(attr, sizeof attr, "%s/in_voltage_scale", device_dir_.data());
       if (!readAttr(attr, text, sizeof text, err)) {
         say(error, capacity, "", attr, "", err);
         return false;
@@ -222,9 +232,9 @@ bool IioAdc::open(const IioAdcConfig& config, char* error, std::size_t capacity)
       return false;
     }
     scale_mv = s;
-    std::snprintf(attr, sizeof attr, "%s/in_voltage%d_offset", device_dir_.data(), ch);
+    (void)pathf(attr, sizeof attr, "%s/in_voltage%d_offset", device_dir_.data(), ch);
     if (!readAttr(attr, text, sizeof text, err)) {
-      std::snprintf(attr, sizeof attr, "%s/in_voltage_offset", device_dir_.data());
+      (void)pathf(attr, sizeof attr, "%s/in_voltage_offset", device_dir_.data());
       if (!readAttr(attr, text, sizeof text, err)) std::snprintf(text, sizeof text, "0");
     }
     long o = 0;
@@ -243,7 +253,7 @@ bool IioAdc::open(const IioAdcConfig& config, char* error, std::size_t capacity)
 
   if (!cfg_.buffered) {
     for (std::size_t i = 0; i < cfg_.channels.size(); ++i) {
-      std::snprintf(attr, sizeof attr, "%s/in_voltage%d_raw", device_dir_.data(), cfg_.channels[i]);
+      (void)pathf(attr, sizeof attr, "%s/in_voltage%d_raw", device_dir_.data(), cfg_.channels[i]);
       raw_fd_[i] = ::open(attr, O_RDONLY | O_CLOEXEC);
       if (raw_fd_[i] < 0) {
         say(error, capacity, "", attr, "", errno);
@@ -262,18 +272,18 @@ bool IioAdc::open(const IioAdcConfig& config, char* error, std::size_t capacity)
   std::array<Element, hal::kAdcChannels> el{};
   for (std::size_t i = 0; i < cfg_.channels.size(); ++i) {
     const int ch = cfg_.channels[i];
-    std::snprintf(attr, sizeof attr, "%s/scan_elements/in_voltage%d_en", device_dir_.data(), ch);
+    (void)pathf(attr, sizeof attr, "%s/scan_elements/in_voltage%d_en", device_dir_.data(), ch);
     if (!writeAttr(attr, "1", err)) {
       say(error, capacity, "", attr, "", err);
       return false;
     }
-    std::snprintf(attr, sizeof attr, "%s/scan_elements/in_voltage%d_index", device_dir_.data(), ch);
+    (void)pathf(attr, sizeof attr, "%s/scan_elements/in_voltage%d_index", device_dir_.data(), ch);
     long idx = 0;
     if (!readAttr(attr, text, sizeof text, err) || !parseLong(text, idx) || idx < 0) {
       say(error, capacity, err != 0 ? "" : ": not an index", attr, "", err);
       return false;
     }
-    std::snprintf(attr, sizeof attr, "%s/scan_elements/in_voltage%d_type", device_dir_.data(), ch);
+    (void)pathf(attr, sizeof attr, "%s/scan_elements/in_voltage%d_type", device_dir_.data(), ch);
     IioScanType t;
     if (!readAttr(attr, text, sizeof text, err) || !parseIioScanType(text, t) || t.repeat != 1) {
       say(error, capacity, err != 0 ? "" : ": unreadable scan type", attr, "", err);
@@ -304,21 +314,21 @@ bool IioAdc::open(const IioAdcConfig& config, char* error, std::size_t capacity)
     return false;
   }
   char value[24];
-  std::snprintf(value, sizeof value, "%d", cfg_.buffer_length);
-  std::snprintf(attr, sizeof attr, "%s/buffer/length", device_dir_.data());
+  (void)pathf(value, sizeof value, "%d", cfg_.buffer_length);
+  (void)pathf(attr, sizeof attr, "%s/buffer/length", device_dir_.data());
   if (!writeAttr(attr, value, err)) {
     say(error, capacity, "", attr, "", err);
     return false;
   }
   const char* dev_root = cfg_.dev_root[0] != '\0' ? cfg_.dev_root.data() : kDefaultDev;
   const char* base = std::strrchr(device_dir_.data(), '/');
-  std::snprintf(attr, sizeof attr, "%s/%s", dev_root, base != nullptr ? base + 1 : device_dir_.data());
+  (void)pathf(attr, sizeof attr, "%s/%s", dev_root, base != nullptr ? base + 1 : device_dir_.data());
   buffer_fd_ = ::open(attr, O_RDONLY | O_NONBLOCK | O_CLOEXEC);
   if (buffer_fd_ < 0) {
     say(error, capacity, "", attr, "", errno);
     return false;
   }
-  std::snprintf(attr, sizeof attr, "%s/buffer/enable", device_dir_.data());
+  (void)pathf(attr, sizeof attr, "%s/buffer/enable", device_dir_.data());
   if (!writeAttr(attr, "1", err)) {
     say(error, capacity, "", attr, "", err);
     ::close(buffer_fd_);
