@@ -30,6 +30,7 @@ add_executable(dentibot_unit_tests
   unit/test_cia402.cpp
   unit/test_iio_adc.cpp
   unit/test_evdev_input.cpp
+  unit/test_controller_app.cpp
 )
 target_link_libraries(dentibot_unit_tests PRIVATE dentibot::fsm dentibot::control dentibot::hal dentibot::drivers dentibot::sim dentibot::sim_root GTest::gtest_main)
 dentibot_host_target(dentibot_unit_tests)

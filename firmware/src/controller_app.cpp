@@ -12,267 +12,367 @@ static_assert(static_cast<int>(hal::OperatorEvent::kStop) == static_cast<int>(fs
 static_assert(static_cast<int>(hal::OperatorEvent::kResume) == static_cast<int>(fsm::OperatorCommand::kResume));
 static_assert(static_cast<int>(hal::OperatorEvent::kFileChange) == static_cast<int>(fsm::OperatorCommand::kFileChange));
 static_assert(static_cast<int>(hal::OperatorEvent::kEndTreatment) == static_cast<int>(fsm::OperatorCommand::kEndTreatment));
+static_assert(static_cast<int>(hal::OperatorEvent::kAcknowledge) == static_cast<int>(fsm::OperatorCommand::kAcknowledge));
 
 using namespace control;
+
+// --- Feed tracking.
+
+void FeedTracker::onRead(bool fresh, const hal::SampleHealth& health, bool values_usable, hal::TimeNs now) {
+  status = health.status;
+  usable = values_usable;
+  if (!fresh) return;
+  started = true;
+  last_ns = health.stamp_ns;
+  // A sample stamped in the controller's future would look fresh for ever.
+  stamp_ok = health.stamp_ns <= now;
+}
+
+fsm::DataFeed FeedTracker::feed(bool required, hal::TimeNs now) const {
+  fsm::DataFeed f;
+  f.required = required;
+  // An unusable reading counts as delivered: a device that sends garbage
+  // from the start is a fault, not a device still configuring itself.
+  f.started = started || !usable;
+  f.device_ok = usable && stamp_ok;
+  f.age_ns = now - last_ns;
+  return f;
+}
+
+namespace {
+
+bool deviceUsable(hal::DeviceStatus s) {
+  return s != hal::DeviceStatus::kDeviceError && s != hal::DeviceStatus::kTransportError &&
+         s != hal::DeviceStatus::kInvalid;
+}
+
+}  // namespace
 
 ControllerApp::ControllerApp(const ControllerDevices& devices, const ControllerConfig& config)
     : dev_(devices),
       cfg_(config),
       kin_(config.arm),
-      ptm_(ptmPublishedGeometry(), PtmSolver::strokeAt(ptmPublishedGeometry(), ptmNominalPose(), 0.019), config.ptm),
-      ptm_pose_(poseFromTransform(ptmNominalPose())),
-      pose_filter_(config.pose_filter),
-      patient_speed_(static_cast<int>(std::lround(config.patient_speed_window / config.params.inner_period))),
-      scheme_now_(config.run_procedure ? ControlScheme::kAdmittanceOnly : config.scheme) {}
+      ptm_(ptmPublishedGeometry(), PtmSolver::strokeAt(ptmPublishedGeometry(), ptmNominalPose(), 0.019), config.ptm) {
+  est_.ptm_pose = poseFromTransform(ptmNominalPose());
+  est_.pose_filter = PatientPoseFilter(config.pose_filter);
+  est_.speed = PatientSpeedEstimator(static_cast<int>(std::lround(config.patient_speed_window / config.params.inner_period)));
+  proc_.scheme = config.run_procedure ? ControlScheme::kAdmittanceOnly : config.scheme;
+}
 
-void ControllerApp::freeze(FreezeReason r) {
-  if (verdict_ == Verdict::kFreeze) return;  // latched; the first cause is kept
-  verdict_ = Verdict::kFreeze;
-  reason_ = r;
+void ControllerApp::latchFreeze(FreezeReason r) {
+  if (safety_.verdict == Verdict::kFreeze) return;  // latched; the first cause is kept
+  safety_.verdict = Verdict::kFreeze;
+  safety_.reason = r;
 }
 
 void ControllerApp::runTask(TaskId task, std::uint64_t tick, std::int64_t now_ns) {
   switch (task) {
-    case TaskId::kSample: sample(now_ns); break;
-    case TaskId::kEstimate: estimate(); break;
-    case TaskId::kSupervise: supervise(now_ns); break;
-    case TaskId::kProcedure:
-      if (cfg_.run_procedure) stepProcedure();
-      break;
-    case TaskId::kDecide: decide(); break;
-    case TaskId::kControl: control(); break;
-    case TaskId::kActuate: actuate(); break;
-    case TaskId::kPublish: publish(tick, now_ns); break;
+    case TaskId::kSample:
+      tick_.index = tick;  // every stage below overwrites its part of tick_
+      tick_.samples = sample(now_ns);
+      return;
+    case TaskId::kEstimate: tick_.estimate = estimate(tick_.samples); return;
+    case TaskId::kSupervise: {
+      const fsm::SupervisorVerdict v = supervise(tick_.samples, tick_.estimate, now_ns);
+      safety_.last_check = v;
+      return;
+    }
+    case TaskId::kProcedure: tick_.decision = stepProcedure(tick_.samples, tick_.estimate); return;
+    case TaskId::kDecide: decide(tick_.decision); return;
+    case TaskId::kControl: tick_.command = control(tick_.estimate, tick_.decision); return;
+    case TaskId::kActuate: actuate(tick_.command); return;
+    case TaskId::kPublish:
+      record_ = record(tick, now_ns);
+      (void)dev_.telemetry.push(&record_, sizeof record_);  // a full ring drops and counts
+      return;
   }
+  safety_.internal_error = true;  // a task the table does not have
+  latchFreeze(FreezeReason::kInternalError);
 }
 
-void ControllerApp::onTimingFaults(const TimingFaults& faults) {
-  if (faults.any()) timing_fault_ = true;
-}
+void ControllerApp::onTimingFaults(const TimingFaults& faults) { safety_.timing_fault = faults.any(); }
 
-void ControllerApp::sample(std::int64_t now_ns) {
-  (void)now_ns;
-  if (dev_.arm.readJoints(joints_) && joints_.health.ok()) {
-    last_joint_ns_ = joints_.health.stamp_ns;
-    have_joints_ = true;
-  }
-  const bool fresh = dev_.pots.read(strings_);
-  strings_valid_ = strings_.health.status != hal::DeviceStatus::kInvalid;
-  if (fresh) {
-    last_string_ns_ = strings_.health.stamp_ns;
-    have_strings_ = true;
-  }
-  if (dev_.wrench.read(wrench_sample_)) {
-    last_wrench_ns_ = wrench_sample_.health.stamp_ns;
-    have_wrench_ = true;
-  }
-  wrench_valid_ = wrench_sample_.health.status != hal::DeviceStatus::kDeviceError &&
-                  wrench_sample_.health.status != hal::DeviceStatus::kInvalid;
-  dev_.wrench.requestSample();
-  // The dentist's input: kept until the procedure step takes it.
+// --- sample: devices -> this tick's samples.
+
+ControllerApp::TickSamples ControllerApp::sample(hal::TimeNs now) {
+  TickSamples s;
+  const bool joints = dev_.arm.readJoints(feeds_.joints);
+  s.joints_fresh = joints && feeds_.joints.health.ok();
+  feeds_.arm.onRead(s.joints_fresh, feeds_.joints.health,
+                    feeds_.joints.health.status != hal::DeviceStatus::kDeviceError &&
+                        feeds_.joints.health.status != hal::DeviceStatus::kTransportError,
+                    now);
+  s.strings_fresh = dev_.pots.read(feeds_.strings);
+  feeds_.pots.onRead(s.strings_fresh, feeds_.strings.health, feeds_.strings.health.status != hal::DeviceStatus::kInvalid,
+                     now);
+  s.wrench_fresh = dev_.wrench.read(feeds_.wrench_sample);
+  feeds_.wrench.onRead(s.wrench_fresh, feeds_.wrench_sample.health, deviceUsable(feeds_.wrench_sample.health.status),
+                       now);
+  // The next measurement; a refusal (the driver configuring or re-initialising
+  // the board) shows as the wrench feed's age and health, not here.
+  (void)dev_.wrench.requestSample();
   hal::OperatorInputSample op;
   if (dev_.operator_input != nullptr && dev_.operator_input->poll(op) && op.event != hal::OperatorEvent::kNone) {
-    pending_command_ = static_cast<fsm::OperatorCommand>(op.event);
+    s.command = static_cast<fsm::OperatorCommand>(op.event);
   }
+  return s;
 }
 
-void ControllerApp::estimate() {
+// --- estimate: samples -> kinematics, wrench in {F}, tooth pose, depth.
+
+ControllerApp::Estimate ControllerApp::estimate(const TickSamples& s) {
+  (void)s;
+  Estimate e;
   JointVector q;
-  for (int i = 0; i < kArmJoints; ++i) q[i] = joints_.q_rad[static_cast<std::size_t>(i)];
-  arm_state_ = kin_.forwardWithJacobian(q);
-  if (have_wrench_ && wrench_valid_) {
-    const Wrench raw{Vec3(wrench_sample_.force_S[0], wrench_sample_.force_S[1], wrench_sample_.force_S[2]),
-                     Vec3(wrench_sample_.torque_S[0], wrench_sample_.torque_S[1], wrench_sample_.torque_S[2])};
-    const Wrench w_S = compensateGravity(cfg_.gravity, raw, arm_state_.T_G_R.R);
+  for (int i = 0; i < kArmJoints; ++i) q[i] = feeds_.joints.q_rad[static_cast<std::size_t>(i)];
+  e.arm = kin_.forwardWithJacobian(q);
+  e.arm_valid = feeds_.arm.started;
+  if (feeds_.wrench.started && feeds_.wrench.usable) {
+    const hal::WrenchSample& w = feeds_.wrench_sample;
+    const Wrench raw{Vec3(w.force_S[0], w.force_S[1], w.force_S[2]), Vec3(w.torque_S[0], w.torque_S[1], w.torque_S[2])};
+    const Wrench w_S = compensateGravity(cfg_.gravity, raw, e.arm.T_G_R.R);
     // The identified mounting angle turns {S} about its z axis.
     const Transform T_F_S = cfg_.geometry.T_R_F.inverse() * Transform::fromParts(cfg_.gravity.R_R_S(), cfg_.geometry.T_R_S.t);
-    wrench_F_ = wrenchToFrame(w_S, T_F_S);
+    est_.wrench_F = wrenchToFrame(w_S, T_F_S);
   }
-  if (!have_strings_ || !strings_valid_) return;
-  StringLengths l;
-  for (int i = 0; i < kPtmStrings; ++i) l[i] = strings_.length_m[static_cast<std::size_t>(i)];
-  // How far any string moved since the last sample (plausibility).
-  string_step_ = have_last_lengths_ ? (l - last_lengths_).cwiseAbs().maxCoeff() : 0.0;
-  last_lengths_ = l;
-  have_last_lengths_ = true;
-  stroke_margin_ = 1.0;
-  for (int i = 0; i < kPtmStrings; ++i) {
-    stroke_margin_ = std::fmin(stroke_margin_, ptm_.stroke().half_stroke - std::fabs(l[i] - ptm_.stroke().nominal_length[i]));
-  }
-  ptm_solution_ = ptm_.forwardKinematics(l, ptm_pose_);
-  if (ptm_solution_.ok()) {
-    ptm_pose_ = ptm_solution_.pose;
-    const Transform T_F_P_ptm = cfg_.geometry.toothInFile(transformFromPose(ptm_pose_));
-    if (have_joints_) {
-      // The tooth in the world, filtered, then seen again from the file at
-      // the arm's current pose (the arm's own motion stays unfiltered).
-      const Transform T_G_F = arm_state_.T_G_R * cfg_.geometry.T_R_F;
-      const Transform& T_G_P = pose_filter_.update(T_G_F * T_F_P_ptm, cfg_.params.inner_period);
-      T_F_P_meas_ = T_G_F.inverse() * T_G_P;
-      patient_speed_.push(T_G_P);
+  e.wrench_valid = feeds_.wrench.started;
+  e.wrench_F = est_.wrench_F;
+  if (feeds_.pots.started && feeds_.pots.usable) {
+    StringLengths l;
+    for (int i = 0; i < kPtmStrings; ++i) l[i] = feeds_.strings.length_m[static_cast<std::size_t>(i)];
+    // How far any string moved since the last sample (plausibility).
+    est_.string_step = est_.have_last_lengths ? (l - est_.last_lengths).cwiseAbs().maxCoeff() : 0.0;
+    est_.last_lengths = l;
+    est_.have_last_lengths = true;
+    est_.stroke_margin = 1.0;
+    for (int i = 0; i < kPtmStrings; ++i) {
+      est_.stroke_margin =
+          std::fmin(est_.stroke_margin, ptm_.stroke().half_stroke - std::fabs(l[i] - ptm_.stroke().nominal_length[i]));
+    }
+    est_.ptm = ptm_.forwardKinematics(l, est_.ptm_pose);
+    e.strings_used = true;
+    if (est_.ptm.ok()) {
+      est_.ptm_pose = est_.ptm.pose;
+      const Transform T_F_P_ptm = cfg_.geometry.toothInFile(transformFromPose(est_.ptm_pose));
+      if (feeds_.arm.started) {
+        // The tooth in the world, filtered, then seen again from the file at
+        // the arm's current pose (the arm's own motion stays unfiltered).
+        const Transform T_G_F = e.arm.T_G_R * cfg_.geometry.T_R_F;
+        const Transform& T_G_P = est_.pose_filter.update(T_G_F * T_F_P_ptm, cfg_.params.inner_period);
+        est_.T_F_P = T_G_F.inverse() * T_G_P;
+        est_.speed.push(T_G_P);
+      } else {
+        est_.T_F_P = T_F_P_ptm;
+      }
+      est_.have_pose = true;
+      // The live insertion depth: the tip along the canal's path.
+      const Vec3 tip_P = est_.T_F_P.inverse().apply(Vec3(0, 0, cfg_.geometry.file_working_length));
+      est_.depth = cfg_.canal != nullptr ? insertionDepth(*cfg_.canal, tip_P) : tip_P.z();
     } else {
-      T_F_P_meas_ = T_F_P_ptm;
+      ++est_.ptm_failures;
     }
-    have_estimate_ = true;
-    if (!have_desired_ && !cfg_.run_procedure) {  // experiments: p_d from the first estimate
-      T_F_P_desired_ = T_F_P_meas_;
-      have_desired_ = true;
-    }
-    // The live insertion depth: the tip along the canal's path.
-    const Vec3 tip_P = T_F_P_meas_.inverse().apply(Vec3(0, 0, cfg_.geometry.file_working_length));
-    depth_ = cfg_.canal != nullptr ? insertionDepth(*cfg_.canal, tip_P) : tip_P.z();
-  } else {
-    ++ptm_failures_;
   }
+  e.ptm = est_.ptm;
+  e.pose_valid = est_.have_pose;
+  e.string_step = est_.string_step;
+  e.stroke_margin = est_.stroke_margin;
+  e.finite = est_.wrench_F.vector().allFinite() && est_.T_F_P.t.allFinite() && est_.T_F_P.R.allFinite();
+  return e;
 }
 
-void ControllerApp::supervise(std::int64_t now_ns) {
+// --- supervise: this tick's data -> check; FREEZE latches until acknowledged.
+
+fsm::SupervisorVerdict ControllerApp::supervise(const TickSamples& s, const Estimate& e, hal::TimeNs now) {
   fsm::SupervisorInputs in;
-  in.arm = {true, have_joints_,
-            joints_.health.status != hal::DeviceStatus::kDeviceError &&
-                joints_.health.status != hal::DeviceStatus::kTransportError,
-            now_ns - last_joint_ns_};
-  in.wrench = {true, have_wrench_, wrench_valid_, now_ns - last_wrench_ns_};
+  in.arm = feeds_.arm.feed(true, now);
+  in.wrench = feeds_.wrench.feed(true, now);
   // Schemes (a) and (b) run without the PTM (SPEC 7): its readings neither
   // steer nor stop them.
-  in.ptm = {usesPtm(), have_strings_ || !strings_valid_, strings_valid_, now_ns - last_string_ns_};
-  in.ptm_solution_ok = !(have_strings_ && strings_valid_) || ptm_solution_.ok();
-  in.string_step = string_step_;
-  in.measurements_finite = wrench_F_.vector().allFinite() && T_F_P_meas_.t.allFinite() && T_F_P_meas_.R.allFinite();
-  in.command_finite = last_command_finite_;
-  in.command_speed_ratio = last_command_speed_ratio_;
-  in.timing_fault = timing_fault_;
-  in.apical_force = -wrench_F_.f.z();  // the tissue pushes the file back along -z of {F}
-  in.axial_torque = std::fabs(wrench_F_.tau.z());
-  in.patient_speed_valid = usesPtm() && patient_speed_.valid();
-  in.patient_speed = patient_speed_.linearSpeed(cfg_.params.inner_period);
-  in.patient_angular_speed = patient_speed_.angularSpeed(cfg_.params.inner_period);
-  in.stroke_margin = stroke_margin_;
+  in.ptm = feeds_.pots.feed(usesPtm(), now);
+  in.ptm_solution_ok = !e.strings_used || e.ptm.ok();
+  in.string_step = e.string_step;
+  in.measurements_finite = e.finite;
+  in.timing_fault = safety_.timing_fault;
+  in.command_refused = safety_.command_failed;
+  in.internal_error = safety_.internal_error;
+  in.apical_force = -e.wrench_F.f.z();  // the tissue pushes the file back along -z of {F}
+  in.axial_torque = std::fabs(e.wrench_F.tau.z());
+  in.patient_speed_valid = usesPtm() && est_.speed.valid();
+  in.patient_speed = est_.speed.linearSpeed(cfg_.params.inner_period);
+  in.patient_angular_speed = est_.speed.angularSpeed(cfg_.params.inner_period);
+  in.stroke_margin = e.stroke_margin;
   const fsm::SupervisorVerdict v = fsm::supervise(cfg_.supervisor, in);
-  last_check_ = v;
-  if (v.verdict == Verdict::kFreeze) freeze(v.reason);
-  if (verdict_ != Verdict::kFreeze) {
-    verdict_ = v.verdict;
-    reason_ = v.reason;
+  safety_.command_failed = false;  // judged
+  if (safety_.verdict == Verdict::kFreeze) {
+    // Latched until the dentist acknowledges with the cause cleared.
+    if (s.command == fsm::OperatorCommand::kAcknowledge && v.verdict != Verdict::kFreeze && !safety_.internal_error) {
+      safety_.verdict = v.verdict;
+      safety_.reason = v.reason;
+    }
+  } else if (v.verdict == Verdict::kFreeze) {
+    latchFreeze(v.reason);
+  } else {
+    safety_.verdict = v.verdict;
+    safety_.reason = v.reason;
   }
+  return v;
 }
 
-void ControllerApp::stepProcedure() {
+// --- procedure: check + estimate + command -> decision.
+
+ControllerApp::Decision ControllerApp::stepProcedure(const TickSamples& s, const Estimate& e) {
+  Decision d;
+  if (!cfg_.run_procedure) {
+    // The experiments: p_d from the first estimate, the fixed scheme.
+    if (!proc_.have_desired && e.pose_valid) {
+      proc_.T_F_P_desired = est_.T_F_P;
+      proc_.have_desired = true;
+    }
+    d.scheme = proc_.scheme;
+    d.outputs = proc_.outputs;
+    return d;
+  }
   fsm::ProcedureInputs in;
-  in.command = pending_command_;
-  pending_command_ = fsm::OperatorCommand::kNone;
-  in.verdict = verdict_;
-  in.ptm_ready = have_estimate_ && ptm_solution_.ok();
-  in.strings_near_limit = stroke_margin_ < cfg_.supervisor.stroke_margin;
-  in.axial_force = -wrench_F_.f.z();
-  in.axial_torque = std::fabs(wrench_F_.tau.z());
-  in.depth = depth_;
+  in.command = s.command;
+  in.verdict = safety_.verdict;
+  in.ptm_ready = e.pose_valid && e.ptm.ok();
+  in.strings_near_limit = e.stroke_margin < cfg_.supervisor.stroke_margin;
+  in.axial_force = -e.wrench_F.f.z();
+  in.axial_torque = std::fabs(e.wrench_F.tau.z());
+  in.depth = est_.depth;
   in.working_length = workingLength();
-  const fsm::ProcedureStep st = fsm::step(cfg_.procedure, proc_state_, in, proc_timers_);
-  proc_timers_ = fsm::advanceTimers(cfg_.procedure, proc_state_, st, in, cfg_.params.inner_period, proc_timers_);
+  const fsm::ProcedureStep st = fsm::step(cfg_.procedure, proc_.state, in, proc_.timers);
+  proc_.timers = fsm::advanceTimers(cfg_.procedure, proc_.state, st, in, cfg_.params.inner_period, proc_.timers);
   if (st.record_desired_pose) {  // p_d on leaving Idle (and on resuming); the admittance starts afresh
-    T_F_P_desired_ = T_F_P_meas_;
-    have_desired_ = true;
+    proc_.T_F_P_desired = est_.T_F_P;
+    proc_.have_desired = true;
     resetHybridState(hybrid_);
   }
-  if (st.transition != fsm::Transition::kNone) transition_ = st.transition;
-  proc_state_ = st.next;
-  proc_out_ = fsm::procedureOutputs(cfg_.procedure, proc_state_, proc_timers_);
-  scheme_now_ = proc_out_.mode == fsm::ControlMode::kAutomatic ? ControlScheme::kHybrid : ControlScheme::kAdmittanceOnly;
-  if (dev_.handpiece != nullptr) {
-    hal::HandpieceCommand hc;
-    hc.speed_rpm = std::fabs(proc_out_.spin_rpm);
-    hc.direction = proc_out_.spin_rpm > 0 ? hal::SpinDirection::kForward
-                   : proc_out_.spin_rpm < 0 ? hal::SpinDirection::kReverse
-                                            : hal::SpinDirection::kStopped;
-    if (verdict_ != Verdict::kOk) hc = {};  // both overrides stop the file
-    dev_.handpiece->command(hc);
-  }
+  proc_.state = st.next;
+  proc_.outputs = fsm::procedureOutputs(cfg_.procedure, proc_.state, proc_.timers);
+  proc_.scheme = proc_.outputs.mode == fsm::ControlMode::kAutomatic ? ControlScheme::kHybrid : ControlScheme::kAdmittanceOnly;
+  d.scheme = proc_.scheme;
+  d.outputs = proc_.outputs;
+  d.transition = st.transition;
+  return d;
 }
 
-void ControllerApp::decide() {
+// --- decide (outer loop): flexibility compensator + admittance.
+
+void ControllerApp::decide(const Decision& d) {
   Vec6 xi_d = Vec6::Zero();
-  if (cfg_.run_procedure) xi_d[2] = proc_out_.desired_force;  // the procedure step ran this tick
+  if (cfg_.run_procedure) xi_d[2] = d.outputs.desired_force;
   // The bounded feed in the automated states; in HRC with the tip in the
   // canal (the file not turning, held by the wall) both ways.
-  const bool automatic = cfg_.run_procedure && proc_out_.mode == fsm::ControlMode::kAutomatic;
-  const bool hrc_in_canal = cfg_.run_procedure && !automatic && have_estimate_ && depth_ > 0.0;
+  const bool automatic = cfg_.run_procedure && d.outputs.mode == fsm::ControlMode::kAutomatic;
+  const bool hrc_in_canal = cfg_.run_procedure && !automatic && est_.have_pose && est_.depth > 0.0;
   const double feed_limit = automatic || hrc_in_canal ? cfg_.procedure.max_feed_speed : 0.0;
-  OuterLoopInputs oin{have_wrench_ ? wrench_F_ : Wrench{}, xi_d, feed_limit};
+  OuterLoopInputs oin{feeds_.wrench.started ? est_.wrench_F : Wrench{}, xi_d, feed_limit};
   oin.retract_speed_limit = hrc_in_canal ? cfg_.procedure.max_retract_speed : 0.0;
-  oin.feed_stop = cfg_.run_procedure && have_estimate_ && workingLength() > 0.0 && depth_ >= workingLength();
-  if (cfg_.run_procedure && cfg_.max_lateral_loop_gain > 0.0 && have_estimate_ && depth_ > 0.0) {
+  oin.feed_stop = cfg_.run_procedure && est_.have_pose && workingLength() > 0.0 && est_.depth >= workingLength();
+  if (cfg_.run_procedure && cfg_.max_lateral_loop_gain > 0.0 && est_.have_pose && est_.depth > 0.0) {
     ControlParameters p = cfg_.params;  // the lateral gains scheduled on the depth
     for (int i = 0; i < 2; ++i) {
       AdmittanceAxisParams& a = p.admittance[static_cast<std::size_t>(i)];
-      a.k_a = depthScheduledAdmittanceGain(p.flexibility, a.k_a, a.b_a, p.outer_period, depth_, cfg_.max_lateral_loop_gain);
+      a.k_a = depthScheduledAdmittanceGain(p.flexibility, a.k_a, a.b_a, p.outer_period, est_.depth, cfg_.max_lateral_loop_gain);
     }
-    outerLoopStep(p, scheme_now_, oin, hybrid_);
+    outerLoopStep(p, d.scheme, oin, hybrid_);
   } else {
-    outerLoopStep(cfg_.params, scheme_now_, oin, hybrid_);
+    outerLoopStep(cfg_.params, d.scheme, oin, hybrid_);
   }
 }
 
-void ControllerApp::control() {
-  command_ready_ = false;
+// --- control: estimate + decision -> a command, judged before it is sent.
+
+ControllerApp::Command ControllerApp::control(const Estimate& e, const Decision& d) {
+  Command c;
+  // The file: the procedure's spin, stopped by either override.
+  const double spin = cfg_.run_procedure && safety_.verdict == Verdict::kOk ? d.outputs.spin_rpm : 0.0;
+  c.handpiece.speed_rpm = std::fabs(spin);
+  c.handpiece.direction = spin > 0 ? hal::SpinDirection::kForward
+                          : spin < 0 ? hal::SpinDirection::kReverse
+                                     : hal::SpinDirection::kStopped;
   // Motion starts once every sensor has delivered.
-  if ((usesPtm() && !have_estimate_) || !have_joints_ || !have_wrench_ || verdict_ == Verdict::kFreeze) return;
-  if (cfg_.run_procedure && proc_state_ == fsm::ProcedureState::kFrozen) return;
+  if ((usesPtm() && !e.pose_valid) || !e.arm_valid || !e.wrench_valid || safety_.verdict == Verdict::kFreeze) return c;
+  if (cfg_.run_procedure && proc_.state == fsm::ProcedureState::kFrozen) return c;
   // HRC (the supervisor's verdict or the procedure's mode): admittance only, the dentist guides the arm.
-  const ControlScheme scheme = verdict_ == Verdict::kHrc ? ControlScheme::kAdmittanceOnly : scheme_now_;
-  const Twist twist_F = innerLoopStep(cfg_.params, scheme, InnerLoopInputs{T_F_P_meas_, T_F_P_desired_}, hybrid_);
+  const ControlScheme scheme = safety_.verdict == Verdict::kHrc ? ControlScheme::kAdmittanceOnly : d.scheme;
+  c.twist_F = innerLoopStep(cfg_.params, scheme, InnerLoopInputs{est_.T_F_P, proc_.T_F_P_desired}, hybrid_);
   const JointVelocitySolution js =
-      dampedInverse(arm_state_.J_G_R, flangeTwistFromFileTwist(twist_F, arm_state_.T_G_R, cfg_.geometry.T_R_F), cfg_.dls);
+      dampedInverse(e.arm.J_G_R, flangeTwistFromFileTwist(c.twist_F, e.arm.T_G_R, cfg_.geometry.T_R_F), cfg_.dls);
   const SanitizedCommand s =
       sanitizeJointVelocity(js.qdot, qdot_prev_, cfg_.arm, cfg_.sanitizer, cfg_.params.inner_period);
-  if (s.non_finite) freeze(FreezeReason::kNonFiniteCommand);
-  qdot_cmd_ = s.qdot;
-  command_ready_ = verdict_ != Verdict::kFreeze;
-  // Command sanity for the next supervision: finite, within the arm's speed limits.
-  last_command_finite_ = qdot_cmd_.allFinite();
-  last_command_speed_ratio_ = 0.0;
+  c.valid = true;
+  c.qdot = s.qdot;
+  c.condition = js.condition;
+  c.rate_limited = s.rate_limited;
+  // This command, judged before it is sent: finite, within the arm's speed limits.
+  double ratio = 0.0;
   for (int i = 0; i < kArmJoints; ++i) {
-    const double limit = cfg_.arm.limits[static_cast<std::size_t>(i)].max_speed;
-    last_command_speed_ratio_ = std::fmax(last_command_speed_ratio_, std::fabs(qdot_cmd_[i]) / limit);
+    ratio = std::fmax(ratio, std::fabs(c.qdot[i]) / cfg_.arm.limits[static_cast<std::size_t>(i)].max_speed);
   }
-  record_.twist_F = twist_F.vector();
-  record_.condition = js.condition;
-  record_.rate_limited = s.rate_limited;
+  const fsm::SupervisorVerdict check = fsm::checkCommand(cfg_.supervisor, !s.non_finite && c.qdot.allFinite(), ratio);
+  if (check.verdict == Verdict::kFreeze) {
+    latchFreeze(check.reason);
+    return c;
+  }
+  c.send = true;
+  return c;
 }
 
-void ControllerApp::actuate() {
-  if (verdict_ == Verdict::kFreeze || !command_ready_) {
-    dev_.arm.stop();
+// --- actuate: the command to the devices; a refusal reaches the supervisor.
+
+void ControllerApp::actuate(const Command& c) {
+  bool ok = true;
+  if (safety_.verdict == Verdict::kFreeze || !c.send) {
+    // Not moving under our command before the first one: a refusal then is
+    // no fault (the arm still configuring itself).
+    ok = dev_.arm.stop() || !feeds_.arm.started;
     qdot_prev_.setZero();
-    return;
+  } else {
+    std::array<double, 6> v{};
+    for (int i = 0; i < kArmJoints; ++i) v[static_cast<std::size_t>(i)] = c.qdot[i];
+    ok = dev_.arm.commandJointVelocity(v);
+    qdot_prev_ = ok ? c.qdot : JointVector::Zero();
   }
-  std::array<double, 6> v{};
-  for (int i = 0; i < kArmJoints; ++i) v[static_cast<std::size_t>(i)] = qdot_cmd_[i];
-  dev_.arm.commandJointVelocity(v);
-  qdot_prev_ = qdot_cmd_;
+  if (cfg_.run_procedure && dev_.handpiece != nullptr) {
+    const hal::HandpieceCommand hc = safety_.verdict == Verdict::kOk ? c.handpiece : hal::HandpieceCommand{};
+    ok = dev_.handpiece->command(hc) && ok;
+  }
+  if (!ok) {
+    safety_.command_failed = true;
+    ++safety_.command_failures;
+  }
 }
 
-void ControllerApp::publish(std::uint64_t tick, std::int64_t now_ns) {
-  record_.tick = tick;
-  record_.t_ns = now_ns;
-  record_.p_meas << T_F_P_meas_.t, rotationVector(T_F_P_meas_.R);
-  record_.error = hybrid_.last_error;
-  record_.qdot = command_ready_ ? qdot_cmd_ : JointVector::Zero();
-  record_.p_adm = hybrid_.outer.p_adm;
-  record_.wrench_F = wrench_F_.vector();
-  record_.ptm_status = static_cast<std::uint8_t>(ptm_solution_.status);
-  record_.ptm_iterations = static_cast<std::uint8_t>(ptm_solution_.iterations);
-  record_.verdict = verdict_;
-  record_.reason = reason_;
-  record_.state = proc_state_;
-  record_.transition = transition_;
-  transition_ = fsm::Transition::kNone;
-  record_.depth = depth_;
-  record_.desired_force = proc_out_.desired_force;
-  record_.spin_rpm = proc_out_.spin_rpm;
-  record_.apex_warning =
-      cfg_.canal != nullptr && depth_ >= cfg_.canal->length_mm * 1e-3 - cfg_.apex_warning_distance;
-  dev_.telemetry.push(&record_, sizeof record_);
+// --- publish: one record of the tick.
+
+ControllerRecord ControllerApp::record(std::uint64_t tick, hal::TimeNs now) const {
+  ControllerRecord r;
+  r.tick = tick;
+  r.t_ns = now;
+  r.p_meas << est_.T_F_P.t, rotationVector(est_.T_F_P.R);
+  r.error = hybrid_.last_error;
+  r.twist_F = tick_.command.valid ? tick_.command.twist_F.vector() : Vec6::Zero();
+  r.condition = tick_.command.condition;
+  r.rate_limited = tick_.command.rate_limited;
+  r.qdot = tick_.command.send && safety_.verdict != Verdict::kFreeze ? tick_.command.qdot : JointVector::Zero();
+  r.p_adm = hybrid_.outer.p_adm;
+  r.wrench_F = est_.wrench_F.vector();
+  r.ptm_status = static_cast<std::uint8_t>(est_.ptm.status);
+  r.ptm_iterations = static_cast<std::uint8_t>(est_.ptm.iterations);
+  r.verdict = safety_.verdict;
+  r.reason = safety_.reason;
+  r.state = proc_.state;
+  r.transition = tick_.decision.transition;
+  r.depth = est_.depth;
+  r.desired_force = proc_.outputs.desired_force;
+  const hal::HandpieceCommand& hc = tick_.command.handpiece;
+  r.spin_rpm = hc.direction == hal::SpinDirection::kReverse ? -hc.speed_rpm
+               : hc.direction == hal::SpinDirection::kForward ? hc.speed_rpm
+                                                              : 0.0;
+  r.apex_warning = cfg_.canal != nullptr && est_.depth >= cfg_.canal->length_mm * 1e-3 - cfg_.apex_warning_distance;
+  return r;
 }
 
 }  // namespace dentibot::firmware

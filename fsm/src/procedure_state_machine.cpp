@@ -74,7 +74,9 @@ bool guardHolds(const ProcedureConfig& c, Guard g, ProcedureState /*state*/, con
     case Guard::kWorkingLengthReached:
       return in.working_length > c.depth_tolerance && in.depth >= in.working_length - c.depth_tolerance;
     case Guard::kFreezeAcknowledged:
-      return in.command == OperatorCommand::kEndTreatment && in.verdict == SafetyVerdict::kOk;
+      // The dentist acknowledges and the supervisor no longer freezes (HRC
+      // allowed: the arm is hand-guided from Idle, the file stopped).
+      return in.command == OperatorCommand::kAcknowledge && in.verdict != SafetyVerdict::kFreeze;
   }
   return false;
 }

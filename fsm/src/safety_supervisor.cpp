@@ -26,6 +26,8 @@ const char* toString(SafetyReason r) {
     case SafetyReason::kApicalForceNearLimit: return "apical-force-near-limit";
     case SafetyReason::kAxialTorqueNearLimit: return "axial-torque-near-limit";
     case SafetyReason::kStringsNearLimit: return "strings-near-limit";
+    case SafetyReason::kInternalError: return "internal-error";
+    case SafetyReason::kCommandRefused: return "command-refused";
   }
   return "unknown";
 }
@@ -44,12 +46,14 @@ SafetyReason feedFault(const SupervisorConfig& c, const DataFeed& f, SafetyReaso
 
 SupervisorVerdict supervise(const SupervisorConfig& c, const SupervisorInputs& in) {
   auto freeze = [](SafetyReason r) { return SupervisorVerdict{SafetyVerdict::kFreeze, r}; };
+  if (in.internal_error) return freeze(SafetyReason::kInternalError);
   // Devices and data, in the order they are sampled.
   for (const SafetyReason r : {feedFault(c, in.arm, SafetyReason::kStaleArm, SafetyReason::kArmError),
                                feedFault(c, in.wrench, SafetyReason::kStaleWrench, SafetyReason::kWrenchDevice),
                                feedFault(c, in.ptm, SafetyReason::kStalePtm, SafetyReason::kPtmDevice)}) {
     if (r != SafetyReason::kNone) return freeze(r);
   }
+  if (in.command_refused) return freeze(SafetyReason::kCommandRefused);
   if (in.ptm.required && in.ptm.started && !in.ptm_solution_ok) return freeze(SafetyReason::kPtmSolver);
   if (in.ptm.required && in.ptm.started && !(in.string_step <= c.max_string_step)) {
     return freeze(SafetyReason::kPtmImplausible);
@@ -57,8 +61,10 @@ SupervisorVerdict supervise(const SupervisorConfig& c, const SupervisorInputs& i
   if (!in.measurements_finite || !std::isfinite(in.apical_force) || !std::isfinite(in.axial_torque)) {
     return freeze(SafetyReason::kNonFiniteMeasurement);
   }
-  if (!in.command_finite || !std::isfinite(in.command_speed_ratio)) return freeze(SafetyReason::kNonFiniteCommand);
-  if (in.command_speed_ratio > c.command_speed_tolerance) return freeze(SafetyReason::kCommandOverLimit);
+  if (const SupervisorVerdict v = checkCommand(c, in.command_finite, in.command_speed_ratio);
+      v.verdict == SafetyVerdict::kFreeze) {
+    return v;
+  }
   if (in.timing_fault) return freeze(SafetyReason::kTimingFault);
   if (c.check_patient_speed && in.patient_speed_valid) {
     if (!(in.patient_speed <= c.patient_speed_limit)) return freeze(SafetyReason::kPatientTooFast);
@@ -73,6 +79,12 @@ SupervisorVerdict supervise(const SupervisorConfig& c, const SupervisorInputs& i
   if (in.apical_force >= c.apical_force_limit - c.apical_force_margin) return hrc(SafetyReason::kApicalForceNearLimit);
   if (in.axial_torque >= c.axial_torque_limit - c.axial_torque_margin) return hrc(SafetyReason::kAxialTorqueNearLimit);
   if (in.ptm.required && in.ptm.started && in.stroke_margin < c.stroke_margin) return hrc(SafetyReason::kStringsNearLimit);
+  return {};
+}
+
+SupervisorVerdict checkCommand(const SupervisorConfig& c, bool command_finite, double command_speed_ratio) {
+  if (!command_finite || !std::isfinite(command_speed_ratio)) return {SafetyVerdict::kFreeze, SafetyReason::kNonFiniteCommand};
+  if (command_speed_ratio > c.command_speed_tolerance) return {SafetyVerdict::kFreeze, SafetyReason::kCommandOverLimit};
   return {};
 }
 

@@ -56,6 +56,7 @@ const char* toString(OperatorEvent e) {
     case OperatorEvent::kResume: return "resume";
     case OperatorEvent::kFileChange: return "file-change";
     case OperatorEvent::kEndTreatment: return "end-treatment";
+    case OperatorEvent::kAcknowledge: return "acknowledge";
   }
   return "unknown";
 }

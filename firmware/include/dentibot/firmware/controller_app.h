@@ -1,37 +1,45 @@
 // The controller's tasks, run by the cyclic executive (executive.h) against
-// devices seen only through their HAL interfaces:
-//   sample    joint encoders (ArmPort), string lengths (StringPots), the
-//             latest wrench (WrenchSensor) and the request for the next one
-//   estimate  PTM forward kinematics (warm start), tooth pose in {F}, arm
-//             kinematics from the encoders, gravity compensation and the
-//             wrench moved to {F}
-//   supervise data age, solver status, timing faults -> verdict; a FREEZE
-//             latches until reset
-//   decide    (outer loop) flexibility compensator + admittance
-//   control   inner loop, twist -> joint velocities (damped inverse),
-//             sanitising chain
-//   actuate   joint velocity command, or stop on FREEZE
-//   publish   one fixed-size record into the telemetry ring
-// No heap, no exceptions: every member is fixed-size.
+// devices seen only through their HAL interfaces. Data flows one way
+// through a tick, each stage a function of its inputs returning a value:
+//
+//   sample     devices -> TickSamples (joints, string lengths, wrench, the
+//              dentist's command); every feed's tracker updated
+//   estimate   TickSamples -> Estimate (arm kinematics, wrench in {F}, PTM
+//              pose, tooth in {F}, insertion depth, string plausibility)
+//   supervise  feeds + Estimate + timing -> this tick's check; FREEZE latches
+//              until the dentist acknowledges with the cause cleared
+//   procedure  check + Estimate + command -> Decision (mode, desired force,
+//              spin; SPEC 8)
+//   decide     (outer loop) flexibility compensator + admittance
+//   control    Estimate + Decision -> Command (inner loop, damped inverse,
+//              sanitising chain), judged by the supervisor before it is sent
+//   actuate    Command -> arm and handpiece; every refused command reaches
+//              the supervisor (the next tick freezes)
+//   publish    everything above -> one Record into the telemetry ring
+//
+// The persistent state is in a few named structs (Feeds, EstimatorState,
+// SafetyState, ProcedureRun, the hybrid controller's state); the tick's
+// values in Tick, rebuilt every tick. An impossible state latches the
+// internal-error bit, which forces the safe state. No heap, no exceptions.
 #pragma once
 
 #include <cstdint>
 
+#include "dentibot/control/canal_path.h"
 #include "dentibot/control/gravity_compensation.h"
 #include "dentibot/control/hybrid_controller.h"
 #include "dentibot/control/joint_command_sanitizer.h"
+#include "dentibot/control/patient_pose_filter.h"
+#include "dentibot/control/patient_speed_estimator.h"
 #include "dentibot/control/ptm.h"
 #include "dentibot/control/system_geometry.h"
 #include "dentibot/control/twist_mapping.h"
 #include "dentibot/firmware/executive.h"
+#include "dentibot/fsm/procedure_state_machine.h"
 #include "dentibot/fsm/safety_supervisor.h"
-#include "dentibot/control/patient_pose_filter.h"
-#include "dentibot/control/patient_speed_estimator.h"
 #include "dentibot/hal/arm_port.h"
 #include "dentibot/hal/handpiece_motor.h"
 #include "dentibot/hal/operator_input.h"
-#include "dentibot/control/canal_path.h"
-#include "dentibot/fsm/procedure_state_machine.h"
 #include "dentibot/hal/string_pots.h"
 #include "dentibot/hal/telemetry_sink.h"
 #include "dentibot/hal/wrench_sensor.h"
@@ -95,7 +103,7 @@ struct ControllerRecord {
   control::Vec6 p_meas = control::Vec6::Zero();   // T_F_P estimate: t [m], rotation vector [rad]
   control::Vec6 error = control::Vec6::Zero();    // inner-loop error e (with p_adm)
   control::Vec6 twist_F = control::Vec6::Zero();
-  control::JointVector qdot = control::JointVector::Zero();
+  control::JointVector qdot = control::JointVector::Zero();  // as sent (zero when stopped)
   control::Vec6 p_adm = control::Vec6::Zero();
   control::Vec6 wrench_F = control::Vec6::Zero();  // compensated contact wrench on the file [N, N*m]
   std::uint8_t ptm_status = 0;
@@ -108,8 +116,21 @@ struct ControllerRecord {
   fsm::Transition transition = fsm::Transition::kNone;  // taken this tick
   double depth = 0.0;          // m, measured insertion depth
   double desired_force = 0.0;  // N
-  double spin_rpm = 0.0;
+  double spin_rpm = 0.0;       // commanded (0 under an override)
   bool apex_warning = false;   // the tip within apex_warning_distance of the canal length
+};
+
+// One data feed's age, health and validity, in the controller's clock.
+struct FeedTracker {
+  bool started = false;   // delivered a usable sample at least once
+  bool usable = true;     // the newest read decoded to usable values
+  bool stamp_ok = true;   // no sample stamped in the controller's future
+  hal::TimeNs last_ns = 0;  // stamp of the newest usable sample
+  hal::DeviceStatus status = hal::DeviceStatus::kNotStarted;
+
+  // A read: fresh (a new sample), its health, and whether its values are usable.
+  void onRead(bool fresh, const hal::SampleHealth& health, bool values_usable, hal::TimeNs now);
+  fsm::DataFeed feed(bool required, hal::TimeNs now) const;
 };
 
 class ControllerApp {
@@ -122,28 +143,109 @@ class ControllerApp {
   bool keepRunning() const { return true; }
 
   const ControllerRecord& lastRecord() const { return record_; }
-  Verdict verdict() const { return verdict_; }
-  FreezeReason freezeReason() const { return reason_; }
-  std::uint32_t ptmFailures() const { return ptm_failures_; }
+  Verdict verdict() const { return safety_.verdict; }
+  FreezeReason freezeReason() const { return safety_.reason; }
+  std::uint32_t ptmFailures() const { return est_.ptm_failures; }
   // This tick's check (the verdict above latches FREEZE; this does not).
-  const fsm::SupervisorVerdict& lastCheck() const { return last_check_; }
-  const fsm::ProcedureState& procedureState() const { return proc_state_; }
-  const fsm::ProcedureTimers& procedureTimers() const { return proc_timers_; }
-  double patientSpeed() const { return patient_speed_.linearSpeed(cfg_.params.inner_period); }
-  double patientAngularSpeed() const { return patient_speed_.angularSpeed(cfg_.params.inner_period); }
+  const fsm::SupervisorVerdict& lastCheck() const { return safety_.last_check; }
+  const fsm::ProcedureState& procedureState() const { return proc_.state; }
+  const fsm::ProcedureTimers& procedureTimers() const { return proc_.timers; }
+  double patientSpeed() const { return est_.speed.linearSpeed(cfg_.params.inner_period); }
+  double patientAngularSpeed() const { return est_.speed.angularSpeed(cfg_.params.inner_period); }
+  std::uint32_t commandFailures() const { return safety_.command_failures; }
+  bool internalError() const { return safety_.internal_error; }
+
+  // The tick's values, stage by stage.
+  struct TickSamples {
+    bool joints_fresh = false, strings_fresh = false, wrench_fresh = false;
+    fsm::OperatorCommand command = fsm::OperatorCommand::kNone;
+  };
+  struct Estimate {
+    bool arm_valid = false;            // kinematics from usable joints
+    control::ArmKinematicsState arm;
+    bool wrench_valid = false;
+    control::Wrench wrench_F;          // compensated, in {F}
+    bool pose_valid = false;           // T_F_P from this tick's PTM solution (or the last)
+    bool strings_used = false;         // this tick's strings were solved
+    control::PtmSolution ptm;
+    double string_step = 0.0;          // m
+    double stroke_margin = 1.0;        // m
+    bool finite = true;
+  };
+  struct Decision {
+    control::ControlScheme scheme = control::ControlScheme::kHybrid;
+    fsm::ProcedureOutputs outputs;
+    fsm::Transition transition = fsm::Transition::kNone;
+  };
+  struct Command {
+    bool valid = false;                // computed this tick
+    bool send = false;                 // judged safe to send
+    control::JointVector qdot = control::JointVector::Zero();
+    control::Twist twist_F;
+    double condition = 0.0;
+    bool rate_limited = false;
+    hal::HandpieceCommand handpiece;
+  };
 
  private:
-  void sample(std::int64_t now_ns);
-  void estimate();
-  void supervise(std::int64_t now_ns);
-  void decide();
+  struct Feeds {
+    FeedTracker arm, pots, wrench;
+    hal::JointSample joints;
+    hal::StringLengthSample strings;
+    hal::WrenchSample wrench_sample;
+  };
+  struct EstimatorState {
+    control::PoseVector ptm_pose;      // warm start
+    control::StringLengths last_lengths = control::StringLengths::Zero();
+    bool have_last_lengths = false;
+    control::PatientPoseFilter pose_filter;
+    control::PatientSpeedEstimator speed;
+    bool have_pose = false;
+    control::Transform T_F_P;          // the latest tooth pose in {F}
+    control::Wrench wrench_F;          // the latest compensated wrench
+    double depth = 0.0;                // m
+    control::PtmSolution ptm;          // the latest solve
+    double string_step = 0.0;          // m, of the latest string sample
+    double stroke_margin = 1.0;        // m, of the latest string sample
+    std::uint32_t ptm_failures = 0;
+  };
+  struct SafetyState {
+    Verdict verdict = Verdict::kOk;    // FREEZE latched
+    FreezeReason reason = FreezeReason::kNone;
+    fsm::SupervisorVerdict last_check;
+    bool timing_fault = false;         // from the previous tick's executive report
+    bool command_failed = false;       // a device refused a command last tick
+    std::uint32_t command_failures = 0;
+    bool internal_error = false;
+  };
+  struct ProcedureRun {
+    fsm::ProcedureState state = fsm::ProcedureState::kIdle;
+    fsm::ProcedureTimers timers;
+    fsm::ProcedureOutputs outputs;
+    control::ControlScheme scheme = control::ControlScheme::kHybrid;
+    bool have_desired = false;
+    control::Transform T_F_P_desired;
+  };
+  struct Tick {
+    std::uint64_t index = 0;
+    TickSamples samples;
+    Estimate estimate;
+    Decision decision;
+    Command command;
+  };
+
+  TickSamples sample(hal::TimeNs now);
+  Estimate estimate(const TickSamples& s);
+  fsm::SupervisorVerdict supervise(const TickSamples& s, const Estimate& e, hal::TimeNs now);
+  Decision stepProcedure(const TickSamples& s, const Estimate& e);
+  void decide(const Decision& d);
+  Command control(const Estimate& e, const Decision& d);
+  void actuate(const Command& c);
+  ControllerRecord record(std::uint64_t tick, hal::TimeNs now) const;
+  void latchFreeze(FreezeReason r);
   double workingLength() const {  // m, 0 without a canal model
     return cfg_.canal != nullptr ? cfg_.canal->length_mm * 1e-3 - cfg_.working_length_margin : 0.0;
   }
-  void control();
-  void actuate();
-  void publish(std::uint64_t tick, std::int64_t now_ns);
-  void freeze(FreezeReason r);
   // The PTM steers scheme (c) and the procedure; (a) and (b) run without it.
   bool usesPtm() const { return cfg_.run_procedure || cfg_.scheme == control::ControlScheme::kHybrid; }
 
@@ -152,55 +254,12 @@ class ControllerApp {
   control::ArmKinematics kin_;
   control::PtmSolver ptm_;
   control::HybridState hybrid_;
-
-  hal::JointSample joints_;
-  hal::StringLengthSample strings_;
-  bool strings_valid_ = false;
-  std::int64_t last_string_ns_ = 0;
-  std::int64_t last_joint_ns_ = 0;
-  bool have_joints_ = false;
-  bool have_strings_ = false;
-
-  hal::WrenchSample wrench_sample_;
-  bool have_wrench_ = false;
-  bool wrench_valid_ = true;
-  std::int64_t last_wrench_ns_ = 0;
-  control::Wrench wrench_F_;
-
-  control::PoseVector ptm_pose_;
-  control::PtmSolution ptm_solution_;
-  bool have_estimate_ = false;
-  control::Transform T_F_P_meas_;
-  control::Transform T_F_P_desired_;
-  bool have_desired_ = false;
-  control::ArmKinematicsState arm_state_;
-
-  control::JointVector qdot_cmd_ = control::JointVector::Zero();
   control::JointVector qdot_prev_ = control::JointVector::Zero();
-  bool command_ready_ = false;
-  bool last_command_finite_ = true;
-  double last_command_speed_ratio_ = 0.0;
-  bool timing_fault_ = false;
-  double stroke_margin_ = 1.0;
-  control::StringLengths last_lengths_ = control::StringLengths::Zero();
-  bool have_last_lengths_ = false;
-  double string_step_ = 0.0;
-  control::PatientPoseFilter pose_filter_;
-  control::PatientSpeedEstimator patient_speed_;
-  fsm::SupervisorVerdict last_check_;
-
-  // The procedure.
-  fsm::ProcedureState proc_state_ = fsm::ProcedureState::kIdle;
-  fsm::ProcedureTimers proc_timers_;
-  fsm::ProcedureOutputs proc_out_;
-  fsm::OperatorCommand pending_command_ = fsm::OperatorCommand::kNone;
-  fsm::Transition transition_ = fsm::Transition::kNone;
-  control::ControlScheme scheme_now_ = control::ControlScheme::kHybrid;
-  double depth_ = 0.0;
-  void stepProcedure();
-  Verdict verdict_ = Verdict::kOk;
-  FreezeReason reason_ = FreezeReason::kNone;
-  std::uint32_t ptm_failures_ = 0;
+  Feeds feeds_;
+  EstimatorState est_;
+  SafetyState safety_;
+  ProcedureRun proc_;
+  Tick tick_;
   ControllerRecord record_;
 };
 

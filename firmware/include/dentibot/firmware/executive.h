@@ -58,6 +58,7 @@ struct TimingFaults {
   bool task_overrun = false;
   bool tick_overrun = false;
   bool slip = false;
+  std::int64_t wake_latency_ns = 0;  // this tick's wake-up after its deadline (not a fault by itself)
   bool any() const { return task_overrun || tick_overrun || slip; }
 };
 
@@ -87,6 +88,7 @@ class CyclicExecutive {
       const std::int64_t start = clock_.now();
       TimingFaults faults;
       const std::int64_t latency = start - deadline;
+      faults.wake_latency_ns = latency;
       if (latency > stats_.max_wake_latency_ns) stats_.max_wake_latency_ns = latency;
       if (latency > config_.period_ns) {
         faults.slip = true;

@@ -12,7 +12,9 @@
 // -> 0.8 -> 1.0 N after each 15 s with the axial torque below 8 mN·m),
 // Reverse (250 rpm backwards for 1 s), Disengage (backwards, -0.8 N, until the
 // depth is back to 0), HrcWait (HRC, waiting for troubleshooting) and Frozen
-// (all motion halted, automated procedure ended).
+// (all motion halted, automated procedure ended; the dentist regains control
+// by acknowledging once the supervisor no longer freezes: back to Idle, the
+// arm hand-guided, the file stopped).
 //
 // Units: N, N*m, m, s, rpm. No clock, no I/O, no heap.
 #pragma once
@@ -47,6 +49,7 @@ enum class OperatorCommand : std::uint8_t {
   kResume,
   kFileChange,
   kEndTreatment,
+  kAcknowledge,  // a FREEZE acknowledged on the operator input
 };
 
 struct ProcedureInputs {
@@ -112,7 +115,7 @@ enum class Transition : std::uint8_t {
   kDisengaged,           // Disengage -> Idle
   kResume,               // HrcWait -> Insertion (p_d recorded)
   kEndFromHrc,           // HrcWait -> Idle
-  kAcknowledgeFreeze,    // Frozen -> Idle: verdict OK again and the dentist ends the round
+  kAcknowledgeFreeze,    // Frozen -> Idle: the dentist acknowledges, the cause has cleared (verdict OK or HRC)
   kWorkingLength,        // Insertion -> C&S: the working length reached without contact (our reading)
 };
 const char* toString(Transition t);

@@ -9,7 +9,8 @@
 // length jumping further in one sample than any motion allows, a non-finite
 // measurement or command, a command beyond the arm's speed limits after the
 // sanitising chain, an executive overrun, the patient faster than the
-// tolerable speed (S3: 2.5 mm/s, 1 deg/s), a load at or beyond the S2 limits.
+// tolerable speed (S3: 2.5 mm/s, 1 deg/s), a load at or beyond the S2 limits,
+// a command a device refused, the controller's internal-error latch.
 // HRC: the load within the configured margin below the S2 limits (3.9 N
 // apical, 12 mN·m axial), a PTM string within its margin of a stroke end.
 //
@@ -43,6 +44,8 @@ enum class SafetyReason : std::uint8_t {
   kApicalForceNearLimit,
   kAxialTorqueNearLimit,
   kStringsNearLimit,
+  kInternalError,   // an impossible state in the controller: the safe state, always
+  kCommandRefused,  // a device refused or failed a command (arm stream, handpiece)
 };
 const char* toString(SafetyReason r);
 
@@ -68,6 +71,8 @@ struct SupervisorInputs {
   double patient_speed = 0.0;        // m/s
   double patient_angular_speed = 0.0;  // rad/s
   double stroke_margin = 1.0;        // m, nearest string's distance from a stroke end
+  bool internal_error = false;       // the controller's internal-error latch
+  bool command_refused = false;      // a device refused the previous tick's command
 };
 
 struct SupervisorConfig {
@@ -92,5 +97,8 @@ struct SupervisorVerdict {
 };
 
 SupervisorVerdict supervise(const SupervisorConfig& config, const SupervisorInputs& inputs);
+// The command part alone, for the command computed this tick before it is
+// sent: non-finite, or beyond the arm's speed limits after the sanitising chain.
+SupervisorVerdict checkCommand(const SupervisorConfig& config, bool command_finite, double command_speed_ratio);
 
 }  // namespace dentibot::fsm

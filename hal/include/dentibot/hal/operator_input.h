@@ -25,6 +25,7 @@ enum class OperatorEvent : std::uint8_t {
   kResume,        // resume from HRC-and-wait
   kFileChange,    // with file_size
   kEndTreatment,
+  kAcknowledge,   // the dentist acknowledges a FREEZE (then hand-guides the arm)
 };
 const char* toString(OperatorEvent event);
 

@@ -1,0 +1,232 @@
+// The controller's tick against hand-made devices behind the HAL, the
+// executive on a clock moved by hand: the FREEZE latch and the dentist's
+// acknowledgement, commands judged before they are sent, refused commands
+// and future-stamped samples reaching the supervisor.
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <deque>
+#include <limits>
+
+#include "dentibot/control/ptm.h"
+#include "dentibot/firmware/controller_app.h"
+#include "dentibot/firmware/executive.h"
+#include "dentibot/firmware/telemetry_ring.h"
+#include "manual_clock.h"
+
+using namespace dentibot;
+using namespace dentibot::control;
+using firmware::Verdict;
+using fsm::ProcedureState;
+using fsm::SafetyReason;
+
+namespace {
+
+struct FakeArm final : hal::ArmPort {
+  const hal::Clock& clock;
+  JointVector q;
+  bool accept = true;
+  bool nan = false;
+  int commands = 0, stops = 0, non_finite_commands = 0;
+  std::array<double, 6> last{};
+  explicit FakeArm(const hal::Clock& c) : clock(c) {
+    q << 0.0, degToRad(15.0), degToRad(25.0), 0.0, degToRad(50.0), 0.0;
+  }
+  bool readJoints(hal::JointSample& s) override {
+    for (int i = 0; i < 6; ++i) s.q_rad[static_cast<std::size_t>(i)] = nan && i == 0 ? std::nan("") : q[i];
+    s.health.status = hal::DeviceStatus::kOk;
+    s.health.stamp_ns = clock.now();
+    ++s.health.sequence;
+    return true;
+  }
+  bool commandJointVelocity(const std::array<double, 6>& v) override {
+    ++commands;
+    for (double x : v)
+      if (!std::isfinite(x)) ++non_finite_commands;
+    last = v;
+    return accept;
+  }
+  bool stop() override {
+    ++stops;
+    last = {};
+    return true;
+  }
+};
+
+struct FakePots final : hal::StringPots {
+  const hal::Clock& clock;
+  StringLengths l;
+  explicit FakePots(const hal::Clock& c) : clock(c) {
+    const PtmSolver ptm(ptmPublishedGeometry(), PtmSolver::strokeAt(ptmPublishedGeometry(), ptmNominalPose(), 0.019), PtmSolverConfig{});
+    l = ptm.inverseKinematics(ptmNominalPose());
+  }
+  bool read(hal::StringLengthSample& s) override {
+    for (int i = 0; i < 6; ++i) s.length_m[static_cast<std::size_t>(i)] = l[i];
+    s.health.status = hal::DeviceStatus::kOk;
+    s.health.stamp_ns = clock.now();
+    return true;
+  }
+};
+
+struct FakeWrench final : hal::WrenchSensor {
+  const hal::Clock& clock;
+  bool silent = false;
+  hal::TimeNs stamp_offset = 0;  // stamps in the controller's future when > 0
+  explicit FakeWrench(const hal::Clock& c) : clock(c) {}
+  bool read(hal::WrenchSample& s) override {
+    if (silent) {
+      s.health.status = hal::DeviceStatus::kNoData;
+      return false;
+    }
+    s.force_S = {0, 0, 0};
+    s.torque_S = {0, 0, 0};
+    s.health.status = hal::DeviceStatus::kOk;
+    s.health.stamp_ns = clock.now() + stamp_offset;
+    return true;
+  }
+  bool requestSample() override { return true; }
+};
+
+struct FakeHandpiece final : hal::HandpieceMotor {
+  bool accept = true;
+  hal::HandpieceCommand last;
+  int commands = 0;
+  bool command(const hal::HandpieceCommand& c) override {
+    last = c;
+    ++commands;
+    return accept;
+  }
+  bool read(hal::HandpieceState&) override { return true; }
+};
+
+struct FakeInput final : hal::OperatorInput {
+  std::deque<hal::OperatorEvent> events;
+  bool poll(hal::OperatorInputSample& s) override {
+    s.event = hal::OperatorEvent::kNone;
+    if (!events.empty()) {
+      s.event = events.front();
+      events.pop_front();
+    }
+    s.health.status = hal::DeviceStatus::kOk;
+    return true;
+  }
+};
+
+struct Bench {
+  test_support::ManualClock clock;
+  FakeArm arm{clock};
+  FakePots pots{clock};
+  FakeWrench wrench{clock};
+  FakeHandpiece handpiece;
+  FakeInput input;
+  firmware::SpscRing<firmware::ControllerRecord, 1024> ring;
+  firmware::ControllerConfig cfg;
+  firmware::ControllerApp* app = nullptr;
+  alignas(firmware::ControllerApp) unsigned char app_storage[sizeof(firmware::ControllerApp)];
+  firmware::ExecutiveConfig ec;
+  firmware::CyclicExecutive executive{clock, ec};
+  firmware::ControllerRecord last;
+
+  explicit Bench(bool procedure = true) {
+    cfg.run_procedure = procedure;
+    cfg.gravity.R_R_S_nominal = cfg.geometry.T_R_S.R;
+    firmware::ControllerDevices dev{arm, pots, wrench, ring, &handpiece, &input};
+    app = new (app_storage) firmware::ControllerApp(dev, cfg);
+  }
+  ~Bench() { app->~ControllerApp(); }
+  void run(int ticks) {
+    for (int i = 0; i < ticks; ++i) {
+      executive.run(*app, 1);
+      while (ring.pop(last)) {
+      }
+    }
+  }
+};
+
+}  // namespace
+
+TEST(ControllerApp, AFreezeHoldsUntilTheDentistAcknowledgesWithTheCauseCleared) {
+  Bench b;
+  b.run(50);
+  ASSERT_EQ(b.last.verdict, Verdict::kOk) << toString(b.last.reason);
+  EXPECT_EQ(b.last.state, ProcedureState::kIdle);
+  EXPECT_GT(b.arm.commands, 0);  // HRC: the admittance moves the arm
+
+  b.wrench.silent = true;  // the force sensor stops answering
+  b.run(5);
+  EXPECT_EQ(b.last.verdict, Verdict::kFreeze);
+  EXPECT_EQ(b.last.reason, SafetyReason::kStaleWrench);
+  EXPECT_EQ(b.last.state, ProcedureState::kFrozen);
+  const int commands_at_freeze = b.arm.commands;
+
+  b.input.events.push_back(hal::OperatorEvent::kAcknowledge);  // too early: the sensor is still silent
+  b.run(5);
+  EXPECT_EQ(b.last.verdict, Verdict::kFreeze);
+  EXPECT_EQ(b.last.state, ProcedureState::kFrozen);
+
+  b.wrench.silent = false;  // the cause clears, but nobody acknowledged
+  b.run(20);
+  EXPECT_EQ(b.last.verdict, Verdict::kFreeze);
+  EXPECT_EQ(b.last.reason, SafetyReason::kStaleWrench);  // the first cause is kept
+  EXPECT_EQ(b.last.state, ProcedureState::kFrozen);
+  EXPECT_EQ(b.arm.commands, commands_at_freeze);  // no motion command while frozen
+  EXPECT_EQ(b.handpiece.last.direction, hal::SpinDirection::kStopped);
+
+  b.input.events.push_back(hal::OperatorEvent::kEndTreatment);  // not an acknowledgement
+  b.run(2);
+  EXPECT_EQ(b.last.state, ProcedureState::kFrozen);
+
+  b.input.events.push_back(hal::OperatorEvent::kAcknowledge);
+  b.run(1);
+  EXPECT_EQ(b.last.verdict, Verdict::kOk);
+  EXPECT_EQ(b.last.state, ProcedureState::kIdle);
+  EXPECT_EQ(b.last.transition, fsm::Transition::kAcknowledgeFreeze);
+  b.run(10);
+  EXPECT_GT(b.arm.commands, commands_at_freeze);  // hand-guided again
+  EXPECT_EQ(b.handpiece.last.direction, hal::SpinDirection::kStopped);
+  EXPECT_EQ(b.last.verdict, Verdict::kOk);
+}
+
+TEST(ControllerApp, ARefusedArmCommandFreezesTheNextTick) {
+  Bench b;
+  b.run(30);
+  ASSERT_EQ(b.last.verdict, Verdict::kOk);
+  b.arm.accept = false;
+  b.run(1);
+  EXPECT_EQ(b.app->commandFailures(), 1U);
+  b.run(1);
+  EXPECT_EQ(b.last.verdict, Verdict::kFreeze);
+  EXPECT_EQ(b.last.reason, SafetyReason::kCommandRefused);
+}
+
+TEST(ControllerApp, ARefusedHandpieceCommandFreezes) {
+  Bench b;
+  b.run(30);
+  b.handpiece.accept = false;
+  b.run(2);
+  EXPECT_EQ(b.last.verdict, Verdict::kFreeze);
+  EXPECT_EQ(b.last.reason, SafetyReason::kCommandRefused);
+}
+
+TEST(ControllerApp, ASampleStampedInTheFutureIsAFaultNotFreshForEver) {
+  Bench b;
+  b.run(30);
+  ASSERT_EQ(b.last.verdict, Verdict::kOk);
+  b.wrench.stamp_offset = 1'000'000'000;  // one frame stamped 1 s ahead
+  b.run(1);
+  b.wrench.stamp_offset = 0;
+  b.wrench.silent = true;  // and then nothing more
+  b.run(1);
+  EXPECT_EQ(b.last.verdict, Verdict::kFreeze);
+  EXPECT_EQ(b.last.reason, SafetyReason::kWrenchDevice);
+}
+
+TEST(ControllerApp, ANonFiniteCommandIsNeverSent) {
+  Bench b;
+  b.run(30);
+  ASSERT_EQ(b.last.verdict, Verdict::kOk);
+  b.arm.nan = true;
+  b.run(5);
+  EXPECT_EQ(b.last.verdict, Verdict::kFreeze);
+  EXPECT_EQ(b.arm.non_finite_commands, 0);
+}
