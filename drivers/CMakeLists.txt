@@ -12,6 +12,7 @@ add_library(dentibot_drivers STATIC
   src/cia402_handpiece.cpp
   src/iio_adc.cpp
   src/evdev_input.cpp
+  src/string_pot_calibration.cpp
 )
 add_library(dentibot::drivers ALIAS dentibot_drivers)
 target_include_directories(dentibot_drivers PUBLIC include)

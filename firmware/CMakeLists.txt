@@ -13,11 +13,20 @@
 add_library(dentibot_firmware STATIC
   src/controller_app.cpp
   src/monotonic_clock.cpp
+  src/gravity_identification.cpp
 )
 add_library(dentibot::firmware ALIAS dentibot_firmware)
 target_include_directories(dentibot_firmware PUBLIC include)
 target_link_libraries(dentibot_firmware PUBLIC dentibot::fsm dentibot::control dentibot::hal)
 dentibot_product_target(dentibot_firmware)
 
+# The programs' command lines (CLI11): host code, exceptions allowed.
+find_path(CLI11_INCLUDE_DIR CLI/CLI.hpp REQUIRED)
+add_library(dentibot_cli STATIC cli/src/options.cpp)
+target_include_directories(dentibot_cli PUBLIC cli/include)
+target_include_directories(dentibot_cli SYSTEM PUBLIC ${CLI11_INCLUDE_DIR})
+dentibot_host_target(dentibot_cli)
+
 add_subdirectory(sim_root)
 add_subdirectory(robot_root)
+

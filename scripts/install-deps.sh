@@ -3,7 +3,7 @@
 set -euo pipefail
 pkgs=(build-essential cmake ninja-build pkg-config
       libeigen3-dev libccd-dev libgtest-dev libgmock-dev libbenchmark-dev
-      liborocos-kdl-dev gnuplot-nox)
+      liborocos-kdl-dev gnuplot-nox libcli11-dev libtomlplusplus-dev)
 missing=()
 for p in "${pkgs[@]}"; do
   dpkg-query -W -f='${Status}' "$p" 2>/dev/null | grep -q "install ok installed" || missing+=("$p")

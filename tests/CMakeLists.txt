@@ -30,11 +30,27 @@ add_executable(dentibot_unit_tests
   unit/test_cia402.cpp
   unit/test_iio_adc.cpp
   unit/test_evdev_input.cpp
+  unit/test_pot_calibration.cpp
+  unit/test_gravity_routine.cpp
   unit/test_controller_app.cpp
 )
 target_link_libraries(dentibot_unit_tests PRIVATE dentibot::fsm dentibot::control dentibot::hal dentibot::drivers dentibot::sim dentibot::sim_root GTest::gtest_main)
 dentibot_host_target(dentibot_unit_tests)
 gtest_discover_tests(dentibot_unit_tests DISCOVERY_TIMEOUT 60)
+
+# The robot's composition root: configuration, watchdog, RT set-up.
+add_executable(dentibot_robot_tests unit/test_robot_config.cpp unit/test_watchdog.cpp)
+target_link_libraries(dentibot_robot_tests PRIVATE dentibot::robot_root GTest::gtest_main)
+target_compile_definitions(dentibot_robot_tests PRIVATE DENTIBOT_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
+dentibot_host_target(dentibot_robot_tests)
+gtest_discover_tests(dentibot_robot_tests DISCOVERY_TIMEOUT 60)
+
+# The robot's program holds no simulator code.
+add_test(NAME robot_binary_has_no_sim_code
+  COMMAND ${CMAKE_COMMAND} -DNM=${CMAKE_NM} -DBINARY=$<TARGET_FILE:dentibot> -P ${CMAKE_CURRENT_SOURCE_DIR}/check_no_sim_code.cmake)
+# The program as its users call it.
+add_test(NAME dentibot_program COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/programs/dentibot_program_test.sh
+  $<TARGET_FILE:dentibot> ${PROJECT_SOURCE_DIR})
 
 # The host tools' libraries: PTM design analyses, experiments.
 if(DENTIBOT_BUILD_TOOLS)
@@ -62,7 +78,7 @@ endif()
 # The product libraries carry no exception machinery and no operator new.
 add_test(NAME product_libraries_have_no_exceptions
   COMMAND ${CMAKE_COMMAND} -DNM=${CMAKE_NM}
-          "-DLIBS=$<TARGET_FILE:dentibot_control>;$<TARGET_FILE:dentibot_hal>;$<TARGET_FILE:dentibot_drivers>;$<TARGET_FILE:dentibot_sim>;$<TARGET_FILE:dentibot_firmware>;$<TARGET_FILE:dentibot_sim_root>;$<TARGET_FILE:dentibot_fsm>"
+          "-DLIBS=$<TARGET_FILE:dentibot_robot_root>;$<TARGET_FILE:dentibot_control>;$<TARGET_FILE:dentibot_hal>;$<TARGET_FILE:dentibot_drivers>;$<TARGET_FILE:dentibot_sim>;$<TARGET_FILE:dentibot_firmware>;$<TARGET_FILE:dentibot_sim_root>;$<TARGET_FILE:dentibot_fsm>"
           -P ${CMAKE_CURRENT_SOURCE_DIR}/check_no_exceptions.cmake)
 
 if(DENTIBOT_BUILD_BENCHMARKS)

@@ -1,0 +1,110 @@
+#include "dentibot/cli/options.h"
+
+#include <cerrno>
+#include <cmath>
+#include <cstdlib>
+#include <iostream>
+#include <sstream>
+
+namespace dentibot::cli {
+
+namespace {
+
+std::string fmt(double v) {
+  std::ostringstream s;
+  s << v;
+  return s.str();
+}
+
+bool decimalFloat(const std::string& t, double& v) {
+  if (t.empty()) return false;
+  // Digits, one point, an exponent: nothing else (no hex floats, no inf/nan).
+  for (char c : t) {
+    if (!((c >= '0' && c <= '9') || c == '.' || c == 'e' || c == 'E' || c == '+' || c == '-')) return false;
+  }
+  char* end = nullptr;
+  errno = 0;
+  v = std::strtod(t.c_str(), &end);
+  return end == t.c_str() + t.size() && errno != ERANGE && std::isfinite(v);
+}
+
+}  // namespace
+
+CLI::Validator Number(double lo, double hi) {
+  return CLI::Validator(
+      [lo, hi](std::string& t) -> std::string {
+        double v = 0;
+        if (!decimalFloat(t, v)) return "\"" + t + "\" is not a decimal number";
+        if (v < lo || v > hi) return t + " is out of range [" + fmt(lo) + ", " + fmt(hi) + "]";
+        return {};
+      },
+      "NUMBER in [" + fmt(lo) + ", " + fmt(hi) + "]");
+}
+
+CLI::Validator Integer(long long lo, long long hi) {
+  return CLI::Validator(
+      [lo, hi](std::string& t) -> std::string {
+        std::size_t i = (!t.empty() && (t[0] == '-' || t[0] == '+')) ? 1 : 0;
+        if (i == t.size()) return "\"" + t + "\" is not an integer";
+        for (std::size_t k = i; k < t.size(); ++k)
+          if (t[k] < '0' || t[k] > '9') return "\"" + t + "\" is not a decimal integer";
+        errno = 0;
+        const long long v = std::strtoll(t.c_str(), nullptr, 10);
+        if (errno == ERANGE || v < lo || v > hi) {
+          return t + " is out of range [" + std::to_string(lo) + ", " + std::to_string(hi) + "]";
+        }
+        // CLI11 converts with base 0: hand it no leading zeros (octal).
+        t = std::to_string(v);
+        return {};
+      },
+      "INTEGER in [" + std::to_string(lo) + ", " + std::to_string(hi) + "]");
+}
+
+CLI::Option* addSeed(CLI::App& app, std::uint32_t& seed) {
+  return app.add_option("--seed", seed, "seed of the plant's errors and noise")
+      ->check(Integer(0, 4294967295LL))
+      ->capture_default_str();
+}
+
+CLI::Option* addDuration(CLI::App& app, double& seconds, double max_s) {
+  return app.add_option("--duration", seconds, "simulated seconds")->check(Number(0.01, max_s))->capture_default_str();
+}
+
+CLI::Option* addInsertionDepth(CLI::App& app, double& depth_m) {
+  return app
+      .add_option_function<double>(
+          "--depth", [&depth_m](double mm) { depth_m = mm * 1e-3; },
+          "insertion depth of the file tip below the canal entrance at the start, mm (negative: above it)")
+      ->check(Number(-5.0, 15.0));
+}
+
+CLI::Option* addInnerRate(CLI::App& app, double& hz) {
+  return app.add_option("--inner-hz", hz, "inner-loop rate, 100 or 1000 Hz")
+      ->check(CLI::IsMember({"100", "1000"}))
+      ->capture_default_str();
+}
+
+CLI::Option* addOnOff(CLI::App& app, const std::string& name, bool& value, const std::string& help) {
+  return app
+      .add_option_function<std::string>(
+          name, [&value](const std::string& v) { value = v == "on"; }, help + (value ? " (default on)" : " (default off)"))
+      ->check(CLI::IsMember({"on", "off"}));
+}
+
+int runProgram(CLI::App& app, int argc, char** argv, const std::function<int()>& body) {
+  try {
+    app.parse(argc, argv);
+  } catch (const CLI::CallForHelp&) {
+    std::cout << app.help();
+    return 0;
+  } catch (const CLI::CallForAllHelp&) {
+    std::cout << app.help("", CLI::AppFormatMode::All);
+    return 0;
+  } catch (const CLI::ParseError& e) {
+    std::cerr << app.get_name() << ": " << e.what() << "\n(" << app.get_name() << " --help lists the options)\n";
+    return 2;
+  }
+  return body();
+}
+
+}  // namespace dentibot::cli

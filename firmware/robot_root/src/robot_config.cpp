@@ -1,0 +1,526 @@
+#include "dentibot/firmware/robot/robot_config.h"
+
+#define TOML_EXCEPTIONS 0
+#include <sys/stat.h>
+
+#include <cmath>
+#include <cstdio>
+#include <cstring>
+#include <toml++/toml.h>
+
+#include "dentibot/control/spatial.h"
+
+namespace dentibot::firmware::robot {
+
+namespace {
+
+std::size_t editDistance(const std::string& a, const std::string& b) {
+  std::vector<std::size_t> prev(b.size() + 1), cur(b.size() + 1);
+  for (std::size_t j = 0; j <= b.size(); ++j) prev[j] = j;
+  for (std::size_t i = 1; i <= a.size(); ++i) {
+    cur[0] = i;
+    for (std::size_t j = 1; j <= b.size(); ++j) {
+      const std::size_t sub = prev[j - 1] + (a[i - 1] == b[j - 1] ? 0 : 1);
+      cur[j] = std::min(std::min(prev[j] + 1, cur[j - 1] + 1), sub);
+    }
+    prev.swap(cur);
+  }
+  return prev[b.size()];
+}
+
+std::string fmt(double v) {
+  char b[32];
+  std::snprintf(b, sizeof b, "%g", v);
+  return b;
+}
+
+const char* typeName(const toml::node& n) {
+  switch (n.type()) {
+    case toml::node_type::string: return "a string";
+    case toml::node_type::integer: return "an integer";
+    case toml::node_type::floating_point: return "a number";
+    case toml::node_type::boolean: return "a boolean";
+    case toml::node_type::array: return "an array";
+    case toml::node_type::table: return "a table";
+    default: return "a date or time";
+  }
+}
+
+// One table of the file: typed reads that record the key as known, and a
+// final check for keys nobody read.
+class Section {
+ public:
+  Section(const toml::table* table, std::string path, ConfigProblems& problems)
+      : t_(table), path_(std::move(path)), p_(problems) {}
+  ~Section() { finish(); }
+  Section(const Section&) = delete;
+  Section(Section&& o) noexcept : t_(o.t_), path_(std::move(o.path_)), p_(o.p_), known_(std::move(o.known_)) {
+    o.t_ = nullptr;
+  }
+
+  bool present() const { return t_ != nullptr; }
+  std::string key(const char* k) const { return path_.empty() ? k : path_ + "." + k; }
+  void problem(const char* k, const std::string& why) { p_.messages.push_back(key(k) + ": " + why); }
+
+  Section child(const char* k, bool required = false) {
+    known_.push_back(k);
+    const toml::node* n = t_ != nullptr ? t_->get(k) : nullptr;
+    if (n == nullptr) {
+      if (required && t_ != nullptr) problem(k, "missing (a table is required)");
+      if (required && t_ == nullptr) problem(k, "missing");
+      return Section(nullptr, key(k), p_);
+    }
+    if (!n->is_table()) {
+      problem(k, std::string("expected a table, got ") + typeName(*n));
+      return Section(nullptr, key(k), p_);
+    }
+    return Section(n->as_table(), key(k), p_);
+  }
+
+  const toml::node* node(const char* k, bool required) {
+    known_.push_back(k);
+    const toml::node* n = t_ != nullptr ? t_->get(k) : nullptr;
+    if (n == nullptr && required) problem(k, "missing");
+    return n;
+  }
+
+  // A number (integer or float) in [lo, hi], times scale into out.
+  bool number(const char* k, double& out, double lo, double hi, bool required = false, double scale = 1.0) {
+    const toml::node* n = node(k, required);
+    if (n == nullptr) return false;
+    double v = 0;
+    if (const auto* i = n->as_integer()) {
+      v = static_cast<double>(i->get());
+    } else if (const auto* f = n->as_floating_point()) {
+      v = f->get();
+    } else {
+      problem(k, std::string("expected a number, got ") + typeName(*n));
+      return false;
+    }
+    if (!std::isfinite(v) || v < lo || v > hi) {
+      problem(k, fmt(v) + " is out of range [" + fmt(lo) + ", " + fmt(hi) + "]");
+      return false;
+    }
+    out = v * scale;
+    return true;
+  }
+
+  bool integer(const char* k, std::int64_t& out, std::int64_t lo, std::int64_t hi, bool required = false) {
+    const toml::node* n = node(k, required);
+    if (n == nullptr) return false;
+    const auto* i = n->as_integer();
+    if (i == nullptr) {
+      problem(k, std::string("expected an integer, got ") + typeName(*n));
+      return false;
+    }
+    if (i->get() < lo || i->get() > hi) {
+      problem(k, std::to_string(i->get()) + " is out of range [" + std::to_string(lo) + ", " + std::to_string(hi) + "]");
+      return false;
+    }
+    out = i->get();
+    return true;
+  }
+
+  template <typename T>
+  bool integerAs(const char* k, T& out, std::int64_t lo, std::int64_t hi, bool required = false) {
+    std::int64_t v = 0;
+    if (!integer(k, v, lo, hi, required)) return false;
+    out = static_cast<T>(v);
+    return true;
+  }
+
+  bool string(const char* k, std::string& out, bool required = false) {
+    const toml::node* n = node(k, required);
+    if (n == nullptr) return false;
+    const auto* s = n->as_string();
+    if (s == nullptr) {
+      problem(k, std::string("expected a string, got ") + typeName(*n));
+      return false;
+    }
+    if (s->get().empty()) {
+      problem(k, "must not be empty");
+      return false;
+    }
+    out = s->get();
+    return true;
+  }
+
+  bool boolean(const char* k, bool& out) {
+    const toml::node* n = node(k, false);
+    if (n == nullptr) return false;
+    const auto* b = n->as_boolean();
+    if (b == nullptr) {
+      problem(k, std::string("expected true or false, got ") + typeName(*n));
+      return false;
+    }
+    out = b->get();
+    return true;
+  }
+
+  bool choice(const char* k, std::string& out, std::initializer_list<const char*> allowed, bool required = false) {
+    std::string v;
+    if (!string(k, v, required)) return false;
+    std::string list;
+    for (const char* a : allowed) {
+      if (v == a) {
+        out = v;
+        return true;
+      }
+      list += list.empty() ? a : std::string(" | ") + a;
+    }
+    problem(k, "\"" + v + "\" is not one of " + list);
+    return false;
+  }
+
+  // An array of exactly n numbers, each in [lo, hi].
+  bool numbers(const char* k, double* out, std::size_t n, double lo, double hi, bool required = false) {
+    const toml::node* node_ = node(k, required);
+    if (node_ == nullptr) return false;
+    const auto* a = node_->as_array();
+    if (a == nullptr || a->size() != n) {
+      problem(k, "expected an array of " + std::to_string(n) + " numbers");
+      return false;
+    }
+    for (std::size_t i = 0; i < n; ++i) {
+      const toml::node& e = *a->get(i);
+      double v = 0;
+      if (const auto* ii = e.as_integer()) {
+        v = static_cast<double>(ii->get());
+      } else if (const auto* f = e.as_floating_point()) {
+        v = f->get();
+      } else {
+        problem(k, "element " + std::to_string(i) + ": expected a number, got " + typeName(e));
+        return false;
+      }
+      if (!std::isfinite(v) || v < lo || v > hi) {
+        problem(k, "element " + std::to_string(i) + ": " + fmt(v) + " is out of range [" + fmt(lo) + ", " + fmt(hi) + "]");
+        return false;
+      }
+      out[i] = v;
+    }
+    return true;
+  }
+
+  const toml::array* array(const char* k, bool required = false) {
+    const toml::node* n = node(k, required);
+    if (n == nullptr) return nullptr;
+    if (!n->is_array()) {
+      problem(k, std::string("expected an array, got ") + typeName(*n));
+      return nullptr;
+    }
+    return n->as_array();
+  }
+
+ private:
+  void finish() {
+    if (t_ == nullptr) return;
+    for (const auto& [name, value] : *t_) {
+      const std::string k(name.str());
+      bool found = false;
+      for (const std::string& kn : known_) found = found || kn == k;
+      if (found) continue;
+      std::string best;
+      std::size_t best_d = 3;
+      for (const std::string& kn : known_) {
+        const std::size_t d = editDistance(k, kn);
+        if (d < best_d) {
+          best_d = d;
+          best = kn;
+        }
+      }
+      p_.messages.push_back(key(k.c_str()) + ": unknown key" + (best.empty() ? "" : " (did you mean " + best + "?)"));
+    }
+    t_ = nullptr;
+  }
+
+  const toml::table* t_;
+  std::string path_;
+  ConfigProblems& p_;
+  std::vector<std::string> known_;
+};
+
+bool copyText(char* dst, std::size_t cap, const std::string& s) {
+  if (s.size() >= cap) return false;
+  std::memcpy(dst, s.c_str(), s.size() + 1);
+  return true;
+}
+
+// [x_mm, y_mm, z_mm, rx_deg, ry_deg, rz_deg], mobile XYZ (SPEC conventions).
+bool pose(Section& s, const char* k, control::Transform& out) {
+  double v[6];
+  if (!s.numbers(k, v, 6, -1000.0, 1000.0)) return false;
+  control::PoseVector p;
+  p.p << v[0] * 1e-3, v[1] * 1e-3, v[2] * 1e-3, control::degToRad(v[3]), control::degToRad(v[4]), control::degToRad(v[5]);
+  out = control::transformFromPose(p);
+  return true;
+}
+
+void parseDevices(Section& root, RobotConfig& c) {
+  Section dev = root.child("devices", true);
+  {
+    Section can = dev.child("can", true);
+    std::string iface;
+    if (can.string("interface", iface, can.present()) && !drivers::setCanInterface(c.can, iface.c_str())) {
+      can.problem("interface", "longer than " + std::to_string(c.can.interface.size() - 1) + " characters");
+    }
+    can.integerAs("bitrate", c.can_bitrate, 10'000, 1'000'000);
+  }
+  {
+    Section ati = dev.child("ati", true);
+    ati.integerAs("base_id", c.ati.base_id, 0, 0x7F, ati.present());
+    ati.integerAs("calibration_index", c.ati.calibration_index, 0, 15);
+    ati.number("handpiece_mass_kg", c.handpiece_mass_kg, 0.01, 5.0);
+  }
+  {
+    Section m = dev.child("meca500", true);
+    m.string("address", c.meca.address, m.present());
+    m.integerAs("port", c.meca.port, 1, 65535);
+    m.number("connect_timeout_s", c.meca.connect_timeout_s, 0.05, 5.0);
+    m.number("velocity_timeout_s", c.meca_driver.velocity_timeout_s, 0.001, 1.0);
+  }
+  {
+    Section p = dev.child("pots", true);
+    std::string device;
+    if (p.string("iio_device", device, p.present()) && !copyText(c.adc.device.data(), c.adc.device.size(), device)) {
+      p.problem("iio_device", "too long");
+    }
+    std::string root_dir;
+    if (p.string("sysfs_root", root_dir) && !drivers::setIioText(c.adc.sysfs_root, root_dir.c_str())) {
+      p.problem("sysfs_root", "too long");
+    }
+    if (p.string("dev_root", root_dir) && !drivers::setIioText(c.adc.dev_root, root_dir.c_str())) {
+      p.problem("dev_root", "too long");
+    }
+    double ch[6];
+    if (p.numbers("channels", ch, 6, 0, 63)) {
+      for (int i = 0; i < 6; ++i) c.adc.channels[static_cast<std::size_t>(i)] = static_cast<int>(ch[i]);
+    }
+    p.boolean("buffered", c.adc.buffered);
+    p.integerAs("min_valid_count", c.pots.min_valid_count, -(1 << 30), 1 << 30);
+    p.integerAs("max_valid_count", c.pots.max_valid_count, -(1 << 30), 1 << 30);
+    if (c.pots.min_valid_count >= c.pots.max_valid_count) {
+      p.problem("max_valid_count", "must be above min_valid_count");
+    }
+    double fixed[6], gain[6];
+    const bool have_fixed = p.numbers("fixed_length_mm", fixed, 6, 1.0, 1000.0, p.present());
+    const bool have_gain = p.numbers("mm_per_volt", gain, 6, 0.001, 1000.0, p.present());
+    if (have_fixed && have_gain) {
+      for (std::size_t i = 0; i < 6; ++i) {
+        c.pots.channel[i].fixed_length_m = fixed[i] * 1e-3;
+        c.pots.channel[i].metres_per_volt = gain[i] * 1e-3;
+      }
+    }
+  }
+  {
+    Section h = dev.child("handpiece", true);
+    h.integerAs("node_id", c.handpiece.node_id, 1, 127, h.present());
+    h.boolean("configure_pdo_mapping", c.handpiece.configure_pdo_mapping);
+    h.number("velocity_units_per_rpm", c.handpiece.velocity_units_per_rpm, 1e-6, 1e6);
+    h.number("rated_torque_mNm", c.handpiece.rated_torque_nm, 0.1, 10000.0, false, 1e-3);
+    h.number("max_speed_rpm", c.handpiece.max_speed_rpm, 1.0, 5000.0);
+    h.integerAs("heartbeat_ms", c.handpiece.heartbeat_ms, 10, 1000);
+    h.integerAs("tpdo_event_ms", c.handpiece.tpdo_event_ms, 1, 100);
+  }
+  {
+    Section f = dev.child("foot_switch", true);
+    std::string path;
+    if (f.string("path", path, f.present()) && !copyText(c.operator_input.path.data(), c.operator_input.path.size(), path)) {
+      f.problem("path", "too long");
+    }
+    const struct {
+      const char* key;
+      hal::OperatorEvent event;
+    } bindings[] = {{"start", hal::OperatorEvent::kStart},         {"apex_reached", hal::OperatorEvent::kApexReached},
+                    {"flush", hal::OperatorEvent::kFlushNeeded},   {"stop", hal::OperatorEvent::kStop},
+                    {"resume", hal::OperatorEvent::kResume},       {"file_change", hal::OperatorEvent::kFileChange},
+                    {"end_treatment", hal::OperatorEvent::kEndTreatment},
+                    {"acknowledge", hal::OperatorEvent::kAcknowledge}};
+    c.operator_input.key_count = 0;
+    for (const auto& b : bindings) {
+      std::string name;
+      if (!f.string(b.key, name, f.present() && b.event == hal::OperatorEvent::kStop)) continue;
+      std::uint16_t code = 0;
+      if (!drivers::parseKeyName(name.c_str(), code)) {
+        f.problem(b.key, "\"" + name + "\" is not a key name (KEY_A, KEY_F1, BTN_0, ...) or code");
+        continue;
+      }
+      for (std::size_t i = 0; i < c.operator_input.key_count; ++i) {
+        if (c.operator_input.keys[i].code == code) f.problem(b.key, "\"" + name + "\" is bound twice");
+      }
+      c.operator_input.keys[c.operator_input.key_count++] = drivers::KeyBinding{code, b.event};
+    }
+    std::string dm;
+    if (f.string("dead_man", dm) && !drivers::parseKeyName(dm.c_str(), c.operator_input.dead_man_code)) {
+      f.problem("dead_man", "\"" + dm + "\" is not a key name or code");
+    }
+  }
+}
+
+void parseController(Section& root, RobotConfig& c) {
+  ControllerConfig& cc = c.controller;
+  {
+    Section g = root.child("geometry");
+    pose(g, "file_in_flange", cc.geometry.T_R_F);
+    pose(g, "sensor_in_flange", cc.geometry.T_R_S);
+    pose(g, "ptm_base_in_flange", cc.geometry.T_R_B);
+    pose(g, "tooth_in_anchor", cc.geometry.T_A_P);
+    g.number("file_working_length_mm", cc.geometry.file_working_length, 1.0, 40.0, false, 1e-3);
+  }
+  {
+    Section g = root.child("gravity");
+    std::string mode;
+    if (g.choice("mode", mode, {"identify", "given"})) c.gravity_identify = mode == "identify";
+    if (!c.gravity_identify) {
+      double mass = 0;
+      if (g.number("mass_kg", mass, 0.01, 5.0, true)) cc.gravity.w_G = control::Vec3(0, 0, -9.80665 * mass);
+      double centroid[3];
+      if (g.numbers("centroid_mm", centroid, 3, -500, 500, true)) {
+        cc.gravity.centroid_S = control::Vec3(centroid[0], centroid[1], centroid[2]) * 1e-3;
+      }
+    }
+  }
+  {
+    Section canal = root.child("canal", true);
+    if (canal.string("file", c.canal_file, canal.present())) {
+      struct stat st {};
+      std::FILE* in = nullptr;
+      if (::stat(c.canal_file.c_str(), &st) != 0 || !S_ISREG(st.st_mode) || st.st_size > 1 << 20 ||
+          (in = std::fopen(c.canal_file.c_str(), "r")) == nullptr) {
+        canal.problem("file", "\"" + c.canal_file + "\" is not a readable regular file of at most 1 MiB");
+      } else {
+        std::string line;
+        bool found = false, bad = false;
+        int ch = 0;
+        while (!found && !bad && (ch = std::fgetc(in)) != EOF) {
+          if (ch != '\n') {
+            line.push_back(static_cast<char>(ch));
+            continue;
+          }
+          const std::size_t b = line.find_first_not_of(" \t\r");
+          if (b != std::string::npos && line[b] != '#') {
+            found = control::parseCanalModel(line.c_str(), c.canal);
+            bad = !found;
+          }
+          line.clear();
+        }
+        if (!found && !bad && line.find_first_not_of(" \t\r") != std::string::npos && line[line.find_first_not_of(" \t\r")] != '#') {
+          found = control::parseCanalModel(line.c_str(), c.canal);
+          bad = !found;
+        }
+        std::fclose(in);
+        if (bad) canal.problem("file", "\"" + c.canal_file + "\": malformed canal model line");
+        else if (!found) canal.problem("file", "\"" + c.canal_file + "\": no canal model in it");
+        else if (!(c.canal.length_mm > 1.0 && c.canal.length_mm < 40.0 && c.canal.apex_radius_mm > 0.0 &&
+                   c.canal.entrance_radius_mm >= c.canal.apex_radius_mm && c.canal.entrance_radius_mm < 5.0)) {
+          canal.problem("file", "\"" + c.canal_file + "\": implausible canal (length 1-40 mm, entrance >= apex radius > 0)");
+        }
+      }
+    }
+  }
+  {
+    Section k = root.child("control");
+    std::string scheme;
+    double kf = 0;
+    if (k.number("k_f_N_per_mm", kf, 0.0, 10.0)) cc.params.k_f_x = cc.params.k_f_y = kf * 1e3;
+    double ka = 0;
+    if (k.number("k_a_lateral", ka, 0.0, 10.0)) cc.params.admittance[0].k_a = cc.params.admittance[1].k_a = ka;
+    k.number("pose_filter_theta", cc.pose_filter.theta, 0.0, 0.999);
+    k.number("max_feed_speed_mm_s", cc.procedure.max_feed_speed, 0.01, 5.0, false, 1e-3);
+    k.number("max_retract_speed_mm_s", cc.procedure.max_retract_speed, 0.01, 20.0, false, 1e-3);
+    k.number("cutting_speed_rpm", cc.procedure.cutting_speed_rpm, 10.0, 1000.0);
+    k.number("reverse_speed_rpm", cc.procedure.reverse_speed_rpm, 10.0, 1000.0);
+    k.number("reverse_torque_mNm", cc.procedure.torque_limit, 0.5, 11.0, false, 1e-3);
+  }
+  {
+    Section l = root.child("limits");
+    l.number("apical_force_N", cc.supervisor.apical_force_limit, 0.1, 3.9);
+    l.number("axial_torque_mNm", cc.supervisor.axial_torque_limit, 0.1, 12.0, false, 1e-3);
+    l.boolean("patient_speed_check", cc.supervisor.check_patient_speed);
+    l.number("patient_speed_mm_s", cc.supervisor.patient_speed_limit, 0.1, 2.5, false, 1e-3);
+    l.number("patient_angular_speed_deg_s", cc.supervisor.patient_angular_speed_limit, 0.1, 1.0, false,
+             control::kPi / 180.0);
+  }
+  {
+    Section r = root.child("rates");
+    std::int64_t hz = 100;
+    if (r.integer("inner_hz", hz, 100, 1000) && hz != 100 && hz != 1000) r.problem("inner_hz", "must be 100 or 1000");
+    c.inner_rate_hz = static_cast<double>(hz);
+    r.integerAs("outer_divider", c.outer_divider, 1, 100);
+  }
+  {
+    Section rt = root.child("rt");
+    rt.boolean("lock_memory", c.rt.lock_memory);
+    std::int64_t kib = 512;
+    if (rt.integer("stack_prefault_kib", kib, 0, 8192)) c.rt.stack_prefault_bytes = static_cast<std::size_t>(kib) * 1024;
+    rt.integerAs("priority", c.rt.priority, 0, 98);
+    rt.integerAs("cpu", c.rt.cpu, -1, 1023);
+    std::string policy;
+    if (rt.choice("on_failure", policy, {"refuse", "degraded"})) {
+      c.rt.on_failure = policy == "refuse" ? RtFailurePolicy::kRefuse : RtFailurePolicy::kDegraded;
+    }
+    rt.integerAs("watchdog_missed_ticks", c.rt.watchdog_missed_ticks, 2, 100);
+    rt.integerAs("watchdog_priority", c.rt.watchdog_priority, 0, 99);
+    if (c.rt.priority > 0 && c.rt.watchdog_priority <= c.rt.priority) {
+      rt.problem("watchdog_priority", "must be above rt.priority (" + std::to_string(c.rt.priority) + ")");
+    }
+  }
+  root.number("bring_up_timeout_s", c.bring_up_timeout_s, 0.5, 5.0);
+}
+
+}  // namespace
+
+bool parseRobotConfig(const std::string& text, const char* source, RobotConfig& c, ConfigProblems& problems) {
+  toml::parse_result parsed = toml::parse(text, std::string_view(source));
+  if (!parsed) {
+    const toml::parse_error& e = parsed.error();
+    problems.messages.push_back(std::string(source) + ":" + std::to_string(e.source().begin.line) + ":" +
+                                std::to_string(e.source().begin.column) + ": " + std::string(e.description()));
+    return false;
+  }
+  const toml::table& table = parsed.table();
+  {
+    Section root(&table, "", problems);
+    parseDevices(root, c);
+    parseController(root, c);
+  }
+  c.controller.gravity.R_R_S_nominal = c.controller.geometry.T_R_S.R;
+  const double period = 1.0 / c.inner_rate_hz;
+  c.controller.params.inner_period = period;
+  c.controller.params.outer_period = period * c.outer_divider;
+  c.controller.supervisor.max_data_age_ns = static_cast<std::int64_t>(std::llround(2 * period * 1e9));
+  c.controller.run_procedure = true;
+  c.controller.canal = nullptr;  // the caller points it at its own copy of `canal`
+  c.meca_driver.monitoring_interval_s = period;
+  c.meca_driver.stale_after_ns = static_cast<hal::TimeNs>(std::llround(3 * period * 1e9));
+  return problems.ok();
+}
+
+bool loadRobotConfig(const char* path, RobotConfig& c, ConfigProblems& problems) {
+  struct stat st {};
+  if (::stat(path, &st) != 0) {
+    problems.messages.push_back(std::string(path) + ": " + std::strerror(errno));
+    return false;
+  }
+  if (!S_ISREG(st.st_mode) || st.st_size > 1 << 20) {
+    problems.messages.push_back(std::string(path) + ": not a regular file of at most 1 MiB");
+    return false;
+  }
+  std::FILE* in = std::fopen(path, "r");
+  if (in == nullptr) {
+    problems.messages.push_back(std::string(path) + ": " + std::strerror(errno));
+    return false;
+  }
+  std::string text;
+  char buf[4096];
+  std::size_t n = 0;
+  while ((n = std::fread(buf, 1, sizeof buf, in)) > 0) text.append(buf, n);
+  const bool read_error = std::ferror(in) != 0;
+  std::fclose(in);
+  if (read_error) {
+    problems.messages.push_back(std::string(path) + ": read error");
+    return false;
+  }
+  return parseRobotConfig(text, path, c, problems);
+}
+
+}  // namespace dentibot::firmware::robot

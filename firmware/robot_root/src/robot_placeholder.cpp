@@ -1,1 +1,0 @@
-namespace dentibot::firmware::robot {}

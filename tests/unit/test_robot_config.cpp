@@ -1,0 +1,147 @@
+// The robot's configuration: the documented examples parse, and every kind
+// of mistake is named with its key and reason (unknown key with a
+// suggestion, wrong type, out of range with the range, missing required
+// device), all in one report.
+#include <gtest/gtest.h>
+
+#include <unistd.h>
+
+#include <fstream>
+#include <string>
+
+#include "dentibot/firmware/robot/robot_config.h"
+
+using dentibot::firmware::robot::ConfigProblems;
+using dentibot::firmware::robot::RobotConfig;
+using dentibot::firmware::robot::parseRobotConfig;
+
+namespace {
+
+std::string readFile(const std::string& p) {
+  std::ifstream in(p);
+  return std::string((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
+}
+
+std::string sourceDir() { return DENTIBOT_SOURCE_DIR; }
+
+bool has(const ConfigProblems& p, const std::string& text) {
+  for (const auto& m : p.messages)
+    if (m.find(text) != std::string::npos) return true;
+  return false;
+}
+
+std::string all(const ConfigProblems& p) {
+  std::string s;
+  for (const auto& m : p.messages) s += m + "\n";
+  return s;
+}
+
+// The bench example with one line replaced.
+std::string benchWith(const std::string& from, const std::string& to) {
+  std::string s = readFile(sourceDir() + "/config/bench.toml");
+  const std::size_t i = s.find(from);
+  EXPECT_NE(i, std::string::npos) << from;
+  if (i != std::string::npos) s.replace(i, from.size(), to);
+  return s;
+}
+
+struct InSourceDir {  // the canal file path in the examples is relative to the source tree
+  std::string old;
+  InSourceDir() {
+    char buf[4096];
+    old = getcwd(buf, sizeof buf) != nullptr ? buf : ".";
+    EXPECT_EQ(chdir(sourceDir().c_str()), 0);
+  }
+  ~InSourceDir() { EXPECT_EQ(chdir(old.c_str()), 0); }
+};
+
+}  // namespace
+
+TEST(RobotConfig, TheDocumentedExamplesParse) {
+  InSourceDir here;
+  for (const char* f : {"config/bench.toml", "config/plant.toml", "config/absent.toml"}) {
+    RobotConfig c;
+    ConfigProblems p;
+    EXPECT_TRUE(dentibot::firmware::robot::loadRobotConfig(f, c, p)) << f << ":\n" << all(p);
+  }
+  RobotConfig c;
+  ConfigProblems p;
+  ASSERT_TRUE(dentibot::firmware::robot::loadRobotConfig("config/bench.toml", c, p));
+  EXPECT_STREQ(c.can.interface.data(), "can0");
+  EXPECT_EQ(c.ati.base_id, 0x20);
+  EXPECT_EQ(c.meca.address, "192.168.0.100");
+  EXPECT_EQ(c.handpiece.node_id, 1);
+  EXPECT_NEAR(c.handpiece.rated_torque_nm, 0.05, 1e-12);
+  EXPECT_NEAR(c.pots.channel[0].fixed_length_m, 0.04572, 1e-12);
+  EXPECT_NEAR(c.pots.channel[5].metres_per_volt, 0.01151515, 1e-12);
+  EXPECT_STREQ(c.canal.name, "A1");
+  EXPECT_NEAR(c.controller.params.inner_period, 0.01, 1e-15);
+  EXPECT_NEAR(c.controller.params.outer_period, 0.05, 1e-15);
+  EXPECT_EQ(c.controller.supervisor.max_data_age_ns, 20'000'000);
+  EXPECT_EQ(c.rt.priority, 80);
+  EXPECT_EQ(c.operator_input.key_count, 8U);
+}
+
+TEST(RobotConfig, AMisspeltKeyAndAValueOutOfRangeAreBothNamed) {
+  InSourceDir here;
+  std::string text = benchWith("interface = \"can0\"", "interfce = \"can0\"");
+  const std::size_t i = text.find("priority = 80");
+  text.replace(i, 13, "priority = 120");
+  RobotConfig c;
+  ConfigProblems p;
+  EXPECT_FALSE(parseRobotConfig(text, "bench.toml", c, p));
+  EXPECT_TRUE(has(p, "devices.can.interfce: unknown key (did you mean interface?)")) << all(p);
+  EXPECT_TRUE(has(p, "devices.can.interface: missing")) << all(p);
+  EXPECT_TRUE(has(p, "rt.priority: 120 is out of range [0, 98]")) << all(p);
+}
+
+TEST(RobotConfig, EveryKindOfMistakeIsNamed) {
+  InSourceDir here;
+  struct Case {
+    const char* from;
+    const char* to;
+    const char* expect;
+  } cases[] = {
+      {"base_id = 0x20", "base_id = \"0x20\"", "devices.ati.base_id: expected an integer, got a string"},
+      {"base_id = 0x20", "base_id = 0x80", "devices.ati.base_id: 128 is out of range [0, 127]"},
+      {"port = 10000", "port = 1.5", "devices.meca500.port: expected an integer, got a number"},
+      {"inner_hz = 100", "inner_hz = 500", "rates.inner_hz: must be 100 or 1000"},
+      {"apical_force_N = 3.9", "apical_force_N = 4.5", "limits.apical_force_N: 4.5 is out of range [0.1, 3.9]"},
+      {"mode = \"identify\"", "mode = \"guess\"", "gravity.mode: \"guess\" is not one of identify | given"},
+      {"stop = \"KEY_S\"", "stop = \"KEY_NOPE\"", "devices.foot_switch.stop: \"KEY_NOPE\" is not a key name"},
+      {"resume = \"KEY_R\"", "resume = \"KEY_S\"", "devices.foot_switch.resume: \"KEY_S\" is bound twice"},
+      {"channels = [0, 1, 2, 3, 4, 5]", "channels = [0, 1, 2]", "devices.pots.channels: expected an array of 6 numbers"},
+      {"file = \"config/canals/A1.canal\"", "file = \"/dev/zero\"",
+       "canal.file: \"/dev/zero\" is not a readable regular file of at most 1 MiB"},
+      {"watchdog_priority = 90", "watchdog_priority = 70", "rt.watchdog_priority: must be above rt.priority (80)"},
+      {"[devices.handpiece]", "[devices.handpeice]", "devices.handpeice: unknown key (did you mean handpiece?)"},
+      {"lock_memory = true", "lock_memory = 1", "rt.lock_memory: expected true or false, got an integer"},
+      {"apical_force_N = 3.9", "apical_force_N = nan", "limits.apical_force_N: nan is out of range"},
+  };
+  for (const Case& k : cases) {
+    RobotConfig c;
+    ConfigProblems p;
+    EXPECT_FALSE(parseRobotConfig(benchWith(k.from, k.to), "bench.toml", c, p)) << k.to;
+    EXPECT_TRUE(has(p, k.expect)) << k.to << " gave:\n" << all(p);
+  }
+  // Not TOML at all: the parser's own message with line and column.
+  RobotConfig c;
+  ConfigProblems p;
+  EXPECT_FALSE(parseRobotConfig("[devices\ninterface = 1", "broken.toml", c, p));
+  ASSERT_EQ(p.messages.size(), 1U);
+  EXPECT_EQ(p.messages[0].rfind("broken.toml:1:", 0), 0U) << p.messages[0];
+  // A missing device table.
+  ConfigProblems q;
+  EXPECT_FALSE(parseRobotConfig("[canal]\nfile = \"config/canals/A1.canal\"\n", "empty.toml", c, q));
+  EXPECT_TRUE(has(q, "devices: missing")) << all(q);
+}
+
+TEST(RobotConfig, AFileThatIsNotARegularFileIsRefused) {
+  RobotConfig c;
+  ConfigProblems p;
+  EXPECT_FALSE(dentibot::firmware::robot::loadRobotConfig("/dev/zero", c, p));
+  EXPECT_TRUE(has(p, "/dev/zero: not a regular file")) << all(p);
+  ConfigProblems q;
+  EXPECT_FALSE(dentibot::firmware::robot::loadRobotConfig("/nonexistent.toml", c, q));
+  EXPECT_TRUE(has(q, "/nonexistent.toml: No such file or directory")) << all(q);
+}
