@@ -14,6 +14,7 @@ add_library(dentibot_firmware STATIC
   src/controller_app.cpp
   src/monotonic_clock.cpp
   src/gravity_identification.cpp
+  src/canal_file.cpp
 )
 add_library(dentibot::firmware ALIAS dentibot_firmware)
 target_include_directories(dentibot_firmware PUBLIC include)

@@ -51,6 +51,8 @@ add_test(NAME robot_binary_has_no_sim_code
 # The program as its users call it.
 add_test(NAME dentibot_program COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/programs/dentibot_program_test.sh
   $<TARGET_FILE:dentibot> ${PROJECT_SOURCE_DIR})
+add_test(NAME dentibot_sim_program COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/programs/dentibot_sim_program_test.sh
+  $<TARGET_FILE:dentibot> ${PROJECT_SOURCE_DIR})
 
 # The host tools' libraries: PTM design analyses, experiments.
 if(DENTIBOT_BUILD_TOOLS)

@@ -10,7 +10,7 @@ target_link_libraries(dentibot_ptm_analysis PUBLIC dentibot::control ccd::ccd)
 dentibot_host_target(dentibot_ptm_analysis)
 
 add_executable(dentibot-ptm-analysis ptm-analysis/main.cpp)
-target_link_libraries(dentibot-ptm-analysis PRIVATE dentibot_ptm_analysis dentibot_report_output)
+target_link_libraries(dentibot-ptm-analysis PRIVATE dentibot_ptm_analysis dentibot_report_output dentibot_cli)
 dentibot_host_target(dentibot-ptm-analysis)
 install(TARGETS dentibot-ptm-analysis RUNTIME DESTINATION bin)
 
@@ -19,7 +19,7 @@ add_executable(dentibot-calc
   dentibot-calc/main.cpp
   dentibot-calc/ptm_nominal_report.cpp
 )
-target_link_libraries(dentibot-calc PRIVATE dentibot::control dentibot_ptm_analysis)
+target_link_libraries(dentibot-calc PRIVATE dentibot::control dentibot_ptm_analysis dentibot_cli)
 dentibot_host_target(dentibot-calc)
 install(TARGETS dentibot-calc RUNTIME DESTINATION bin)
 
@@ -37,6 +37,7 @@ if(CMAKE_CXX_COMPILER_ID STREQUAL "GNU" AND CMAKE_CXX_COMPILER_VERSION VERSION_L
 endif()
 
 add_executable(dentibot-experiments experiments/main.cpp)
-target_link_libraries(dentibot-experiments PRIVATE dentibot_experiments dentibot_report_output)
+target_link_libraries(dentibot-experiments PRIVATE dentibot_experiments dentibot_report_output dentibot_cli)
 dentibot_host_target(dentibot-experiments)
 install(TARGETS dentibot-experiments RUNTIME DESTINATION bin)
+

@@ -81,6 +81,8 @@ bool parseCanalModel(const char* line, CanalModel& out) {
     if (end == p || !std::isfinite(x)) return false;
     p = end;
   }
+  while (*p == ' ' || *p == '\t' || *p == '\r' || *p == '\n') ++p;
+  if (*p != '\0' && *p != '#') return false;  // more than the 17 numbers
   std::memcpy(m.name, name, sizeof m.name);
   m.length_mm = v[0];
   m.entrance_radius_mm = v[1];

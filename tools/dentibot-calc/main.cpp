@@ -10,57 +10,12 @@
 
 #include "dentibot/control/meca500_kinematics.h"
 #include "dentibot/control/ptm.h"
+#include "dentibot/cli/options.h"
 #include "ptm_nominal_report.h"
 
 using namespace dentibot::control;
 
 namespace {
-
-const char* kUsage = R"(usage: dentibot-calc COMMAND [ARGS]
-
-Commands (angles in degrees, lengths in millimetres):
-  fk q1 q2 q3 q4 q5 q6
-      Meca500 (nominal R3 geometry) flange pose in the base frame: position
-      (mm), orientation as mobile XYZ Euler angles (deg, R = Rx Ry Rz, as the
-      robot reports) and the 4x4 matrix T_G_R (translation in mm).
-  jacobian q1 q2 q3 q4 q5 q6
-      Geometric Jacobian of the flange origin in the base frame. Rows vx vy vz
-      (mm/s per deg/s) then wx wy wz (deg/s per deg/s); columns joints 1..6.
-  ptm-ik x y z roll pitch yaw
-      The six PTM string lengths (mm) for the pose of the anchor frame {A} in
-      the PTM base {B}: position (mm), roll/pitch/yaw = phi/psi/theta (deg,
-      R = Rx Ry Rz); stroke use against the nominal lengths.
-  ptm-fk l1 l2 l3 l4 l5 l6 [--guess x y z roll pitch yaw]
-      Pose of {A} in {B} from six string lengths by Newton-Raphson, started at
-      the guess (default: the nominal pose). Prints pose, solver status,
-      iterations and residual. Exit status 3 when the solver did not converge.
-  ptm-nominal [--seed N]
-      The PTM nominal pose and the numbers that justify it (stroke use,
-      conditioning, clearance, Newton from 20 mm) over the S1 workspace.
-  --help
-      This text.
-
-Exit status: 0 ok, 2 bad input, 3 solver did not converge.
-)";
-
-[[noreturn]] void fail(const std::string& msg) {
-  std::cerr << "dentibot-calc: " << msg << "\n(see dentibot-calc --help)\n";
-  std::exit(2);
-}
-
-double parseNumber(const std::string& s, const char* what) {
-  char* end = nullptr;
-  const double v = std::strtod(s.c_str(), &end);
-  if (s.empty() || end == nullptr || *end != '\0' || !std::isfinite(v)) fail(std::string("bad ") + what + " '" + s + "'");
-  return v;
-}
-
-std::vector<double> parseN(const std::vector<std::string>& args, std::size_t first, std::size_t n, const char* what) {
-  if (args.size() < first + n) fail(std::string("expected ") + std::to_string(n) + " " + what);
-  std::vector<double> v;
-  for (std::size_t i = 0; i < n; ++i) v.push_back(parseNumber(args[first + i], what));
-  return v;
-}
 
 JointVector jointsDeg(const std::vector<double>& v) {
   JointVector q;
@@ -94,9 +49,8 @@ PtmSolver nominalSolver() {
   return PtmSolver(g, PtmSolver::strokeAt(g, ptmNominalPose(), 0.019), PtmSolverConfig{});
 }
 
-int cmdFk(const std::vector<std::string>& a) {
-  if (a.size() != 7) fail("fk takes 6 joint angles");
-  const JointVector q = jointsDeg(parseN(a, 1, 6, "joint angle"));
+int cmdFk(const std::vector<double>& v) {
+  const JointVector q = jointsDeg(v);
   const ArmModel arm = meca500R3Nominal();
   if (!withinJointLimits(arm, q)) std::cerr << "warning: outside the Meca500 R3 joint ranges\n";
   const Transform T = forwardKinematics(arm, q);
@@ -109,9 +63,8 @@ int cmdFk(const std::vector<std::string>& a) {
   return 0;
 }
 
-int cmdJacobian(const std::vector<std::string>& a) {
-  if (a.size() != 7) fail("jacobian takes 6 joint angles");
-  const JointVector q = jointsDeg(parseN(a, 1, 6, "joint angle"));
+int cmdJacobian(const std::vector<double>& v) {
+  const JointVector q = jointsDeg(v);
   const ArmJacobian J = flangeJacobian(meca500R3Nominal(), q);
   // Linear rows: m/s per rad/s -> mm/s per deg/s; angular rows are unit-free.
   const double lin = 1e3 * kPi / 180.0;
@@ -125,9 +78,8 @@ int cmdJacobian(const std::vector<std::string>& a) {
   return 0;
 }
 
-int cmdPtmIk(const std::vector<std::string>& a) {
-  if (a.size() != 7) fail("ptm-ik takes x y z roll pitch yaw");
-  const PoseVector p = poseFromMmDeg(parseN(a, 1, 6, "pose value"));
+int cmdPtmIk(const std::vector<double>& v) {
+  const PoseVector p = poseFromMmDeg(v);
   const PtmSolver s = nominalSolver();
   const StringLengths l = s.inverseKinematics(p);
   std::cout << std::fixed << std::setprecision(4) << "lengths_mm";
@@ -138,16 +90,11 @@ int cmdPtmIk(const std::vector<std::string>& a) {
   return 0;
 }
 
-int cmdPtmFk(const std::vector<std::string>& a) {
-  if (a.size() != 7 && a.size() != 14) fail("ptm-fk takes 6 lengths and optionally --guess with 6 values");
-  const std::vector<double> lv = parseN(a, 1, 6, "length");
+int cmdPtmFk(const std::vector<double>& lv, const std::vector<double>& guess_v) {
   StringLengths l;
   for (int i = 0; i < 6; ++i) l[i] = lv[static_cast<std::size_t>(i)] * 1e-3;
   PoseVector guess = poseFromTransform(ptmNominalPose());
-  if (a.size() == 14) {
-    if (a[7] != "--guess") fail("unknown option '" + a[7] + "'");
-    guess = poseFromMmDeg(parseN(a, 8, 6, "guess value"));
-  }
+  if (!guess_v.empty()) guess = poseFromMmDeg(guess_v);
   const PtmSolution sol = nominalSolver().forwardKinematics(l, guess);
   std::cout << std::fixed << std::setprecision(6);
   printPose(sol.pose);
@@ -161,13 +108,7 @@ int cmdPtmFk(const std::vector<std::string>& a) {
   return 0;
 }
 
-int cmdPtmNominal(const std::vector<std::string>& a) {
-  std::uint32_t seed = 1;
-  if (a.size() == 3 && a[1] == "--seed") {
-    seed = static_cast<std::uint32_t>(parseNumber(a[2], "seed"));
-  } else if (a.size() != 1) {
-    fail("ptm-nominal takes only --seed N");
-  }
+int cmdPtmNominal(std::uint32_t seed) {
   const Transform N = ptmNominalPose();
   dentibot::tools::printPtmNominalReport(std::cout, N, dentibot::tools::evaluatePtmNominal(N, seed));
   // The simplest alternative: the same position with only the 180 deg turn.
@@ -180,17 +121,32 @@ int cmdPtmNominal(const std::vector<std::string>& a) {
 }  // namespace
 
 int main(int argc, char** argv) {
-  std::vector<std::string> a(argv + 1, argv + argc);
-  if (a.empty()) fail("no command");
-  const std::string& c = a[0];
-  if (c == "--help" || c == "-h" || c == "help") {
-    std::cout << kUsage;
-    return 0;
-  }
-  if (c == "fk") return cmdFk(a);
-  if (c == "jacobian") return cmdJacobian(a);
-  if (c == "ptm-ik") return cmdPtmIk(a);
-  if (c == "ptm-fk") return cmdPtmFk(a);
-  if (c == "ptm-nominal") return cmdPtmNominal(a);
-  fail("unknown command '" + c + "'");
+  CLI::App app{"dentibot-calc: the bench calculator, with the controller's own kinematics (angles in degrees, lengths in mm)",
+               "dentibot-calc"};
+  app.require_subcommand(1);
+  app.footer("Exit status: 0 ok, 2 bad input, 3 the PTM solver did not converge.");
+  const CLI::Validator number = dentibot::cli::Number(-1e6, 1e6);
+  std::vector<double> q, pose, lengths, guess;
+  std::uint32_t seed = 1;
+  CLI::App* fk = app.add_subcommand("fk", "Meca500 (nominal R3) flange pose in the base frame: position (mm), mobile XYZ "
+                                          "Euler angles (deg, R = Rx Ry Rz, as the robot reports), the 4x4 T_G_R (mm)");
+  fk->add_option("Q", q, "six joint angles, deg")->expected(6)->required()->check(number);
+  CLI::App* jac = app.add_subcommand("jacobian", "geometric Jacobian of the flange origin in the base frame: rows vx vy vz "
+                                                 "(mm/s per deg/s) then wx wy wz (deg/s per deg/s), columns joints 1..6");
+  jac->add_option("Q", q, "six joint angles, deg")->expected(6)->required()->check(number);
+  CLI::App* ik = app.add_subcommand("ptm-ik", "the six PTM string lengths (mm) for the pose of {A} in {B}, and the stroke use");
+  ik->add_option("POSE", pose, "x y z (mm) roll pitch yaw (deg, R = Rx Ry Rz)")->expected(6)->required()->check(number);
+  CLI::App* pfk = app.add_subcommand("ptm-fk", "pose of {A} in {B} from six string lengths by Newton-Raphson: pose, status, "
+                                               "iterations, residual");
+  pfk->add_option("L", lengths, "six string lengths, mm")->expected(6)->required()->check(number);
+  pfk->add_option("--guess", guess, "start pose x y z roll pitch yaw (default: the nominal pose)")->expected(6)->check(number);
+  CLI::App* nominal = app.add_subcommand("ptm-nominal", "the PTM nominal pose and the numbers that justify it over S1");
+  dentibot::cli::addSeed(*nominal, seed);
+  return dentibot::cli::runProgram(app, argc, argv, [&]() -> int {
+    if (*fk) return cmdFk(q);
+    if (*jac) return cmdJacobian(q);
+    if (*ik) return cmdPtmIk(pose);
+    if (*pfk) return cmdPtmFk(lengths, guess);
+    return cmdPtmNominal(seed);
+  });
 }

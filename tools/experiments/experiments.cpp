@@ -1,6 +1,9 @@
 #include "experiments.h"
 
+#include <cerrno>
 #include <cmath>
+#include <cstring>
+#include <stdexcept>
 #include <cstdio>
 #include <iomanip>
 #include <algorithm>
@@ -34,6 +37,22 @@ std::string tracePath(const std::string& dir, const std::string& label) {
   return dir.empty() ? std::string() : dir + "/" + label + ".csv";
 }
 
+// Trace files: a file that cannot be opened or written whole ends the
+// experiment (the caller reports it), never a silently short trace.
+std::FILE* openTrace(const std::string& path) {
+  std::FILE* f = std::fopen(path.c_str(), "w");
+  if (f == nullptr) throw std::runtime_error(path + ": " + std::strerror(errno));
+  return f;
+}
+
+void closeTrace(std::FILE* f, const std::string& path) {
+  if (f == nullptr) return;
+  const bool write_error = std::ferror(f) != 0;
+  const int err = errno;
+  const bool closed = std::fclose(f) == 0;
+  if (write_error || !closed) throw std::runtime_error(path + ": " + std::strerror(write_error ? err : errno));
+}
+
 }  // namespace
 
 ClosedLoopRun runClosedLoop(const std::string& label, const firmware::SimRunConfig& config,
@@ -43,14 +62,14 @@ ClosedLoopRun runClosedLoop(const std::string& label, const firmware::SimRunConf
   run.config = config;
   std::FILE* trace = nullptr;
   if (!trace_path.empty()) {
-    trace = std::fopen(trace_path.c_str(), "w");
-    if (trace != nullptr) run.trace_path = trace_path;
+    trace = openTrace(trace_path);
+    run.trace_path = trace_path;
   }
   run.config.trace_csv = trace;
   run.config.progress = nullptr;
   run.result = firmware::runSimulation(run.config);
   run.config.trace_csv = nullptr;
-  if (trace != nullptr) std::fclose(trace);
+  closeTrace(trace, trace_path);
   return run;
 }
 
@@ -509,8 +528,8 @@ std::vector<PtmAccuracyRow> runPtmAccuracy(const PtmAccuracyOptions& o, const Pr
     std::FILE* trace = nullptr;
     if (!o.trace_dir.empty()) {
       row.trace_path = o.trace_dir + "/ptm_" + m.name + ".csv";
-      trace = std::fopen(row.trace_path.c_str(), "w");
-      if (trace != nullptr) std::fprintf(trace, "t_s,x_mm,y_mm,z_mm,e_x_mm,e_y_mm,e_z_mm,e_pos_mm,e_ori_deg,status\n");
+      trace = openTrace(row.trace_path);
+      std::fprintf(trace, "t_s,x_mm,y_mm,z_mm,e_x_mm,e_y_mm,e_z_mm,e_pos_mm,e_ori_deg,status\n");
     }
     PoseVector guess = poseFromTransform(N);
     const long n = std::lround(m.duration * o.rate_hz);
@@ -546,7 +565,7 @@ std::vector<PtmAccuracyRow> runPtmAccuracy(const PtmAccuracyOptions& o, const Pr
                      e.y() * 1e3, e.z() * 1e3, e.norm() * 1e3, radToDeg(e_ori), toString(sol.status));
       }
     }
-    if (trace != nullptr) std::fclose(trace);
+    closeTrace(trace, row.trace_path);
     const double ok = static_cast<double>(row.samples - row.failures);
     if (ok > 0) {
       for (double& v : row.mean_abs_error_mm) v /= ok;

@@ -10,6 +10,7 @@
 #include <vector>
 
 #include "experiments.h"
+#include "dentibot/cli/options.h"
 #include "report_output.h"
 
 using namespace dentibot;
@@ -17,9 +18,7 @@ using namespace dentibot::experiments;
 
 namespace {
 
-const char* kUsage = R"(usage: dentibot-experiments COMMAND --out DIR [options]
-
-Commands:
+const char* kCommands = R"(Commands:
   alignment     SPEC 11.3: schemes a, b, c x patient speeds 1.5, 2.0, 2.5 mm/s on the
                 slanted circle, the file sitting in the canal; alignment.csv (one row
                 per scheme and speed: RMS error per axis, mean |wrench| per axis),
@@ -37,21 +36,7 @@ Commands:
   faults        a seeded campaign of --count faults injected at the device seams; faults.csv
                 (one row per fault), faults.md (per class)
   all           alignment, params, ptm-accuracy and preclinical into DIR
-
-Options:
-  --out DIR          output folder (created)
-  --seed N           seed of the plant's errors and noise (default 1)
-  --sensors MODE     realistic (default) | ideal
-  --duration S       alignment: simulated seconds per run (default 60)
-  --canal MODEL      alignment: the canal (default B3)
-  --depth MM         alignment: insertion depth of the file (default 6)
-  --kf N_PER_MM      alignment: flexibility gain (default 0.8, as published);
-                     preclinical: (default 0: the published gain is unstable in the canal)
-  --pose-filter T    alignment: patient-pose filter theta in [0, 1) (default 0.9; off: raw PTM pose)
-  --count N          faults: how many (default 1000)
-  --no-plots         skip gnuplot
-  --help
-)";
+Exit status: 0 done, 2 bad usage, 3 an output could not be written.)";
 
 struct Options {
   std::string cmd, out;
@@ -68,79 +53,18 @@ struct Options {
   std::exit(2);
 }
 
-double number(const std::string& flag, const char* v) {
-  char* end = nullptr;
-  const double x = std::strtod(v, &end);
-  if (end == v || *end != '\0') fail("bad number for " + flag + ": " + v);
-  return x;
-}
-
-Options parse(int argc, char** argv) {
-  Options o;
-  if (argc < 2) fail("missing command");
-  o.cmd = argv[1];
-  if (o.cmd == "--help" || o.cmd == "-h") {
-    std::cout << kUsage;
-    std::exit(0);
-  }
-  for (int i = 2; i < argc; ++i) {
-    const std::string a = argv[i];
-    if (a == "--help") {
-      std::cout << kUsage;
-      std::exit(0);
-    }
-    if (a == "--no-plots") {
-      o.plots = false;
-      continue;
-    }
-    if (i + 1 >= argc) fail("missing value for " + a);
-    const char* v = argv[++i];
-    if (a == "--out") {
-      o.out = v;
-    } else if (a == "--seed") {
-      o.seed = static_cast<std::uint32_t>(number(a, v));
-    } else if (a == "--sensors") {
-      const std::string s = v;
-      if (s == "ideal") {
-        o.sensors = firmware::SensorRealism::kIdeal;
-      } else if (s != "realistic") {
-        fail("sensors must be ideal or realistic");
-      }
-    } else if (a == "--duration") {
-      o.duration = number(a, v);
-      if (!(o.duration > 0)) fail("duration must be positive");
-    } else if (a == "--depth") {
-      o.depth_mm = number(a, v);
-      if (!(o.depth_mm > 0 && o.depth_mm <= 15)) fail("depth must be in (0, 15] mm");
-    } else if (a == "--kf") {
-      o.kf_N_mm = number(a, v);
-      if (!(o.kf_N_mm >= 0 && o.kf_N_mm <= 10)) fail("kf must be in [0, 10] N/mm");
-    } else if (a == "--pose-filter") {
-      o.pose_filter = std::string(v) == "off" ? 0.0 : number(a, v);
-      if (!(o.pose_filter >= 0 && o.pose_filter < 1)) fail("pose-filter must be off or in [0, 1)");
-    } else if (a == "--count") {
-      o.count = static_cast<int>(number(a, v));
-      if (o.count < 1) fail("count must be positive");
-    } else if (a == "--canal") {
-      if ((o.canal = sim::findCanalModel(v)) == nullptr) fail(std::string("unknown canal model ") + v);
-    } else {
-      fail("unknown option " + a);
-    }
-  }
-  if (o.out.empty()) fail("--out DIR is required");
-  if (o.cmd != "alignment" && o.cmd != "params" && o.cmd != "ptm-accuracy" && o.cmd != "preclinical" &&
-      o.cmd != "faults" && o.cmd != "all") {
-    fail("unknown command " + o.cmd);
-  }
-  return o;
+[[noreturn]] void failOutput(const std::string& m) {
+  std::cerr << "dentibot-experiments: cannot write: " << m << "\n";
+  std::exit(3);
 }
 
 void writeFile(const Options& o, const std::string& name, const std::string& text) {
-  if (!dentibot::tools::writeTextFile(o.out + "/" + name, text)) fail("cannot write " + o.out + "/" + name);
+  std::string why;
+  if (!dentibot::tools::writeTextFile(o.out + "/" + name, text, why)) failOutput(why);
 }
 
 void gnuplot(const Options& o, const std::string& script_name, const std::string& script) {
-  if (!dentibot::tools::writeGnuplotScript(o.out, script_name, script, o.plots)) fail("cannot write " + script_name);
+  if (!dentibot::tools::writeGnuplotScript(o.out, script_name, script, o.plots)) failOutput(o.out + "/" + script_name);
 }
 
 Progress printer() {
@@ -351,14 +275,48 @@ void faults(const Options& o) {
 }  // namespace
 
 int main(int argc, char** argv) {
-  const Options o = parse(argc, argv);
-  const std::string mk = "mkdir -p '" + o.out + "/traces'";
-  if (std::system(mk.c_str()) != 0) fail("cannot create " + o.out);
-  if (o.cmd == "alignment" || o.cmd == "all") alignment(o);
-  if (o.cmd == "params" || o.cmd == "all") params(o);
-  if (o.cmd == "ptm-accuracy" || o.cmd == "all") ptmAccuracy(o);
-  if (o.cmd == "preclinical" || o.cmd == "all") preclinical(o);
-  if (o.cmd == "faults") faults(o);
-  std::cout << "wrote " << o.out << "\n";
-  return 0;
+  Options o;
+  CLI::App app{"dentibot-experiments: the evaluation protocols of SPEC 11 in simulation (CSV, Markdown, PNG)",
+               "dentibot-experiments"};
+  app.add_option("COMMAND", o.cmd, "alignment | params | ptm-accuracy | preclinical | faults | all")
+      ->required()
+      ->check(CLI::IsMember({"alignment", "params", "ptm-accuracy", "preclinical", "faults", "all"}));
+  app.add_option("--out", o.out, "output folder (created)")->required();
+  dentibot::cli::addSeed(app, o.seed);
+  bool ideal = false;
+  dentibot::cli::addSensors(app, ideal);
+  dentibot::cli::addDuration(app, o.duration, 3600.0)->description("alignment: simulated seconds per run");
+  std::string canal;
+  app.add_option("--canal", canal, "alignment: the canal (default B3)");
+  double depth_m = 6e-3;
+  dentibot::cli::addInsertionDepth(app, depth_m)->description("alignment: insertion depth of the file, mm (default 6)");
+  dentibot::cli::addFlexibilityGain(app, o.kf_N_mm)
+      ->description("alignment: flexibility gain, N/mm (default 0.8, as published); preclinical: default 0");
+  dentibot::cli::addPoseFilter(app, o.pose_filter);
+  app.add_option("--count", o.count, "faults: how many")->check(dentibot::cli::Integer(1, 1000000))->capture_default_str();
+  bool no_plots = false;
+  app.add_flag("--no-plots", no_plots, "skip gnuplot");
+  app.footer(kCommands);
+  return dentibot::cli::runProgram(app, argc, argv, [&]() -> int {
+    o.sensors = ideal ? firmware::SensorRealism::kIdeal : firmware::SensorRealism::kRealistic;
+    o.plots = !no_plots;
+    o.depth_mm = depth_m * 1e3;
+    if ((o.cmd == "alignment" || o.cmd == "all") && !(o.depth_mm > 0)) fail("--depth: the alignment runs need the file in the canal (> 0 mm)");
+    if (!canal.empty() && (o.canal = sim::findCanalModel(canal.c_str())) == nullptr) {
+      fail("--canal: unknown canal model \"" + canal + "\"");
+    }
+    std::string why;
+    if (!dentibot::tools::makeDirectories(o.out + "/traces", why)) failOutput(why);
+    try {
+      if (o.cmd == "alignment" || o.cmd == "all") alignment(o);
+      if (o.cmd == "params" || o.cmd == "all") params(o);
+      if (o.cmd == "ptm-accuracy" || o.cmd == "all") ptmAccuracy(o);
+      if (o.cmd == "preclinical" || o.cmd == "all") preclinical(o);
+      if (o.cmd == "faults") faults(o);
+    } catch (const std::runtime_error& e) {
+      failOutput(e.what());
+    }
+    std::cout << "wrote " << o.out << "\n";
+    return 0;
+  });
 }

@@ -15,6 +15,7 @@
 
 #include "dentibot/control/ptm_workspace.h"
 #include "ptm_analysis.h"
+#include "dentibot/cli/options.h"
 #include "report_output.h"
 
 using namespace dentibot::ptm_analysis;
@@ -23,9 +24,7 @@ using dentibot::control::radToDeg;
 
 namespace {
 
-const char* kUsage = R"(usage: dentibot-ptm-analysis COMMAND --out DIR [options]
-
-Commands:
+const char* kCommands = R"(Commands:
   sensitivity   Monte Carlo error sensitivity: N solves per noise level e = 0..0.5 mm
                 (step 0.05), uniform noise per string, initial guess 20 mm away, for
                 the 1-1-1-1-1-1 type and 3-2-1 / 2-2-2 variants on the same base points.
@@ -39,15 +38,7 @@ Commands:
                 distances (exact segment distances) and string capsules against the
                 handpiece prism (libccd GJK, MPR depth).
   all           everything above into DIR.
-
-Options:
-  --out DIR        output folder (created)
-  --seed N         seed of every random draw (default 1)
-  --samples N      sensitivity samples per noise level (default 10000)
-  --duration S     trajectory length in seconds (default 5000)
-  --no-plots       skip gnuplot
-  --help
-)";
+Exit status: 0 done, 2 bad usage, 3 an output could not be written.)";
 
 struct Options {
   std::string cmd, out;
@@ -57,9 +48,9 @@ struct Options {
   bool plots = true;
 };
 
-[[noreturn]] void fail(const std::string& m) {
-  std::cerr << "dentibot-ptm-analysis: " << m << "\n(see --help)\n";
-  std::exit(2);
+[[noreturn]] void failOutput(const std::string& m) {
+  std::cerr << "dentibot-ptm-analysis: cannot write: " << m << "\n";
+  std::exit(3);
 }
 
 // A progress bar on stderr, redrawn at most every 0.2 s.
@@ -83,11 +74,12 @@ class ProgressBar {
 };
 
 void writeFile(const std::string& path, const std::string& text) {
-  if (!dentibot::tools::writeTextFile(path, text)) fail("cannot write " + path);
+  std::string why;
+  if (!dentibot::tools::writeTextFile(path, text, why)) failOutput(why);
 }
 
 void gnuplot(const Options& o, const std::string& script_name, const std::string& script) {
-  if (!dentibot::tools::writeGnuplotScript(o.out, script_name, script, o.plots)) fail("cannot write " + script_name);
+  if (!dentibot::tools::writeGnuplotScript(o.out, script_name, script, o.plots)) failOutput(o.out + "/" + script_name);
 }
 
 std::string fmt(double v, int prec = 4) {
@@ -342,53 +334,28 @@ std::string doInterference(const Options& o) {
   return md.str();
 }
 
-Options parse(int argc, char** argv) {
-  Options o;
-  std::vector<std::string> a(argv + 1, argv + argc);
-  if (a.empty()) fail("no command");
-  for (std::size_t i = 0; i < a.size(); ++i) {
-    const std::string& s = a[i];
-    auto value = [&]() -> std::string {
-      if (i + 1 >= a.size()) fail("missing value for " + s);
-      return a[++i];
-    };
-    if (s == "--help" || s == "-h") {
-      std::cout << kUsage;
-      std::exit(0);
-    } else if (s == "--out") {
-      o.out = value();
-    } else if (s == "--seed") {
-      o.seed = static_cast<std::uint32_t>(std::stoul(value()));
-    } else if (s == "--samples") {
-      o.samples = std::stoi(value());
-      if (o.samples < 1) fail("--samples must be >= 1");
-    } else if (s == "--duration") {
-      o.duration = std::stod(value());
-      if (!(o.duration > 0)) fail("--duration must be > 0");
-    } else if (s == "--no-plots") {
-      o.plots = false;
-    } else if (o.cmd.empty() && s[0] != '-') {
-      o.cmd = s;
-    } else {
-      fail("unknown argument '" + s + "'");
-    }
-  }
-  if (o.cmd.empty()) fail("no command");
-  if (o.out.empty()) fail("--out DIR is required");
-  return o;
-}
-
 }  // namespace
 
 int main(int argc, char** argv) {
   Options o;
-  try {
-    o = parse(argc, argv);
-  } catch (const std::exception& e) {
-    fail(std::string("bad number: ") + e.what());
-  }
-  const std::string mk = "mkdir -p '" + o.out + "'";
-  if (std::system(mk.c_str()) != 0) fail("cannot create " + o.out);
+  CLI::App app{"dentibot-ptm-analysis: the PTM design analyses of SPEC 5.1 (CSV, PNG, Markdown)", "dentibot-ptm-analysis"};
+  app.add_option("COMMAND", o.cmd, "sensitivity | workspace | trajectory | interference | all")
+      ->required()
+      ->check(CLI::IsMember({"sensitivity", "workspace", "trajectory", "interference", "all"}));
+  app.add_option("--out", o.out, "output folder (created)")->required();
+  dentibot::cli::addSeed(app, o.seed);
+  app.add_option("--samples", o.samples, "sensitivity samples per noise level")
+      ->check(dentibot::cli::Integer(1, 10000000))
+      ->capture_default_str();
+  // At least one 0.01 s trajectory sample, at most a day of motion.
+  app.add_option("--duration", o.duration, "trajectory length, s")->check(dentibot::cli::Number(1.0, 86400.0))->capture_default_str();
+  bool no_plots = false;
+  app.add_flag("--no-plots", no_plots, "skip gnuplot");
+  app.footer(kCommands);
+  return dentibot::cli::runProgram(app, argc, argv, [&]() -> int {
+  o.plots = !no_plots;
+  std::string why;
+  if (!dentibot::tools::makeDirectories(o.out, why)) failOutput(why);
   std::string md = "# PTM design analyses\n\nMade by `dentibot-ptm-analysis " + o.cmd + " --out DIR --seed " +
                    std::to_string(o.seed) + (o.samples != 10000 ? " --samples " + std::to_string(o.samples) : "") +
                    (o.duration != 5000.0 ? " --duration " + fmt(o.duration, 0) : "") +
@@ -399,8 +366,9 @@ int main(int argc, char** argv) {
   if (all || o.cmd == "workspace") md += doWorkspace(o), known = true;
   if (all || o.cmd == "trajectory") md += doTrajectory(o), known = true;
   if (all || o.cmd == "interference") md += doInterference(o), known = true;
-  if (!known) fail("unknown command '" + o.cmd + "'");
+  (void)known;
   writeFile(o.out + "/" + (all ? std::string("summary.md") : o.cmd + ".md"), md);
   std::cout << "wrote " << o.out << "/" << (all ? "summary.md" : o.cmd + ".md") << "\n";
   return 0;
+  });
 }

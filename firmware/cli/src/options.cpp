@@ -84,6 +84,27 @@ CLI::Option* addInnerRate(CLI::App& app, double& hz) {
       ->capture_default_str();
 }
 
+CLI::Option* addFlexibilityGain(CLI::App& app, double& kf_N_per_mm) {
+  return app.add_option("--kf", kf_N_per_mm, "flexibility compensator gain k_f on x and y, N/mm (default: 0.8, as published)")
+      ->check(Number(0.0, 10.0));
+}
+
+CLI::Option* addPoseFilter(CLI::App& app, double& theta) {
+  return app
+      .add_option_function<std::string>(
+          "--pose-filter", [&theta](const std::string& v) { theta = v == "off" ? 0.0 : std::strtod(v.c_str(), nullptr); },
+          "smoothing theta of the patient-pose filter in [0, 1), or off (the raw PTM pose, as published); default 0.9")
+      ->check(CLI::IsMember({"off"}) | Number(0.0, 0.999));
+}
+
+CLI::Option* addSensors(CLI::App& app, bool& ideal) {
+  return app
+      .add_option_function<std::string>(
+          "--sensors", [&ideal](const std::string& v) { ideal = v == "ideal"; },
+          "realistic (default) | ideal (no quantisation, noise or arm errors)")
+      ->check(CLI::IsMember({"realistic", "ideal"}));
+}
+
 CLI::Option* addOnOff(CLI::App& app, const std::string& name, bool& value, const std::string& help) {
   return app
       .add_option_function<std::string>(

@@ -9,6 +9,7 @@
 #include <toml++/toml.h>
 
 #include "dentibot/control/spatial.h"
+#include "dentibot/firmware/canal_file.h"
 
 namespace dentibot::firmware::robot {
 
@@ -382,39 +383,8 @@ void parseController(Section& root, RobotConfig& c) {
   {
     Section canal = root.child("canal", true);
     if (canal.string("file", c.canal_file, canal.present())) {
-      struct stat st {};
-      std::FILE* in = nullptr;
-      if (::stat(c.canal_file.c_str(), &st) != 0 || !S_ISREG(st.st_mode) || st.st_size > 1 << 20 ||
-          (in = std::fopen(c.canal_file.c_str(), "r")) == nullptr) {
-        canal.problem("file", "\"" + c.canal_file + "\" is not a readable regular file of at most 1 MiB");
-      } else {
-        std::string line;
-        bool found = false, bad = false;
-        int ch = 0;
-        while (!found && !bad && (ch = std::fgetc(in)) != EOF) {
-          if (ch != '\n') {
-            line.push_back(static_cast<char>(ch));
-            continue;
-          }
-          const std::size_t b = line.find_first_not_of(" \t\r");
-          if (b != std::string::npos && line[b] != '#') {
-            found = control::parseCanalModel(line.c_str(), c.canal);
-            bad = !found;
-          }
-          line.clear();
-        }
-        if (!found && !bad && line.find_first_not_of(" \t\r") != std::string::npos && line[line.find_first_not_of(" \t\r")] != '#') {
-          found = control::parseCanalModel(line.c_str(), c.canal);
-          bad = !found;
-        }
-        std::fclose(in);
-        if (bad) canal.problem("file", "\"" + c.canal_file + "\": malformed canal model line");
-        else if (!found) canal.problem("file", "\"" + c.canal_file + "\": no canal model in it");
-        else if (!(c.canal.length_mm > 1.0 && c.canal.length_mm < 40.0 && c.canal.apex_radius_mm > 0.0 &&
-                   c.canal.entrance_radius_mm >= c.canal.apex_radius_mm && c.canal.entrance_radius_mm < 5.0)) {
-          canal.problem("file", "\"" + c.canal_file + "\": implausible canal (length 1-40 mm, entrance >= apex radius > 0)");
-        }
-      }
+      char why[512];
+      if (!loadCanalFile(c.canal_file.c_str(), c.canal, why, sizeof why)) canal.problem("file", why);
     }
   }
   {

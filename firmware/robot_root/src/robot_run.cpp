@@ -204,7 +204,7 @@ class BringUp {
   }
 
   bool forceSensor() {
-    char what[96];
+    char what[192];
     std::snprintf(what, sizeof what, "ATI NETCANOEM (base id 0x%02X) on %s", unsigned(c_.ati.base_id), c_.can.interface.data());
     hal::WrenchSample ws;
     int good = 0;
@@ -229,7 +229,7 @@ class BringUp {
   }
 
   bool handpiece() {
-    char what[64];
+    char what[96];
     std::snprintf(what, sizeof what, "handpiece drive (CANopen node %u)", unsigned(c_.handpiece.node_id));
     for (;;) {
       d_.handpiece.poll();
@@ -294,7 +294,7 @@ class BringUp {
   std::FILE* log_;
   hal::TimeNs deadline_ns_ = 0;
   bool arm_up_ = false, handpiece_up_ = false;
-  char detail_[224] = {};
+  char detail_[512] = {};
 };
 
 // Everything to rest and released: the file stopped, the arm at zero

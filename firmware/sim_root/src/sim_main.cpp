@@ -1,13 +1,18 @@
-// dentibot: the controller program.
-//   dentibot [sim] [options]   the controller against the simulated plant
+// dentibot-sim: the controller against the simulated plant; `dentibot sim`
+// runs this program. The simulator owns time: runs are deterministic from
+// --seed and much faster than real time.
 #include <sys/stat.h>
 
 #include <cerrno>
 #include <cstdio>
 #include <cstdlib>
 #include <cstring>
+#include <string>
+#include <vector>
 
+#include "dentibot/cli/options.h"
 #include "dentibot/control/spatial.h"
+#include "dentibot/firmware/canal_file.h"
 #include "dentibot/firmware/sim_run.h"
 #include "dentibot/sim/canal_model.h"
 
@@ -15,72 +20,49 @@ namespace {
 
 using namespace dentibot;
 
-const char* kUsage =
-    "usage: dentibot [sim] [options]\n"
-    "\n"
-    "sim (default): the controller under its cyclic executive against the\n"
-    "simulated plant (arm, patient, string pots through their ADC, the ATI\n"
-    "board on a simulated CAN link, the file in free air or in a canal), the\n"
-    "simulator owning time.\n"
-    "  --scenario NAME   alignment (default: the slanted circle of SPEC 11.3) | static |\n"
-    "                    ramp (the 1-D platform of SPEC 11.1: --speed along x of the file\n"
-    "                    frame for 10 s from t = 1 s) | random (bounded by --speed, 1 deg/s)\n"
-    "  --scheme a|b|c    control scheme (default c; a and b react to contact only)\n"
-    "  --procedure       run the procedure of SPEC 8 (state machine, handpiece, a simulated\n"
-    "                    dentist who starts, signals the apex and ends the round) instead of\n"
-    "                    the fixed scheme; use with --canal and --file\n"
-    "  --speed MM_S      mean patient speed (default 2.5)\n"
-    "  --duration S      simulated seconds (default 60)\n"
-    "  --seed N          seed of the plant's errors and noise (default 1)\n"
-    "  --inner-hz HZ     inner-loop rate, 100 or 1000 (default 100)\n"
-    "  --sensors MODE    realistic (default) | ideal (no quantisation, noise or arm errors)\n"
-    "  --canal MODEL     none (default: file in free air) | A1..A5 | B1..B5 | L1 (straight hole of\n"
-    "                    the 1-D platform): the file sits in that canal\n"
-    "  --canal-file PATH the first canal model in PATH (format: docs/canal-models.md)\n"
-    "  --depth MM        insertion depth of the file tip in the canal at the start (default 6;\n"
-    "                    negative: above the entrance)\n"
-    "  --kf N_PER_MM     flexibility compensator gain k_f on x and y (default 0.8, as published)\n"
-    "  --ka K            admittance gain k_a on x and y (default 0.8, as published)\n"
-    "  --file SIZE[,...] SX | S1 | S2 | F1 | F2 | F3 (default: a generic 0.3 -> 1.2 mm file); with\n"
-    "                    --procedure a sequence (S1,S2,F1) is used in turn, one round per file\n"
-    "  --spin RPM        constant handpiece speed, + cutting direction (default 0: not rotating)\n"
-    "  --lateral-schedule on|off  procedure: lateral admittance gain lowered with the depth (default\n"
-    "                    on; off: the published gain at every depth)\n"
-    "  --wall MATERIAL   resin (default: the acrylic and resin training blocks of SPEC 11.4) | dentin\n"
-    "  --pose-filter T   smoothing theta of the patient-pose filter, in [0, 1) (default 0.9;\n"
-    "                    off: the raw PTM pose drives the loop, as published)\n"
-    "  --deadband on|off admittance input dead-band (default on; off: the published filter alone)\n"
-    "  --out DIR         write DIR/trace.csv (per tick), DIR/summary.csv and DIR/summary.md\n"
-    "  --speed-check on|off  the supervisor's S3 patient-speed freeze (default off: the SPEC 11\n"
-    "                    runs' 2.5 mm/s mean speed peaks above the limit by design)\n"
-    "Exit status: 0 when the run ends without a FREEZE, 1 after a FREEZE, 2 on bad usage.\n";
-
-int usageError(const char* msg, const char* arg) {
-  std::fprintf(stderr, "dentibot: %s%s\n\n%s", msg, arg, kUsage);
-  return 2;
-}
-
-bool parseDouble(const char* s, double* out) {
-  char* end = nullptr;
-  *out = std::strtod(s, &end);
-  return end != s && *end == '\0';
-}
-
-bool makeDirs(const char* path) {
-  char buf[1024];
-  const std::size_t n = std::strlen(path);
-  if (n == 0 || n >= sizeof buf) return false;
-  std::memcpy(buf, path, n + 1);
-  for (std::size_t i = 1; i <= n; ++i) {
-    if (buf[i] == '/' || buf[i] == '\0') {
-      const char c = buf[i];
-      buf[i] = '\0';
-      if (mkdir(buf, 0755) != 0 && errno != EEXIST) return false;
-      buf[i] = c;
+bool makeDirs(const std::string& path, std::string& why) {
+  std::string partial;
+  for (std::size_t i = 0; i <= path.size(); ++i) {
+    if (i == path.size() || (path[i] == '/' && i > 0)) {
+      partial = path.substr(0, i);
+      if (mkdir(partial.c_str(), 0755) != 0 && errno != EEXIST) {
+        why = partial + ": " + std::strerror(errno);
+        return false;
+      }
     }
+  }
+  struct stat st {};
+  if (stat(path.c_str(), &st) != 0 || !S_ISDIR(st.st_mode)) {
+    why = path + ": not a directory";
+    return false;
   }
   return true;
 }
+
+// An output file whose every write is checked at close.
+struct OutputFile {
+  std::string path;
+  std::FILE* f = nullptr;
+  bool open(const std::string& p, std::string& why) {
+    path = p;
+    f = std::fopen(p.c_str(), "w");
+    if (f == nullptr) why = p + ": " + std::strerror(errno);
+    return f != nullptr;
+  }
+  // False (with the reason) when any write failed or the close did.
+  bool close(std::string& why) {
+    if (f == nullptr) return true;
+    const bool write_error = std::ferror(f) != 0;
+    const int err = errno;
+    const bool closed = std::fclose(f) == 0;
+    f = nullptr;
+    if (write_error || !closed) {
+      why = path + ": " + std::strerror(write_error ? err : errno);
+      return false;
+    }
+    return true;
+  }
+};
 
 void writeSummary(std::FILE* csv, std::FILE* md, const firmware::SimRunConfig& c, const firmware::SimRunResult& r) {
   const double sim_s = static_cast<double>(r.ticks) / c.inner_rate_hz;
@@ -145,207 +127,151 @@ void writeSummary(std::FILE* csv, std::FILE* md, const firmware::SimRunConfig& c
 int main(int argc, char** argv) {
   firmware::SimRunConfig cfg;
   cfg.progress = stdout;
-  const char* out_dir = nullptr;
-  int i = 1;
-  if (i < argc && std::strcmp(argv[i], "sim") == 0) ++i;
-  for (; i < argc; ++i) {
-    const char* a = argv[i];
-    if (std::strcmp(a, "--help") == 0 || std::strcmp(a, "-h") == 0) {
-      std::fputs(kUsage, stdout);
-      return 0;
-    }
-    if (std::strcmp(a, "--procedure") == 0) {
-      cfg.procedure = true;
-      continue;
-    }
-    if (i + 1 >= argc) return usageError("missing value for ", a);
-    const char* v = argv[++i];
-    double x = 0;
-    if (std::strcmp(a, "--out") == 0) {
-      out_dir = v;
-    } else if (std::strcmp(a, "--scenario") == 0) {
-      if (std::strcmp(v, "alignment") == 0) {
-        cfg.scenario = firmware::Scenario::kAlignmentCircle;
-      } else if (std::strcmp(v, "static") == 0) {
-        cfg.scenario = firmware::Scenario::kStatic;
-      } else if (std::strcmp(v, "ramp") == 0) {
-        cfg.scenario = firmware::Scenario::kLinearRamp;
-      } else if (std::strcmp(v, "random") == 0) {
-        cfg.scenario = firmware::Scenario::kRandom;
-      } else {
-        return usageError("unknown scenario ", v);
-      }
-    } else if (std::strcmp(a, "--scheme") == 0) {
-      if (std::strcmp(v, "a") == 0) {
-        cfg.scheme = control::ControlScheme::kAdmittanceOnly;
-      } else if (std::strcmp(v, "b") == 0) {
-        cfg.scheme = control::ControlScheme::kAdmittanceFlexibility;
-      } else if (std::strcmp(v, "c") == 0) {
-        cfg.scheme = control::ControlScheme::kHybrid;
-      } else {
-        return usageError("scheme must be a, b or c, not ", v);
-      }
-    } else if (std::strcmp(a, "--speed-check") == 0) {
-      if (std::strcmp(v, "on") == 0) {
-        cfg.patient_speed_check = true;
-      } else if (std::strcmp(v, "off") == 0) {
-        cfg.patient_speed_check = false;
-      } else {
-        return usageError("speed-check must be on or off, not ", v);
-      }
-    } else if (std::strcmp(a, "--lateral-schedule") == 0) {
-      if (std::strcmp(v, "on") == 0) {
-        cfg.lateral_gain_schedule = true;
-      } else if (std::strcmp(v, "off") == 0) {
-        cfg.lateral_gain_schedule = false;
-      } else {
-        return usageError("lateral-schedule must be on or off, not ", v);
-      }
-    } else if (std::strcmp(a, "--wall") == 0) {
-      if (std::strcmp(v, "resin") == 0) {
-        cfg.wall = firmware::WallMaterial::kResinBlock;
-      } else if (std::strcmp(v, "dentin") == 0) {
-        cfg.wall = firmware::WallMaterial::kDentin;
-      } else {
-        return usageError("wall must be resin or dentin, not ", v);
-      }
-    } else if (std::strcmp(a, "--pose-filter") == 0) {
-      const double th = std::strcmp(v, "off") == 0 ? 0.0 : std::atof(v);
-      if (!(th >= 0.0 && th < 1.0) || (th == 0.0 && std::strcmp(v, "off") != 0 && std::strcmp(v, "0") != 0)) {
-        return usageError("pose-filter must be off or a theta in [0, 1), not ", v);
-      }
-      cfg.pose_filter_theta = th;
-    } else if (std::strcmp(a, "--deadband") == 0) {
-      if (std::strcmp(v, "on") == 0) {
-        cfg.admittance_deadband = true;
-      } else if (std::strcmp(v, "off") == 0) {
-        cfg.admittance_deadband = false;
-      } else {
-        return usageError("deadband must be on or off, not ", v);
-      }
-    } else if (std::strcmp(a, "--canal") == 0) {
-      if (std::strcmp(v, "none") == 0) {
-        cfg.canal = nullptr;
-      } else if ((cfg.canal = sim::findCanalModel(v)) == nullptr) {
-        return usageError("unknown canal model ", v);
-      }
-    } else if (std::strcmp(a, "--canal-file") == 0) {
-      // The first model line of a file in the CT pipeline's format (docs/canal-models.md).
-      static sim::CanalModel loaded;
-      std::FILE* in = std::fopen(v, "r");
-      if (in == nullptr) return usageError("cannot read ", v);
-      char line[1024];
-      bool found = false;
-      while (!found && std::fgets(line, sizeof line, in) != nullptr) {
-        const char* p = line;
-        while (*p == ' ' || *p == '\t') ++p;
-        if (*p == '#' || *p == '\n' || *p == '\0') continue;
-        if (!sim::parseCanalModel(line, loaded)) {
-          std::fclose(in);
-          return usageError("malformed canal model line in ", v);
-        }
-        found = true;
-      }
-      std::fclose(in);
-      if (!found) return usageError("no canal model in ", v);
+  std::string out_dir, scenario = "alignment", scheme = "c", canal = "none", canal_file, files, wall = "resin";
+  double speed_mm_s = 2.5, kf = -1, ka = -1;
+  // `dentibot sim ...` passes "sim" through; accept it as the first word.
+  std::vector<char*> args(argv, argv + argc);
+  if (args.size() > 1 && std::strcmp(args[1], "sim") == 0) args.erase(args.begin() + 1);
+
+  CLI::App app{
+      "dentibot sim: the controller under its cyclic executive against the simulated plant (arm, patient,\n"
+      "string pots through their ADC, the ATI board on a simulated CAN link, the file in free air or in a canal),\n"
+      "the simulator owning time.",
+      "dentibot sim"};
+  app.add_option("--scenario", scenario,
+                 "alignment (the slanted circle of SPEC 11.3) | static | ramp (the 1-D platform of SPEC 11.1: --speed along x\n"
+                 "of the file frame for 10 s from t = 1 s) | random (bounded by --speed, 1 deg/s)")
+      ->check(CLI::IsMember({"alignment", "static", "ramp", "random"}))
+      ->capture_default_str();
+  app.add_option("--scheme", scheme, "control scheme a | b | c (a and b react to contact only)")
+      ->check(CLI::IsMember({"a", "b", "c"}))
+      ->capture_default_str();
+  app.add_flag("--procedure", cfg.procedure,
+               "run the procedure of SPEC 8 (state machine, handpiece, a simulated dentist) instead of the fixed scheme");
+  app.add_option("--speed", speed_mm_s, "mean patient speed, mm/s")->check(cli::Number(0.01, 50.0))->capture_default_str();
+  cli::addDuration(app, cfg.duration, 86400.0);
+  cli::addSeed(app, cfg.seed);
+  cli::addInnerRate(app, cfg.inner_rate_hz);
+  bool ideal = false;
+  cli::addSensors(app, ideal);
+  auto* canal_opt = app.add_option("--canal", canal, "none (file in free air) | A1..A5 | B1..B5 | L1 (the 1-D platform's hole)")
+                        ->capture_default_str();
+  app.add_option("--canal-file", canal_file, "the first canal model in this file (docs/canal-models.md)")->excludes(canal_opt);
+  cli::addInsertionDepth(app, cfg.insertion_depth);
+  cli::addFlexibilityGain(app, kf);
+  app.add_option("--ka", ka, "admittance gain k_a on x and y (default 0.8, as published)")->check(cli::Number(0, 10));
+  app.add_option("--file", files,
+                 "SX | S1 | S2 | F1 | F2 | F3 (default: a generic 0.3 -> 1.2 mm file); with --procedure a comma-separated\n"
+                 "sequence (S1,S2,F1) of up to six, one round per file");
+  app.add_option("--spin", cfg.file_speed_rpm, "constant handpiece speed, + cutting direction, rpm")
+      ->check(cli::Number(-1000, 1000));
+  cli::addOnOff(app, "--lateral-schedule", cfg.lateral_gain_schedule,
+                "procedure: the lateral admittance gain lowered with the depth (off: the published gain)");
+  app.add_option("--wall", wall, "resin (the training blocks of SPEC 11.4) | dentin")
+      ->check(CLI::IsMember({"resin", "dentin"}))
+      ->capture_default_str();
+  cli::addPoseFilter(app, cfg.pose_filter_theta);
+  cli::addOnOff(app, "--deadband", cfg.admittance_deadband, "admittance input dead-band (off: the published filter alone)");
+  cli::addOnOff(app, "--speed-check", cfg.patient_speed_check,
+                "the supervisor's S3 patient-speed freeze (off by default: the SPEC 11 runs' 2.5 mm/s mean speed peaks above it)");
+  app.add_option("--out", out_dir, "write DIR/trace.csv (per tick), DIR/summary.csv and DIR/summary.md");
+  app.footer("Exit status: 0 the run ended without a FREEZE, 1 after a FREEZE, 2 bad usage, 3 an output could not be written.");
+
+  static sim::CanalModel loaded;
+  return cli::runProgram(app, static_cast<int>(args.size()), args.data(), [&]() -> int {
+    const auto usage = [](const std::string& m) {
+      std::fprintf(stderr, "dentibot sim: %s\n(dentibot sim --help lists the options)\n", m.c_str());
+      return 2;
+    };
+    cfg.patient_speed = speed_mm_s * 1e-3;
+    cfg.scenario = scenario == "static" ? firmware::Scenario::kStatic
+                   : scenario == "ramp" ? firmware::Scenario::kLinearRamp
+                   : scenario == "random" ? firmware::Scenario::kRandom
+                                          : firmware::Scenario::kAlignmentCircle;
+    cfg.scheme = scheme == "a" ? control::ControlScheme::kAdmittanceOnly
+                 : scheme == "b" ? control::ControlScheme::kAdmittanceFlexibility
+                                 : control::ControlScheme::kHybrid;
+    cfg.sensors = ideal ? firmware::SensorRealism::kIdeal : firmware::SensorRealism::kRealistic;
+    cfg.wall = wall == "dentin" ? firmware::WallMaterial::kDentin : firmware::WallMaterial::kResinBlock;
+    if (kf >= 0) cfg.k_f = kf * 1e3;
+    if (ka >= 0) cfg.k_a_lateral = ka;
+    if (!canal_file.empty()) {
+      char why[512];
+      if (!firmware::loadCanalFile(canal_file.c_str(), loaded, why, sizeof why)) return usage("--canal-file: " + std::string(why));
       cfg.canal = &loaded;
-    } else if (std::strcmp(a, "--file") == 0) {
-      // One size, or a sequence for the dentist's rounds: S1,S2,F1.
+    } else if (canal != "none" && (cfg.canal = sim::findCanalModel(canal.c_str())) == nullptr) {
+      return usage("--canal: unknown canal model \"" + canal + "\" (A1..A5, B1..B5, L1 or none)");
+    }
+    if (!files.empty()) {
       cfg.dentist.file_count = 0;
-      const char* p = v;
-      while (*p != '\0') {
-        char name[4] = {};
-        int n = 0;
-        while (p[n] != '\0' && p[n] != ',' && n < 3) {
-          name[n] = p[n];
-          ++n;
-        }
-        const sim::FileSize* f = sim::findFileSize(name);
-        if (f == nullptr || (p[n] != '\0' && p[n] != ',') ||
-            cfg.dentist.file_count >= static_cast<int>(cfg.dentist.files.size())) {
-          return usageError("file must be a size or a comma-separated sequence of up to six, not ", v);
+      std::size_t start = 0;
+      for (;;) {
+        const std::size_t comma = files.find(',', start);
+        const std::string name = files.substr(start, comma == std::string::npos ? std::string::npos : comma - start);
+        const sim::FileSize* f = sim::findFileSize(name.c_str());
+        if (f == nullptr) return usage("--file: \"" + name + "\" is not a file size (SX, S1, S2, F1, F2, F3)");
+        if (cfg.dentist.file_count >= static_cast<int>(cfg.dentist.files.size())) {
+          return usage("--file: at most six files in a sequence");
         }
         cfg.dentist.files[static_cast<std::size_t>(cfg.dentist.file_count++)] = f;
-        p += n;
-        if (*p == ',') ++p;
+        if (comma == std::string::npos) break;
+        start = comma + 1;
       }
-      if (cfg.dentist.file_count == 0) return usageError("no file size in ", v);
       cfg.file_size = cfg.dentist.files[0];
       if (cfg.dentist.file_count == 1) cfg.dentist.file_count = 0;  // one round with the plant's file
-    } else if (std::strcmp(a, "--sensors") == 0) {
-      if (std::strcmp(v, "ideal") == 0) {
-        cfg.sensors = firmware::SensorRealism::kIdeal;
-      } else if (std::strcmp(v, "realistic") == 0) {
-        cfg.sensors = firmware::SensorRealism::kRealistic;
-      } else {
-        return usageError("sensors must be ideal or realistic, not ", v);
+    }
+    OutputFile trace, csv, md;
+    std::string why;
+    if (!out_dir.empty()) {
+      if (!makeDirs(out_dir, why) || !trace.open(out_dir + "/trace.csv", why) || !csv.open(out_dir + "/summary.csv", why) ||
+          !md.open(out_dir + "/summary.md", why)) {
+        std::fprintf(stderr, "dentibot sim: --out: %s\n", why.c_str());
+        return 3;
       }
-    } else if (!parseDouble(v, &x)) {
-      return usageError("bad number for ", a);
-    } else if (std::strcmp(a, "--speed") == 0 && x > 0 && x <= 50) {
-      cfg.patient_speed = x * 1e-3;
-    } else if (std::strcmp(a, "--kf") == 0 && x >= 0 && x <= 10) {
-      cfg.k_f = x * 1e3;
-    } else if (std::strcmp(a, "--spin") == 0 && x >= -1000 && x <= 1000) {
-      cfg.file_speed_rpm = x;
-    } else if (std::strcmp(a, "--ka") == 0 && x >= 0 && x <= 10) {
-      cfg.k_a_lateral = x;
-    } else if (std::strcmp(a, "--depth") == 0 && x >= -5 && x <= 15) {
-      cfg.insertion_depth = x * 1e-3;
-    } else if (std::strcmp(a, "--duration") == 0 && x > 0) {
-      cfg.duration = x;
-    } else if (std::strcmp(a, "--seed") == 0 && x >= 0) {
-      cfg.seed = static_cast<std::uint32_t>(x);
-    } else if (std::strcmp(a, "--inner-hz") == 0 && (x == 100 || x == 1000)) {
-      cfg.inner_rate_hz = x;
-    } else {
-      return usageError("bad option or value: ", a);
+      cfg.trace_csv = trace.f;
     }
-  }
-  std::FILE* trace = nullptr;
-  std::FILE* csv = nullptr;
-  std::FILE* md = nullptr;
-  if (out_dir != nullptr) {
-    if (!makeDirs(out_dir)) return usageError("cannot create ", out_dir);
-    char path[1100];
-    std::snprintf(path, sizeof path, "%s/trace.csv", out_dir);
-    trace = std::fopen(path, "w");
-    std::snprintf(path, sizeof path, "%s/summary.csv", out_dir);
-    csv = std::fopen(path, "w");
-    std::snprintf(path, sizeof path, "%s/summary.md", out_dir);
-    md = std::fopen(path, "w");
-    if (trace == nullptr || csv == nullptr || md == nullptr) return usageError("cannot write into ", out_dir);
-    cfg.trace_csv = trace;
-  }
-  std::printf("dentibot sim: %s, scheme %s, patient %.2f mm/s, %.0f s at %.0f Hz, %s sensors, seed %u\n",
-              firmware::toString(cfg.scenario), control::toString(cfg.scheme), cfg.patient_speed * 1e3, cfg.duration,
-              cfg.inner_rate_hz, cfg.sensors == firmware::SensorRealism::kIdeal ? "ideal" : "realistic", cfg.seed);
-  const firmware::SimRunResult r = firmware::runSimulation(cfg);
-  std::printf("\n");
-  writeSummary(csv, md, cfg, r);
-  std::printf("verdict changes:\n");
-  for (int k = 0; k < r.verdict_changes && k < static_cast<int>(r.verdict_log.size()); ++k) {
-    const firmware::VerdictChange& v = r.verdict_log[static_cast<std::size_t>(k)];
-    std::printf("  %8.2f s  %-6s (%s)\n", v.t, firmware::toString(v.verdict), firmware::toString(v.reason));
-  }
-  if (r.verdict_changes == 0) std::printf("  none: OK throughout\n");
-  if (cfg.procedure) {
-    std::printf("state timeline:\n");
-    for (int k = 0; k < r.timeline_count && k < static_cast<int>(r.timeline.size()); ++k) {
-      const firmware::StateChange& c = r.timeline[static_cast<std::size_t>(k)];
-      std::printf("  %8.2f s  %-16s -> %-16s  (%s, depth %.2f mm)\n", c.t, fsm::toString(c.from), fsm::toString(c.to),
-                  fsm::toString(c.transition), c.depth * 1e3);
+    std::printf("dentibot sim: %s, scheme %s, patient %.2f mm/s, %.0f s at %.0f Hz, %s sensors, seed %u\n",
+                firmware::toString(cfg.scenario), control::toString(cfg.scheme), cfg.patient_speed * 1e3, cfg.duration,
+                cfg.inner_rate_hz, cfg.sensors == firmware::SensorRealism::kIdeal ? "ideal" : "realistic", cfg.seed);
+    const firmware::SimRunResult r = firmware::runSimulation(cfg);
+    if (r.ticks == 0) {
+      std::fprintf(stderr, "dentibot sim: the run simulated no tick (--duration %g s at %.0f Hz)\n", cfg.duration,
+                   cfg.inner_rate_hz);
+      return 2;
     }
-    if (r.first_apex_warning >= 0) std::printf("  %8.2f s  apex warning (tip within 1 mm of the canal length)\n", r.first_apex_warning);
-    if (r.treatment_ended_at >= 0) std::printf("  %8.2f s  treatment ended by the dentist\n", r.treatment_ended_at);
-    if (r.fracture_time >= 0) std::printf("  %8.2f s  the file FRACTURED (plant)\n", r.fracture_time);
-    if (r.ledge_time >= 0) std::printf("  %8.2f s  a LEDGE formed (plant)\n", r.ledge_time);
-    std::printf("final state %s; %d reverse events; max apical force %.2f N; deepest tip %.2f mm; file %s%s\n",
-                fsm::toString(r.final_state), r.reverse_events, r.max_apical_force, r.max_true_depth * 1e3,
-                r.file_fractured ? "FRACTURED" : "intact", r.ledge ? ", LEDGE" : "");
-  }
-  for (std::FILE* f : {trace, csv, md})
-    if (f != nullptr) std::fclose(f);
-  if (out_dir != nullptr) std::printf("\nwrote %s/trace.csv, summary.csv, summary.md\n", out_dir);
-  return r.verdict == firmware::Verdict::kFreeze ? 1 : 0;
+    std::printf("\n");
+    writeSummary(csv.f, md.f, cfg, r);
+    std::printf("verdict changes:\n");
+    for (int k = 0; k < r.verdict_changes && k < static_cast<int>(r.verdict_log.size()); ++k) {
+      const firmware::VerdictChange& v = r.verdict_log[static_cast<std::size_t>(k)];
+      std::printf("  %8.2f s  %-6s (%s)\n", v.t, firmware::toString(v.verdict), firmware::toString(v.reason));
+    }
+    if (r.verdict_changes == 0) std::printf("  none: OK throughout\n");
+    if (cfg.procedure) {
+      std::printf("state timeline:\n");
+      for (int k = 0; k < r.timeline_count && k < static_cast<int>(r.timeline.size()); ++k) {
+        const firmware::StateChange& c = r.timeline[static_cast<std::size_t>(k)];
+        std::printf("  %8.2f s  %-16s -> %-16s  (%s, depth %.2f mm)\n", c.t, fsm::toString(c.from), fsm::toString(c.to),
+                    fsm::toString(c.transition), c.depth * 1e3);
+      }
+      if (r.first_apex_warning >= 0) std::printf("  %8.2f s  apex warning (tip within 1 mm of the canal length)\n", r.first_apex_warning);
+      if (r.treatment_ended_at >= 0) std::printf("  %8.2f s  treatment ended by the dentist\n", r.treatment_ended_at);
+      if (r.fracture_time >= 0) std::printf("  %8.2f s  the file FRACTURED (plant)\n", r.fracture_time);
+      if (r.ledge_time >= 0) std::printf("  %8.2f s  a LEDGE formed (plant)\n", r.ledge_time);
+      std::printf("final state %s; %d reverse events; max apical force %.2f N; deepest tip %.2f mm; file %s%s\n",
+                  fsm::toString(r.final_state), r.reverse_events, r.max_apical_force, r.max_true_depth * 1e3,
+                  r.file_fractured ? "FRACTURED" : "intact", r.ledge ? ", LEDGE" : "");
+    }
+    bool written = true;
+    for (OutputFile* f : {&trace, &csv, &md}) {
+      std::string w;
+      if (!f->close(w)) {
+        std::fprintf(stderr, "dentibot sim: writing %s\n", w.c_str());
+        written = false;
+      }
+    }
+    if (!written) return 3;
+    if (!out_dir.empty()) std::printf("\nwrote %s/trace.csv, summary.csv, summary.md\n", out_dir.c_str());
+    return r.verdict == firmware::Verdict::kFreeze ? 1 : 0;
+  });
 }

@@ -23,6 +23,9 @@ CLI::Option* addSeed(CLI::App& app, std::uint32_t& seed);                 // --s
 CLI::Option* addDuration(CLI::App& app, double& seconds, double max_s);   // --duration S, (0, max]
 CLI::Option* addInsertionDepth(CLI::App& app, double& depth_m);           // --depth MM, [-5, 15] mm
 CLI::Option* addInnerRate(CLI::App& app, double& hz);                     // --inner-hz 100|1000
+CLI::Option* addFlexibilityGain(CLI::App& app, double& kf_N_per_mm);        // --kf N_PER_MM, [0, 10]; < 0 stays "published"
+CLI::Option* addPoseFilter(CLI::App& app, double& theta);                  // --pose-filter T in [0, 0.999] | off (0)
+CLI::Option* addSensors(CLI::App& app, bool& ideal);                       // --sensors realistic | ideal
 CLI::Option* addOnOff(CLI::App& app, const std::string& name, bool& value, const std::string& help);
 
 // Parses argv with app and runs body; returns the exit status: 2 (with the
