@@ -1,6 +1,9 @@
 # The simulator's composition root: the controller core against the plant.
 add_library(dentibot_sim_root STATIC
   src/sim_run.cpp
+  src/sim_rig.cpp
+  src/sim_fault_injector.cpp
+  src/sim_metrics.cpp
 )
 add_library(dentibot::sim_root ALIAS dentibot_sim_root)
 target_include_directories(dentibot_sim_root PUBLIC include)

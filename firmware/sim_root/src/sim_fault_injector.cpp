@@ -1,0 +1,36 @@
+#include "dentibot/firmware/sim_fault_injector.h"
+
+namespace dentibot::firmware {
+
+void SimFaultInjector::apply(sim::Plant& plant, bool& stall, bool frozen) {
+  if (cfg_.open_pot_at >= 0 && plant.time() >= cfg_.open_pot_at) plant.adc().setOpenChannel(cfg_.open_pot_channel);
+  if (cfg_.fault.fault != FaultClass::kNone && !done_ && plant.time() >= cfg_.fault.at) {
+    done_ = true;
+    const int ch = cfg_.fault.channel;
+    switch (cfg_.fault.fault) {
+      case FaultClass::kNone: break;
+      case FaultClass::kPotOpen: plant.adc().setOpenChannel(ch); break;
+      case FaultClass::kPotStuck: plant.adc().setStuckChannel(ch); break;
+      case FaultClass::kPotSpike: plant.adc().addSpike(ch, 200, 20); break;
+      case FaultClass::kArmErrorReply: plant.meca().injectError(plant.time()); break;
+      case FaultClass::kArmDisconnect: plant.armLink().disconnect(); break;
+      case FaultClass::kArmStall: plant.meca().setMonitoringPaused(true); break;
+      case FaultClass::kAtiBusDrop: plant.setCanDropToHost(true); break;
+      case FaultClass::kAtiStatusError: plant.atiBoard().setStatusWord(0x8001); break;
+      case FaultClass::kArmNanRecord: plant.meca().setCorruptJointRecords(true); break;
+      case FaultClass::kExecutiveOverrun: stall = true; break;
+      case FaultClass::kCanalObstruction: plant.addObstruction(0.05e-3 * 1e3 * (ch % 6 + 1), 30e-3); break;
+      case FaultClass::kPatientJerk: {
+        control::Vec3 v = control::Vec3::Zero();
+        v[ch % 3] = 10e-3;
+        plant.addPatientJerk(plant.time(), v, 0.5);
+        break;
+      }
+    }
+  }
+  if (cfg_.arm_error_at >= 0 && plant.time() >= cfg_.arm_error_at && !plant.meca().inError() && !frozen) {
+    plant.meca().injectError(plant.time());
+  }
+}
+
+}  // namespace dentibot::firmware

@@ -1,0 +1,133 @@
+#include "dentibot/firmware/sim_metrics.h"
+
+#include <cmath>
+
+namespace dentibot::firmware {
+
+using namespace control;
+
+SimMetrics::SimMetrics(const SimRunConfig& config, const sim::Plant& plant, double period)
+    : cfg_(config), period_(period), T_F_P_start_(plant.trueToothInFile()) {
+  res_.predicted_lag_error = config.patient_speed / ControlParameters::published().pd[0].k_p;
+}
+
+void SimMetrics::observe(const ControllerRecord& r, const sim::Plant& plant, double patient_speed,
+                         double patient_angular_speed) {
+  const Vec6 e = toothPoseError(plant.trueToothInFile(), T_F_P_start_);
+  last_error_ = e;
+  const double et = e.head<3>().norm(), er = e.tail<3>().norm();
+  sum_t2_ += et * et;
+  sum_r2_ += er * er;
+  const Vec6 w = plant.contact().wrench_F.vector();
+  for (std::size_t i = 0; i < 6; ++i) {
+    sum_axis2_[i] += e[static_cast<int>(i)] * e[static_cast<int>(i)];
+    sum_abs_w_[i] += std::fabs(w[static_cast<int>(i)]);
+    res_.max_abs_wrench[i] = std::fmax(res_.max_abs_wrench[i], std::fabs(w[static_cast<int>(i)]));
+  }
+  res_.max_translation_error = std::fmax(res_.max_translation_error, et);
+  res_.max_rotation_error = std::fmax(res_.max_rotation_error, er);
+  ++res_.ticks;
+  if (r.verdict == Verdict::kFreeze && res_.freeze_time < 0) res_.freeze_time = static_cast<double>(r.t_ns) * 1e-9;
+  if (r.verdict == Verdict::kHrc) ++res_.hrc_ticks;
+  if (r.verdict != last_verdict_.verdict || r.reason != last_verdict_.reason) {
+    if (res_.verdict_changes < static_cast<int>(res_.verdict_log.size())) {
+      res_.verdict_log[static_cast<std::size_t>(res_.verdict_changes)] = {static_cast<double>(r.t_ns) * 1e-9, r.verdict, r.reason};
+    }
+    ++res_.verdict_changes;
+    last_verdict_ = {0, r.verdict, r.reason};
+  }
+  if (r.apex_warning && res_.first_apex_warning < 0) res_.first_apex_warning = static_cast<double>(r.t_ns) * 1e-9;
+  if (r.verdict != Verdict::kOk && res_.first_non_ok < 0) {
+    res_.first_non_ok = static_cast<double>(r.t_ns) * 1e-9;
+    res_.first_non_ok_reason = r.reason;
+  }
+  res_.max_true_axial_torque = std::fmax(res_.max_true_axial_torque, std::fabs(plant.contact().wrench_F.tau.z()));
+  if (r.transition != fsm::Transition::kNone) {
+    if (res_.timeline_count < static_cast<int>(res_.timeline.size())) {
+      StateChange& sc = res_.timeline[static_cast<std::size_t>(res_.timeline_count)];
+      sc.t = static_cast<double>(r.t_ns) * 1e-9;
+      sc.from = res_.final_state;
+      sc.to = r.state;
+      sc.transition = r.transition;
+      sc.depth = r.depth;
+    }
+    ++res_.timeline_count;
+    if (r.transition == fsm::Transition::kTorqueOverLimit) ++res_.reverse_events;
+  }
+  res_.final_state = r.state;
+  if (res_.fracture_time < 0 && plant.shaping().fractured()) res_.fracture_time = plant.time();
+  if (res_.ledge_time < 0 && plant.shaping().ledge()) res_.ledge_time = plant.time();
+  res_.max_apical_force = std::fmax(res_.max_apical_force, -plant.contact().wrench_F.f.z());
+  if (cfg_.canal != nullptr) {
+    const Transform T_P_F = plant.trueToothInFile().inverse();
+    res_.max_true_depth = std::fmax(res_.max_true_depth,
+                                   insertionDepth(*cfg_.canal, T_P_F.apply(Vec3(0, 0, plant.config().file.working_length))));
+  }
+  res_.max_abs_cutting_torque = std::fmax(res_.max_abs_cutting_torque, std::fabs(plant.cutting().torque));
+  res_.max_patient_speed_estimate = std::fmax(res_.max_patient_speed_estimate, patient_speed);
+  res_.max_patient_angular_speed_estimate = std::fmax(res_.max_patient_angular_speed_estimate, patient_angular_speed);
+  if (static_cast<double>(r.t_ns) * 1e-9 > 0.5) {  // after the sensor's start-up
+    res_.max_free_air_force = std::fmax(res_.max_free_air_force, r.wrench_F.head<3>().norm());
+    res_.max_free_air_torque = std::fmax(res_.max_free_air_torque, r.wrench_F.tail<3>().norm());
+  }
+  if (res_.freeze_time >= 0 && plant.time() > res_.freeze_time + period_ + 0.2) {
+    // The arm decelerates through its lag; 0.2 s later it must be at rest.
+    res_.max_joint_speed_after_freeze = std::fmax(res_.max_joint_speed_after_freeze, plant.arm().qdot().cwiseAbs().maxCoeff());
+  }
+}
+
+void SimMetrics::finish(const sim::Plant& plant) {
+  if (res_.ticks > 0) {
+    res_.rms_translation_error = std::sqrt(sum_t2_ / static_cast<double>(res_.ticks));
+    res_.rms_rotation_error = std::sqrt(sum_r2_ / static_cast<double>(res_.ticks));
+    for (std::size_t i = 0; i < 6; ++i) {
+      res_.rms_axis_error[i] = std::sqrt(sum_axis2_[i] / static_cast<double>(res_.ticks));
+      res_.mean_abs_wrench[i] = sum_abs_w_[i] / static_cast<double>(res_.ticks);
+    }
+  }
+  res_.canal_volume_before = plant.shaping().initialVolume();
+  res_.canal_volume_after = plant.shaping().volume();
+  res_.file_fractured = plant.shaping().fractured();
+  res_.ledge = plant.shaping().ledge();
+  res_.removed_volume = plant.shaping().volume() - plant.shaping().initialVolume();
+}
+
+void writeTraceHeader(std::FILE* f) {
+  std::fprintf(f,
+               "t_s,verdict,reason,ptm_status,ptm_iterations,"
+               "true_ex_mm,true_ey_mm,true_ez_mm,true_erx_deg,true_ery_deg,true_erz_deg,"
+               "est_ex_mm,est_ey_mm,est_ez_mm,est_erx_deg,est_ery_deg,est_erz_deg,"
+               "vx_mm_s,vy_mm_s,vz_mm_s,wx_deg_s,wy_deg_s,wz_deg_s,"
+               "qd1_deg_s,qd2_deg_s,qd3_deg_s,qd4_deg_s,qd5_deg_s,qd6_deg_s,condition,rate_limited,"
+               "f_x_N,f_y_N,f_z_N,tau_x_mNm,tau_y_mNm,tau_z_mNm,state,depth_mm,desired_force_N,spin_rpm");
+  for (const TaskSpec& t : kTaskTable) std::fprintf(f, ",%s_ns", t.name);
+  std::fprintf(f, "\n");
+}
+
+void writeTraceRow(std::FILE* f, const ControllerRecord& r, const Vec6& e, const ExecutiveStats& stats) {
+  std::fprintf(f, "%.4f,%s,%s,%s,%u", static_cast<double>(r.t_ns) * 1e-9, toString(r.verdict), toString(r.reason),
+               toString(static_cast<PtmStatus>(r.ptm_status)), unsigned(r.ptm_iterations));
+  for (int i = 0; i < 6; ++i) std::fprintf(f, ",%.5f", i < 3 ? e[i] * 1e3 : radToDeg(e[i]));
+  for (int i = 0; i < 6; ++i) std::fprintf(f, ",%.5f", i < 3 ? r.error[i] * 1e3 : radToDeg(r.error[i]));
+  for (int i = 0; i < 6; ++i) std::fprintf(f, ",%.5f", i < 3 ? r.twist_F[i] * 1e3 : radToDeg(r.twist_F[i]));
+  for (int i = 0; i < 6; ++i) std::fprintf(f, ",%.5f", radToDeg(r.qdot[i]));
+  std::fprintf(f, ",%.3f,%d", r.condition, r.rate_limited ? 1 : 0);
+  for (int i = 0; i < 6; ++i) std::fprintf(f, ",%.5f", i < 3 ? r.wrench_F[i] : r.wrench_F[i] * 1e3);
+  std::fprintf(f, ",%s,%.4f,%.3f,%.1f", fsm::toString(r.state), r.depth * 1e3, r.desired_force, r.spin_rpm);
+  for (const TaskStats& t : stats.tasks) std::fprintf(f, ",%lld", static_cast<long long>(t.last_ns));
+  std::fprintf(f, "\n");
+}
+
+void SimProgress::update(const ControllerRecord& r, const Vec6& e, bool procedure, bool last_tick) {
+  if (out_ == nullptr) return;
+  const auto now = std::chrono::steady_clock::now();
+  if (now - last_ <= std::chrono::milliseconds(300) && !last_tick) return;
+  last_ = now;
+  std::fprintf(out_, "  t %7.2f s  %-6s  %-16s  tracking error %.3f mm %.3f deg  depth %.2f mm  |f_z| %.2f N  |tau_z| %.2f mN*m\n",
+               static_cast<double>(r.t_ns) * 1e-9, toString(r.verdict), procedure ? fsm::toString(r.state) : "fixed scheme",
+               e.head<3>().norm() * 1e3, radToDeg(e.tail<3>().norm()), r.depth * 1e3, std::fabs(r.wrench_F[2]),
+               std::fabs(r.wrench_F[5]) * 1e3);
+  std::fflush(out_);
+}
+
+}  // namespace dentibot::firmware
