@@ -34,6 +34,7 @@ add_executable(dentibot_unit_tests
   unit/test_gravity_routine.cpp
   unit/test_controller_app.cpp
 )
+target_include_directories(dentibot_unit_tests PRIVATE support)
 target_link_libraries(dentibot_unit_tests PRIVATE dentibot::fsm dentibot::control dentibot::hal dentibot::drivers dentibot::sim dentibot::sim_root GTest::gtest_main)
 dentibot_host_target(dentibot_unit_tests)
 gtest_discover_tests(dentibot_unit_tests DISCOVERY_TIMEOUT 60)
@@ -44,6 +45,17 @@ target_link_libraries(dentibot_robot_tests PRIVATE dentibot::robot_root GTest::g
 target_compile_definitions(dentibot_robot_tests PRIVATE DENTIBOT_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
 dentibot_host_target(dentibot_robot_tests)
 gtest_discover_tests(dentibot_robot_tests DISCOVERY_TIMEOUT 60)
+
+# The bench tool against the Meca500 emulator over loopback TCP.
+if(DENTIBOT_BUILD_TOOLS)
+  add_executable(dentibot_arm_tests unit/test_dentibot_arm.cpp)
+  target_include_directories(dentibot_arm_tests PRIVATE support)
+  target_link_libraries(dentibot_arm_tests PRIVATE dentibot::sim dentibot::drivers dentibot::firmware GTest::gtest_main)
+  target_compile_definitions(dentibot_arm_tests PRIVATE DENTIBOT_ARM="$<TARGET_FILE:dentibot-arm>")
+  add_dependencies(dentibot_arm_tests dentibot-arm)
+  dentibot_host_target(dentibot_arm_tests)
+  gtest_discover_tests(dentibot_arm_tests DISCOVERY_TIMEOUT 60)
+endif()
 
 # The robot's program holds no simulator code.
 add_test(NAME robot_binary_has_no_sim_code

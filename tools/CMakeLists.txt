@@ -41,3 +41,8 @@ target_link_libraries(dentibot-experiments PRIVATE dentibot_experiments dentibot
 dentibot_host_target(dentibot-experiments)
 install(TARGETS dentibot-experiments RUNTIME DESTINATION bin)
 
+# The bench tool for a real Meca500 (or its emulator).
+add_executable(dentibot-arm dentibot-arm/main.cpp)
+target_link_libraries(dentibot-arm PRIVATE dentibot::drivers dentibot::firmware dentibot_cli)
+dentibot_host_target(dentibot-arm)
+install(TARGETS dentibot-arm RUNTIME DESTINATION bin)

@@ -13,62 +13,11 @@
 #include "dentibot/drivers/tcp_message_channel.h"
 #include "dentibot/firmware/monotonic_clock.h"
 #include "dentibot/sim/meca500_emulator.h"
+#include "emulated_robot_server.h"
 
 using namespace dentibot;
 using drivers::Meca500State;
-
-namespace {
-
-// The robot's side: accepts one client, then steps the arm and the
-// emulator every millisecond of real time until told to hang up.
-class EmulatedRobotServer {
- public:
-  EmulatedRobotServer() {
-    ok_ = listener_.listenOn("127.0.0.1", 0);
-    if (ok_) thread_ = std::thread([this] { serve(); });
-  }
-  ~EmulatedRobotServer() {
-    hang_up = true;
-    if (thread_.joinable()) thread_.join();
-  }
-  bool ok() const { return ok_; }
-  std::uint16_t port() const { return listener_.port(); }
-  std::atomic<bool> hang_up{false};
-  std::atomic<bool> inject_error{false};
-  std::atomic<bool> served{false};
-
- private:
-  void serve() {
-    const int fd = listener_.accept(2'000'000'000);
-    if (fd < 0) return;
-    drivers::TcpMessageChannel channel(fd);
-    sim::ArmPlant arm(sim::ArmPlantConfig{}, control::JointVector::Zero());
-    sim::Meca500EmulatorConfig ec;
-    ec.activation_time = 0.05;
-    ec.homing_time = 0.1;
-    sim::Meca500Emulator robot(channel, arm, ec);
-    firmware::MonotonicClock clock;
-    const hal::TimeNs t0 = clock.now();
-    hal::TimeNs wake = t0;
-    double t_prev = 0.0;
-    served = true;
-    while (!hang_up && channel.connected()) {
-      wake += 1'000'000;
-      clock.sleepUntil(wake);
-      const double t = static_cast<double>(clock.now() - t0) * 1e-9;
-      arm.step(t_prev, t - t_prev);
-      t_prev = t;
-      if (inject_error.exchange(false)) robot.injectError(t);
-      robot.step(t);
-    }
-    channel.close();
-  }
-  drivers::TcpListener listener_;
-  std::thread thread_;
-  bool ok_ = false;
-};
-
-}  // namespace
+using test_support::EmulatedRobotServer;
 
 TEST(Meca500OverTcp, BringUpStreamingErrorAndHangUp) {
   EmulatedRobotServer server;
