@@ -13,6 +13,7 @@ const char* toString(Meca500State s) {
     case Meca500State::kRun: return "run";
     case Meca500State::kError: return "error";
     case Meca500State::kFailed: return "failed";
+    case Meca500State::kReconnect: return "reconnect";
   }
   return "unknown";
 }
@@ -123,7 +124,12 @@ void Meca500Driver::handle(const meca::Reply& r, hal::TimeNs now) {
             sendCommand("ResetError");
           }
         } else if (s.activated && s.homed) {
+          only_check_ready_ = false;
           enter(Meca500State::kRun, now);
+        } else if (only_check_ready_) {
+          // Back after a dropped connection to a robot that is no longer
+          // ready: activating or homing would move the arm. The operator decides.
+          enter(Meca500State::kError, now);
         } else if (s.activated) {
           enter(Meca500State::kHome, now);
           sendCommand("Home");
@@ -131,7 +137,8 @@ void Meca500Driver::handle(const meca::Reply& r, hal::TimeNs now) {
           enter(Meca500State::kActivate, now);
           sendCommand("ActivateRobot");
         }
-      } else if (state_ == Meca500State::kRun && s.error) {
+      } else if (state_ == Meca500State::kRun && (s.error || !s.activated || !s.homed || s.paused)) {
+        // Deactivated, not homed or paused under our stream: not Run any more.
         enter(Meca500State::kError, now);
       }
       return;
@@ -142,8 +149,11 @@ void Meca500Driver::handle(const meca::Reply& r, hal::TimeNs now) {
       if (state_ == Meca500State::kConfigure && waiting_reset_) {
         waiting_reset_ = false;
         sendCommand("GetStatusRobot");
-      } else if (state_ == Meca500State::kError) {
-        enter(Meca500State::kRun, now);
+      } else if (state_ == Meca500State::kError && reset_requested_) {
+        // Only the operator's reset leaves Error: an unsolicited reply does not.
+        reset_requested_ = false;
+        only_check_ready_ = true;
+        startConfigure(now);  // the robot's state is checked again before Run
       }
       return;
     case meca::kMotorsActivated:
@@ -175,15 +185,38 @@ void Meca500Driver::handle(const meca::Reply& r, hal::TimeNs now) {
   }
 }
 
+void Meca500Driver::lostConnection(hal::TimeNs now) {
+  ++counters_.disconnects;
+  reconnect_attempts_ = 0;
+  next_reconnect_ns_ = now + cfg_.reconnect_interval_ns;
+  enter(Meca500State::kReconnect, now);
+}
+
 void Meca500Driver::poll() {
   const hal::TimeNs now = clock_.now();
   if (state_ == Meca500State::kFailed) return;
-  for (;;) {
+  if (state_ == Meca500State::kReconnect) {
+    if (now < next_reconnect_ns_) return;
+    if (channel_.reconnect(cfg_.reconnect_timeout_ns)) {
+      ++counters_.reconnects;
+      only_check_ready_ = true;
+      consecutive_failures_ = 0;
+      enter(Meca500State::kWaitBanner, now);
+    } else if (++reconnect_attempts_ >= cfg_.max_reconnects) {
+      enter(Meca500State::kFailed, now);
+      return;
+    } else {
+      next_reconnect_ns_ = now + cfg_.reconnect_interval_ns;
+      return;
+    }
+  }
+  // A bounded number of messages per call: a flood cannot take the tick.
+  for (int k = 0; k < cfg_.max_messages_per_poll; ++k) {
     std::size_t n = 0;
     const hal::ChannelResult res = channel_.receive(rx_.data(), rx_.size(), n, now);
     if (res == hal::ChannelResult::kTimeout) break;
     if (res == hal::ChannelResult::kClosed || res == hal::ChannelResult::kError) {
-      enter(Meca500State::kFailed, now);
+      lostConnection(now);
       return;
     }
     ++counters_.messages;
@@ -214,7 +247,7 @@ bool Meca500Driver::readJoints(hal::JointSample& sample) {
   sample.health.stamp_ns = joints_stamp_ns_;
   sample.health.sequence = sequence_;
   sample.health.error_count = counters_.malformed + counters_.send_errors;
-  if (state_ == Meca500State::kFailed) {
+  if (state_ == Meca500State::kFailed || state_ == Meca500State::kReconnect) {
     sample.health.status = hal::DeviceStatus::kTransportError;
   } else if (state_ == Meca500State::kError || status_.error) {
     sample.health.status = hal::DeviceStatus::kDeviceError;
@@ -241,6 +274,8 @@ bool Meca500Driver::commandJointVelocity(const std::array<double, 6>& qdot) {
 }
 
 bool Meca500Driver::stop() {
+  // Homing or activating: the queued motion is cleared (the robot stops it).
+  if (state_ == Meca500State::kHome || state_ == Meca500State::kActivate) return sendCommand("ClearMotion");
   if (state_ != Meca500State::kRun) return state_ != Meca500State::kFailed;  // not moving under our command
   const double zero[6] = {0, 0, 0, 0, 0, 0};
   return sendCommand("MoveJointsVel", zero, 6);
@@ -248,6 +283,7 @@ bool Meca500Driver::stop() {
 
 bool Meca500Driver::resetError() {
   if (state_ != Meca500State::kError) return false;
+  reset_requested_ = true;
   return sendCommand("ResetError") && sendCommand("ResumeMotion");
 }
 

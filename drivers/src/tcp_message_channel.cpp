@@ -56,8 +56,22 @@ void TcpMessageChannel::close() {
   discarding_ = false;
 }
 
+bool TcpMessageChannel::reconnect(hal::TimeNs timeout_ns) {
+  if (peer_port_ == 0) return false;
+  std::array<char, 16> ip = peer_ip_;
+  return connectTo(ip.data(), peer_port_, timeout_ns);
+}
+
 bool TcpMessageChannel::connectTo(const char* ipv4, std::uint16_t port, hal::TimeNs timeout_ns) {
   close();
+  rx_len_ = 0;
+  tx_len_ = 0;
+  discarding_ = false;
+  const std::size_t ip_len = std::strlen(ipv4);
+  if (ip_len < peer_ip_.size()) {
+    std::memcpy(peer_ip_.data(), ipv4, ip_len + 1);
+    peer_port_ = port;
+  }
   sockaddr_in addr{};
   addr.sin_family = AF_INET;
   addr.sin_port = htons(port);

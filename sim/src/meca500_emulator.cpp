@@ -1,5 +1,9 @@
 #include "dentibot/sim/meca500_emulator.h"
 
+#include <strings.h>
+
+#include <cstring>
+
 #include <cmath>
 #include <cstdio>
 
@@ -49,7 +53,13 @@ void Meca500Emulator::injectError(double t) {
 
 void Meca500Emulator::handle(const char* msg, std::size_t n, double t) {
   meca::Command c;
-  if (!meca::parseCommand(msg, n, c)) {
+  const bool parsed = meca::parseCommand(msg, n, c);
+  if (parsed) {
+    static_assert(sizeof last_command_ == meca::Command::kMaxName);
+    std::memcpy(last_command_, c.name, sizeof last_command_);
+    last_command_[sizeof last_command_ - 1] = '\0';
+  }
+  if (!parsed) {
     ++rejected_;
     reply(meca::kSyntaxError, "Syntax error.");
     return;
@@ -116,6 +126,7 @@ void Meca500Emulator::handle(const char* msg, std::size_t n, double t) {
     reply(meca::kMotionResumed, "Motion resumed.");
   } else if (meca::commandIs(c, "ClearMotion")) {
     arm_.command(control::JointVector::Zero(), t);
+    homing_done_ = -1.0;  // a homing in progress is abandoned
     reply(meca::kMotionCleared, "The motion was cleared.");
   } else if (meca::commandIs(c, "SetRealTimeMonitoring")) {
     monitor_joints_ = false;
@@ -190,5 +201,7 @@ void Meca500Emulator::step(double t) {
     reply(meca::kRtCycleEnd, p);
   }
 }
+
+bool Meca500Emulator::lastCommandIs(const char* name) const { return strcasecmp(last_command_, name) == 0; }
 
 }  // namespace dentibot::sim

@@ -30,43 +30,63 @@ class EmulatedRobotServer {
     if (ok_) thread_ = std::thread([this] { serve(); });
   }
   ~EmulatedRobotServer() {
+    stop_ = true;
     hang_up = true;
     if (thread_.joinable()) thread_.join();
   }
   bool ok() const { return ok_; }
   std::uint16_t port() const { return listener_.port(); }
+  // Drops the current client; the server then waits for the next one (a
+  // robot whose network came back).
   std::atomic<bool> hang_up{false};
   std::atomic<bool> inject_error{false};
   std::atomic<bool> served{false};
+  std::atomic<int> clients{0};
+  // The next client finds the robot deactivated (it was power-cycled).
+  std::atomic<bool> next_deactivated{false};
+  std::atomic<int> activations{0};  // ActivateRobot commands received, all clients
 
  private:
   void serve() {
-    const int fd = listener_.accept(2'000'000'000);
-    if (fd < 0) return;
-    drivers::TcpMessageChannel channel(fd);
     sim::ArmPlant arm(sim::ArmPlantConfig{}, control::JointVector::Zero());
-    sim::Meca500Emulator robot(channel, arm, config_);
     firmware::MonotonicClock clock;
     const hal::TimeNs t0 = clock.now();
-    hal::TimeNs wake = t0;
     double t_prev = 0.0;
-    served = true;
-    while (!hang_up && channel.connected()) {
-      wake += 1'000'000;
-      clock.sleepUntil(wake);
-      const double t = static_cast<double>(clock.now() - t0) * 1e-9;
-      arm.step(t_prev, t - t_prev);
-      t_prev = t;
-      if (inject_error.exchange(false)) robot.injectError(t);
-      robot.step(t);
+    while (!stop_) {
+      const int fd = listener_.accept(100'000'000);
+      if (fd < 0) continue;
+      hang_up = false;
+      drivers::TcpMessageChannel channel(fd);
+      sim::Meca500EmulatorConfig cfg = config_;
+      if (next_deactivated.exchange(false)) cfg.start_activated_and_homed = false;
+      sim::Meca500Emulator robot(channel, arm, cfg);
+      ++clients;
+      served = true;
+      hal::TimeNs wake = clock.now();
+      while (!hang_up && channel.connected()) {
+        wake += 1'000'000;
+        clock.sleepUntil(wake);
+        const double t = static_cast<double>(clock.now() - t0) * 1e-9;
+        arm.step(t_prev, t - t_prev);
+        t_prev = t;
+        if (inject_error.exchange(false)) robot.injectError(t);
+        robot.step(t);
+        if (robot.lastCommandIs("ActivateRobot") && !counted_) {
+          ++activations;
+          counted_ = true;
+        } else if (!robot.lastCommandIs("ActivateRobot")) {
+          counted_ = false;
+        }
+      }
+      channel.close();
     }
-    channel.close();
   }
   drivers::TcpListener listener_;
   std::thread thread_;
   bool ok_ = false;
+  bool counted_ = false;
+  std::atomic<bool> stop_{false};
   sim::Meca500EmulatorConfig config_;
 };
-
 
 }  // namespace dentibot::test_support

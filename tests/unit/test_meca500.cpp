@@ -4,6 +4,8 @@
 // timeouts, stale data, a lost connection).
 #include <gtest/gtest.h>
 
+#include <algorithm>
+
 #include <cmath>
 #include <cstring>
 #include <string>
@@ -204,8 +206,13 @@ TEST(Meca500Driver, ARobotErrorRefusesMotionUntilReset) {
   EXPECT_EQ(rig.sample.health.status, hal::DeviceStatus::kDeviceError);
   EXPECT_EQ(rig.sample.status.last_error_code, 3005);
   EXPECT_FALSE(rig.driver.commandJointVelocity({0.1, 0, 0, 0, 0, 0}));
+  // A reply nobody asked for does not leave Error: only the operator's reset does.
+  const char* unsolicited = "[2005][The error was reset.]";
+  rig.link.deviceSide().send(unsolicited, std::strlen(unsolicited));
+  rig.run(0.05);
+  EXPECT_EQ(rig.driver.state(), Meca500State::kError);
   ASSERT_TRUE(rig.driver.resetError());
-  rig.run(0.02);
+  rig.run(0.1);  // reset, then the robot's state is checked again
   EXPECT_EQ(rig.driver.state(), Meca500State::kRun);
   EXPECT_FALSE(rig.emulator.inError());
   const std::array<double, 6> qdot{0.1, 0, 0, 0, 0, 0};
@@ -247,8 +254,57 @@ TEST(Meca500Driver, MissingRecordsMakeTheJointsStaleAndADisconnectFails) {
   EXPECT_EQ(rig.sample.health.status, hal::DeviceStatus::kOk);
   rig.link.disconnect();
   rig.run(0.02);
-  EXPECT_EQ(rig.driver.state(), Meca500State::kFailed);
+  EXPECT_EQ(rig.driver.state(), Meca500State::kReconnect);
   EXPECT_EQ(rig.sample.health.status, hal::DeviceStatus::kTransportError);
+  EXPECT_FALSE(rig.driver.commandJointVelocity({0.1, 0, 0, 0, 0, 0}));
+  // This link cannot be re-opened: after max_reconnects attempts, one a second, Failed.
+  rig.run(29.0);
+  EXPECT_EQ(rig.driver.state(), Meca500State::kReconnect);
+  rig.run(1.1);
+  EXPECT_EQ(rig.driver.state(), Meca500State::kFailed);
+  EXPECT_EQ(rig.driver.counters().disconnects, 1u);
+}
+
+TEST(Meca500Driver, AStatusInRunSayingNotReadyLeavesRun) {
+  for (const char* status : {"[2007][1,1,0,0,1,0,0]", "[2007][0,1,0,0,0,0,0]", "[2007][1,0,0,0,0,0,0]"}) {
+    sim::Meca500EmulatorConfig ec;
+    ec.start_activated_and_homed = true;
+    Rig rig(ec);
+    rig.run(0.05);
+    ASSERT_EQ(rig.driver.state(), Meca500State::kRun);
+    rig.link.deviceSide().send(status, std::strlen(status));  // paused, deactivated, not homed
+    rig.run(0.02);
+    EXPECT_EQ(rig.driver.state(), Meca500State::kError) << status;
+    EXPECT_FALSE(rig.driver.commandJointVelocity({0.1, 0, 0, 0, 0, 0})) << status;
+  }
+}
+
+TEST(Meca500Driver, StopWhileHomingClearsTheMotion) {
+  sim::Meca500EmulatorConfig ec;
+  ec.activation_time = 0.05;
+  ec.homing_time = 2.0;
+  Rig rig(ec);
+  rig.run(0.2);
+  ASSERT_EQ(rig.driver.state(), Meca500State::kHome);
+  ASSERT_TRUE(rig.driver.stop());
+  rig.run(0.001);  // what reached the robot: the stop
+  EXPECT_TRUE(rig.emulator.lastCommandIs("ClearMotion"));
+}
+
+TEST(Meca500Driver, AFloodOfRecordsIsDrainedOverSeveralPolls) {
+  sim::Meca500EmulatorConfig ec;
+  ec.start_activated_and_homed = true;
+  Rig rig(ec);
+  rig.run(0.05);
+  ASSERT_EQ(rig.driver.state(), Meca500State::kRun);
+  const std::uint32_t before = rig.driver.counters().messages;
+  const char* rec = "[2210][1000,1,2,3,4,5,6]";
+  int queued = 0;
+  while (rig.link.deviceSide().send(rec, std::strlen(rec)) == hal::ChannelResult::kOk && queued < 200) ++queued;
+  rig.driver.poll();
+  EXPECT_EQ(rig.driver.counters().messages - before, 64u);  // max_messages_per_poll
+  rig.driver.poll();
+  EXPECT_EQ(rig.driver.counters().messages - before, static_cast<std::uint32_t>(std::min(queued, 128)));
 }
 
 TEST(Meca500Emulator, RefusesMotionBeforeActivationAndHoming) {

@@ -112,7 +112,7 @@ TEST(RobotConfig, EveryKindOfMistakeIsNamed) {
       {"resume = \"KEY_R\"", "resume = \"KEY_S\"", "devices.foot_switch.resume: \"KEY_S\" is bound twice"},
       {"channels = [0, 1, 2, 3, 4, 5]", "channels = [0, 1, 2]", "devices.pots.channels: expected an array of 6 numbers"},
       {"file = \"config/canals/A1.canal\"", "file = \"/dev/zero\"",
-       "canal.file: \"/dev/zero\" is not a readable regular file of at most 1 MiB"},
+       "canal.file: /dev/zero: not a regular file of at most 1 MiB"},
       {"watchdog_priority = 90", "watchdog_priority = 70", "rt.watchdog_priority: must be above rt.priority (80)"},
       {"[devices.handpiece]", "[devices.handpeice]", "devices.handpeice: unknown key (did you mean handpiece?)"},
       {"lock_memory = true", "lock_memory = 1", "rt.lock_memory: expected true or false, got an integer"},

@@ -11,10 +11,21 @@
 //   Home         Home -> [2002]
 //   Run          [2210][t,q] records give the joints; MoveJointsVel streams
 //                the velocity (deg/s); GetStatusRobot every status period
-//   Error        the robot reported an error (1xxx reply to a command, 3005):
-//                motion is refused until resetError() (operator action)
-//   Failed       bring-up failed max_failures times in a row, or the channel closed
+//   Error        the robot reported an error (1xxx reply to a command, 3005),
+//                or its status in Run says deactivated, not homed or paused:
+//                motion is refused until resetError() (operator action), after
+//                which the robot's state is checked again (Configure)
+//   Reconnect    the connection dropped: the channel is re-opened every
+//                reconnect_interval (each attempt waits at most
+//                reconnect_timeout); then the bring-up again, except that a
+//                robot found deactivated or not homed is not activated or
+//                homed by the driver (the arm would move): Error, for the
+//                operator. max_reconnects attempts, then Failed
+//   Failed       bring-up failed max_failures times in a row, or refused as a
+//                second client, or no reconnection
 //
+// The robot's own velocity timeout stops the arm whenever the stream of
+// velocity commands stops (a dropped connection, a stalled controller).
 // A bring-up step that sees no reply before its deadline counts a failure
 // and restarts from Configure. All work happens in poll(), which
 // readJoints() calls; nothing blocks (receive deadlines are "now").
@@ -31,7 +42,7 @@
 
 namespace dentibot::drivers {
 
-enum class Meca500State : std::uint8_t { kWaitBanner = 0, kConfigure, kActivate, kHome, kRun, kError, kFailed };
+enum class Meca500State : std::uint8_t { kWaitBanner = 0, kConfigure, kActivate, kHome, kRun, kError, kFailed, kReconnect };
 const char* toString(Meca500State s);
 
 struct Meca500DriverConfig {
@@ -43,6 +54,10 @@ struct Meca500DriverConfig {
   hal::TimeNs stale_after_ns = 30'000'000;        // joints older than this: stale
   hal::TimeNs status_period_ns = 100'000'000;     // GetStatusRobot while running
   int max_failures = 3;
+  hal::TimeNs reconnect_interval_ns = 1'000'000'000;
+  hal::TimeNs reconnect_timeout_ns = 2'000'000;  // bounded wait inside the loop
+  int max_reconnects = 30;
+  int max_messages_per_poll = 64;  // a flood of records is drained over several ticks
 };
 
 struct Meca500Counters {
@@ -52,6 +67,8 @@ struct Meca500Counters {
   std::uint32_t error_replies = 0;
   std::uint32_t failures = 0;      // bring-up steps that timed out or were refused
   std::uint32_t send_errors = 0;
+  std::uint32_t disconnects = 0;
+  std::uint32_t reconnects = 0;    // successful
 };
 
 class Meca500Driver final : public hal::ArmPort {
@@ -80,6 +97,7 @@ class Meca500Driver final : public hal::ArmPort {
   bool sendCommand(const char* name);
   bool sendCommand(const char* name, const double* args, int count);
   void startConfigure(hal::TimeNs now);
+  void lostConnection(hal::TimeNs now);
 
   hal::MessageChannel& channel_;
   const hal::Clock& clock_;
@@ -90,6 +108,10 @@ class Meca500Driver final : public hal::ArmPort {
   int consecutive_failures_ = 0;
   bool waiting_status_ = false;  // Configure: the [2007] after [2117]
   bool waiting_reset_ = false;
+  bool only_check_ready_ = false;
+  bool reset_requested_ = false;   // the operator's resetError(): only it leaves Error   // bring-up after a dropped connection: no activation, no homing
+  int reconnect_attempts_ = 0;
+  hal::TimeNs next_reconnect_ns_ = 0;
 
   hal::ArmStatus status_;
   meca::RtJoints joints_;

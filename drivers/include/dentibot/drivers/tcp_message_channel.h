@@ -33,6 +33,8 @@ class TcpMessageChannel final : public hal::MessageChannel {
   hal::ChannelResult receive(char* buffer, std::size_t capacity, std::size_t& length,
                              hal::TimeNs deadline_ns) override;
   bool connected() const override { return fd_ >= 0; }
+  // To the endpoint of the last connectTo(); the buffers start afresh.
+  bool reconnect(hal::TimeNs timeout_ns) override;
 
   std::uint32_t overflows() const { return overflows_; }
 
@@ -41,6 +43,8 @@ class TcpMessageChannel final : public hal::MessageChannel {
   bool takeMessage(char* buffer, std::size_t capacity, std::size_t& length, hal::ChannelResult& result);
 
   int fd_ = -1;
+  std::array<char, 16> peer_ip_{};
+  std::uint16_t peer_port_ = 0;
   std::array<char, kBufferSize> rx_{};
   std::size_t rx_len_ = 0;
   bool discarding_ = false;  // inside a message too long for rx_: drop to its terminator

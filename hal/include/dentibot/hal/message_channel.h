@@ -21,6 +21,12 @@ class MessageChannel {
   // most until deadline_ns. A message longer than capacity-1 is kOverflow.
   virtual ChannelResult receive(char* buffer, std::size_t capacity, std::size_t& length, TimeNs deadline_ns) = 0;
   virtual bool connected() const = 0;
+  // Opens the connection again to the same peer, waiting at most timeout_ns;
+  // false when the peer does not answer or the transport cannot reconnect.
+  virtual bool reconnect(TimeNs timeout_ns) {
+    (void)timeout_ns;
+    return false;
+  }
 };
 
 }  // namespace dentibot::hal

@@ -43,6 +43,8 @@ class Meca500Emulator {
   bool homed() const { return homed_; }
   bool inError() const { return error_; }
   std::uint32_t velocityCommands() const { return velocity_commands_; }
+  // The name of the last command received (case-insensitive comparison).
+  bool lastCommandIs(const char* name) const;
   std::uint32_t rejectedCommands() const { return rejected_; }
 
  private:
@@ -63,6 +65,7 @@ class Meca500Emulator {
   double monitoring_interval_ = 0.015;  // s
   double next_record_ = 0.0;
   std::uint32_t velocity_commands_ = 0, rejected_ = 0;
+  char last_command_[32] = {};
   std::array<char, 256> rx_{};
   std::array<char, 256> tx_{};
 };
