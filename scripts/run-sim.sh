@@ -10,6 +10,6 @@ set -euo pipefail
 cd "$(dirname "$0")/.."
 scripts/install-deps.sh
 cmake --preset host-release >/dev/null
-cmake --build --preset host-release --target dentibot
-exec build/host-release/firmware/dentibot sim --procedure --canal A1 --file S1,S2,F1,F2 --depth -1 --kf 0 \
+cmake --build --preset host-release --target dentibot dentibot-sim
+exec build/host-release/firmware/robot_root/dentibot sim --procedure --canal A1 --file S1,S2,F1,F2 --depth -1 --kf 0 \
   --duration 150 --out out/sim "$@"

@@ -14,6 +14,6 @@ X=(-o APT::Architecture=arm64 -o APT::Architectures::=arm64
    -o Dir::State::Lists="$work/lists" -o Dir::Cache="$work/cache" -o Dir::State::status="$work/status")
 apt-get "${X[@]}" update -qq
 (cd "$work/debs" && apt-get "${X[@]}" download -qq \
-   libccd-dev libccd2 libgtest-dev libgmock-dev libeigen3-dev)
+   libccd-dev libccd2 libgtest-dev libgmock-dev libeigen3-dev libcli11-dev libtomlplusplus-dev)
 for d in "$work"/debs/*.deb; do dpkg-deb -x "$d" "$root"; done
 echo "target root ready: $root"
