@@ -173,6 +173,15 @@ void Meca500Driver::handle(const meca::Reply& r, hal::TimeNs now) {
         ++counters_.malformed;
         return;
       }
+      if (have_joints_ && j.t_us == joints_.t_us) {
+        ++counters_.repeated_records;  // no new sample: the stream may have frozen
+        return;
+      }
+      if (cfg_.check_plausibility && !plausible(j)) {
+        ++counters_.implausible_records;
+        implausible_ = true;  // the last good joints are kept
+        return;
+      }
       joints_ = j;
       have_joints_ = true;
       joints_stamp_ns_ = now;
@@ -183,6 +192,25 @@ void Meca500Driver::handle(const meca::Reply& r, hal::TimeNs now) {
     default:
       return;  // cycle ends, checkpoints, end of movement/block, pause/resume echoes
   }
+}
+
+bool Meca500Driver::plausible(const meca::RtJoints& j) const {
+  for (std::size_t i = 0; i < 6; ++i) {
+    const double q = j.q_deg[i];
+    if (!std::isfinite(q) || q < cfg_.q_min_deg[i] - cfg_.range_tolerance_deg ||
+        q > cfg_.q_max_deg[i] + cfg_.range_tolerance_deg) {
+      return false;
+    }
+  }
+  if (!have_joints_) return true;
+  if (j.t_us < joints_.t_us) return false;  // reordered or reset clock
+  const double dt = static_cast<double>(j.t_us - joints_.t_us) * 1e-6;
+  for (std::size_t i = 0; i < 6; ++i) {
+    // Allow one encoder count of jitter (0.001 deg) on top of the speed limit.
+    const double limit = cfg_.max_speed_deg_s[i] * cfg_.speed_margin * dt + 1e-3;
+    if (std::fabs(j.q_deg[i] - joints_.q_deg[i]) > limit) return false;
+  }
+  return true;
 }
 
 void Meca500Driver::lostConnection(hal::TimeNs now) {
@@ -249,6 +277,8 @@ bool Meca500Driver::readJoints(hal::JointSample& sample) {
   sample.health.error_count = counters_.malformed + counters_.send_errors;
   if (state_ == Meca500State::kFailed || state_ == Meca500State::kReconnect) {
     sample.health.status = hal::DeviceStatus::kTransportError;
+  } else if (implausible_) {
+    sample.health.status = hal::DeviceStatus::kInvalid;  // a record the arm cannot have produced
   } else if (state_ == Meca500State::kError || status_.error) {
     sample.health.status = hal::DeviceStatus::kDeviceError;
   } else if (!have_joints_) {
@@ -260,6 +290,7 @@ bool Meca500Driver::readJoints(hal::JointSample& sample) {
   } else {
     sample.health.status = hal::DeviceStatus::kOk;
   }
+  implausible_ = false;
   return have_joints_;
 }
 

@@ -132,7 +132,9 @@ bool parseRtJoints(const Reply& r, RtJoints& out) {
   double v[7];
   int n = 0;
   if (!parseNumbers(r.payload, r.payload_length, v, 7, n) || n != 7) return false;
-  if (v[0] < 0 || v[0] != std::floor(v[0])) return false;  // integer microseconds
+  // Integer microseconds that fit the stamp (a larger value would be an
+  // out-of-range conversion).
+  if (!(v[0] >= 0 && v[0] < 9.0e18) || v[0] != std::floor(v[0])) return false;
   out.t_us = static_cast<std::int64_t>(v[0]);
   for (std::size_t i = 0; i < 6; ++i) out.q_deg[i] = v[i + 1];
   return true;

@@ -98,10 +98,7 @@ ControllerApp::TickSamples ControllerApp::sample(hal::TimeNs now) {
   TickSamples s;
   const bool joints = dev_.arm.readJoints(feeds_.joints);
   s.joints_fresh = joints && feeds_.joints.health.ok();
-  feeds_.arm.onRead(s.joints_fresh, feeds_.joints.health,
-                    feeds_.joints.health.status != hal::DeviceStatus::kDeviceError &&
-                        feeds_.joints.health.status != hal::DeviceStatus::kTransportError,
-                    now);
+  feeds_.arm.onRead(s.joints_fresh, feeds_.joints.health, deviceUsable(feeds_.joints.health.status), now);
   s.strings_fresh = dev_.pots.read(feeds_.strings);
   feeds_.pots.onRead(s.strings_fresh, feeds_.strings.health, feeds_.strings.health.status != hal::DeviceStatus::kInvalid,
                      now);

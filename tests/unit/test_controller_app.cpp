@@ -27,6 +27,7 @@ struct FakeArm final : hal::ArmPort {
   JointVector q;
   bool accept = true;
   bool nan = false;
+  bool implausible = false;  // the driver refused a record: health kInvalid
   int commands = 0, stops = 0, non_finite_commands = 0;
   std::array<double, 6> last{};
   explicit FakeArm(const hal::Clock& c) : clock(c) {
@@ -34,7 +35,7 @@ struct FakeArm final : hal::ArmPort {
   }
   bool readJoints(hal::JointSample& s) override {
     for (int i = 0; i < 6; ++i) s.q_rad[static_cast<std::size_t>(i)] = nan && i == 0 ? std::nan("") : q[i];
-    s.health.status = hal::DeviceStatus::kOk;
+    s.health.status = implausible ? hal::DeviceStatus::kInvalid : hal::DeviceStatus::kOk;
     s.health.stamp_ns = clock.now();
     ++s.health.sequence;
     return true;
@@ -229,4 +230,16 @@ TEST(ControllerApp, ANonFiniteCommandIsNeverSent) {
   b.run(5);
   EXPECT_EQ(b.last.verdict, Verdict::kFreeze);
   EXPECT_EQ(b.arm.non_finite_commands, 0);
+}
+
+TEST(ControllerApp, AnImplausibleJointRecordFreezes) {
+  // One record refused by the arm's driver (30 degrees off, too fast): the
+  // supervisor freezes on the same tick instead of tracking through it.
+  Bench b;
+  b.run(30);
+  ASSERT_EQ(b.last.verdict, Verdict::kOk);
+  b.arm.implausible = true;
+  b.run(1);
+  EXPECT_EQ(b.last.verdict, Verdict::kFreeze);
+  EXPECT_EQ(b.last.reason, SafetyReason::kArmError);
 }

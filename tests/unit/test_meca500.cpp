@@ -98,6 +98,11 @@ TEST(MecaCodec, FormattedNumbersComeBackWithinHalfAMicroUnit) {
   ASSERT_TRUE(meca::parseRtJoints(reply(buf), j));
   EXPECT_EQ(j.t_us, 1234567);
   EXPECT_EQ(j.q_deg[1], -2.5);
+  // A stamp beyond the 64-bit range is refused (it was an out-of-range
+  // conversion, undefined behaviour that UBSan reports).
+  EXPECT_FALSE(meca::parseRtJoints(reply("[2210][1e19,0,0,0,0,0,0]"), j));
+  EXPECT_FALSE(meca::parseRtJoints(reply("[2210][-1,0,0,0,0,0,0]"), j));
+  EXPECT_FALSE(meca::parseRtJoints(reply("[2210][1.5,0,0,0,0,0,0]"), j));
 }
 
 TEST(MecaCodec, StatusAndCommands) {
@@ -339,4 +344,73 @@ TEST(Meca500Emulator, RefusesMotionBeforeActivationAndHoming) {
   EXPECT_TRUE(emu.activated());
   EXPECT_EQ(exchange("MoveJointsVel(1,0,0,0,0,0)", 0.6).substr(0, 6), "[1006]");
   EXPECT_EQ(arm.qdot().cwiseAbs().maxCoeff(), 0.0);
+}
+
+namespace {
+void sendRecord(Rig& rig, std::int64_t t_us, const std::array<double, 6>& q_deg) {
+  char msg[160];
+  std::snprintf(msg, sizeof msg, "[2210][%lld,%.3f,%.3f,%.3f,%.3f,%.3f,%.3f]", static_cast<long long>(t_us), q_deg[0],
+                q_deg[1], q_deg[2], q_deg[3], q_deg[4], q_deg[5]);
+  rig.link.deviceSide().send(msg, std::strlen(msg));
+}
+std::array<double, 6> degrees(const hal::JointSample& s) {
+  std::array<double, 6> q{};
+  for (std::size_t i = 0; i < 6; ++i) q[i] = s.q_rad[i] * 57.29577951308232;
+  return q;
+}
+}  // namespace
+
+TEST(Meca500Driver, ARecordTheArmCannotHaveProducedIsRefusedAndMarked) {
+  sim::Meca500EmulatorConfig ec;
+  ec.start_activated_and_homed = true;
+  Rig rig(ec);
+  rig.run(0.05);
+  ASSERT_EQ(rig.sample.health.status, hal::DeviceStatus::kOk);
+  rig.emulator.setMonitoringPaused(true);
+  const std::array<double, 6> q = degrees(rig.sample);
+  const std::int64_t t = rig.sample.robot_time_us;
+  // 30 degrees in 1 ms on joint 1 (limit 150 deg/s).
+  std::array<double, 6> far = q;
+  far[0] += 30.0;
+  sendRecord(rig, t + 1000, far);
+  hal::JointSample s;
+  rig.driver.readJoints(s);
+  EXPECT_EQ(s.health.status, hal::DeviceStatus::kInvalid);
+  EXPECT_NEAR(s.q_rad[0], rig.sample.q_rad[0], 1e-12);  // the last good joints are kept
+  // Beyond the joint range, however slowly.
+  std::array<double, 6> out = q;
+  out[1] = 95.0;
+  sendRecord(rig, t + 10'000'000, out);
+  rig.driver.readJoints(s);
+  EXPECT_EQ(s.health.status, hal::DeviceStatus::kInvalid);
+  // The robot's clock going back.
+  sendRecord(rig, t - 1000, q);
+  rig.driver.readJoints(s);
+  EXPECT_EQ(s.health.status, hal::DeviceStatus::kInvalid);
+  EXPECT_EQ(rig.driver.counters().implausible_records, 3u);
+  // A plausible record again: accepted.
+  std::array<double, 6> near = q;
+  near[0] += 0.5;  // 0.5 deg in 10 ms: 50 deg/s
+  sendRecord(rig, t + 10'000, near);
+  rig.driver.readJoints(s);
+  EXPECT_EQ(s.health.status, hal::DeviceStatus::kOk);
+  EXPECT_NEAR(s.q_rad[0] * 57.29577951308232, near[0], 1e-3);
+}
+
+TEST(Meca500Driver, AFrozenStreamWithRepeatedStampsGoesStale) {
+  sim::Meca500EmulatorConfig ec;
+  ec.start_activated_and_homed = true;
+  Rig rig(ec);
+  rig.run(0.05);
+  ASSERT_EQ(rig.sample.health.status, hal::DeviceStatus::kOk);
+  rig.emulator.setMonitoringPaused(true);
+  const std::array<double, 6> q = degrees(rig.sample);
+  const std::int64_t t = rig.sample.robot_time_us;
+  // The robot keeps sending its last record unchanged (a frozen controller).
+  for (int k = 0; k < 5; ++k) {
+    sendRecord(rig, t, q);
+    rig.run(0.01);
+  }
+  EXPECT_EQ(rig.sample.health.status, hal::DeviceStatus::kStale);
+  EXPECT_GE(rig.driver.counters().repeated_records, 5u);
 }

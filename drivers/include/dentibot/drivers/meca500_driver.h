@@ -58,6 +58,18 @@ struct Meca500DriverConfig {
   hal::TimeNs reconnect_timeout_ns = 2'000'000;  // bounded wait inside the loop
   int max_reconnects = 30;
   int max_messages_per_poll = 64;  // a flood of records is drained over several ticks
+  // Plausibility of every joint record (INTERFACES.md 1.1, R3): within the
+  // joint ranges (+- range_tolerance_deg), no faster than the joint's
+  // maximum speed times speed_margin since the previous record by the
+  // robot's own clock, the robot's timestamp increasing (a repeated stamp is
+  // no new sample: a frozen stream goes stale; a stamp going back is
+  // implausible).
+  bool check_plausibility = true;
+  std::array<double, 6> q_min_deg{-175, -70, -135, -170, -115, -36000};
+  std::array<double, 6> q_max_deg{175, 90, 70, 170, 115, 36000};
+  std::array<double, 6> max_speed_deg_s{150, 150, 180, 300, 300, 500};
+  double range_tolerance_deg = 1.0;
+  double speed_margin = 1.5;
 };
 
 struct Meca500Counters {
@@ -67,6 +79,8 @@ struct Meca500Counters {
   std::uint32_t error_replies = 0;
   std::uint32_t failures = 0;      // bring-up steps that timed out or were refused
   std::uint32_t send_errors = 0;
+  std::uint32_t implausible_records = 0;  // out of range, too fast, or stamped backwards
+  std::uint32_t repeated_records = 0;     // the robot's timestamp did not advance
   std::uint32_t disconnects = 0;
   std::uint32_t reconnects = 0;    // successful
 };
@@ -98,6 +112,7 @@ class Meca500Driver final : public hal::ArmPort {
   bool sendCommand(const char* name, const double* args, int count);
   void startConfigure(hal::TimeNs now);
   void lostConnection(hal::TimeNs now);
+  bool plausible(const meca::RtJoints& j) const;
 
   hal::MessageChannel& channel_;
   const hal::Clock& clock_;
@@ -109,7 +124,8 @@ class Meca500Driver final : public hal::ArmPort {
   bool waiting_status_ = false;  // Configure: the [2007] after [2117]
   bool waiting_reset_ = false;
   bool only_check_ready_ = false;
-  bool reset_requested_ = false;   // the operator's resetError(): only it leaves Error   // bring-up after a dropped connection: no activation, no homing
+  bool reset_requested_ = false;
+  bool implausible_ = false;       // a record was refused since the last readJoints()   // the operator's resetError(): only it leaves Error   // bring-up after a dropped connection: no activation, no homing
   int reconnect_attempts_ = 0;
   hal::TimeNs next_reconnect_ns_ = 0;
 
