@@ -1,5 +1,7 @@
 #include "dentibot/drivers/ati_netcan_driver.h"
 
+#include <cmath>
+
 namespace dentibot::drivers {
 
 using namespace ati;
@@ -36,6 +38,32 @@ void AtiNetCanDriver::startStep(State s) {
   }
 }
 
+bool AtiNetCanDriver::calibrationPlausible() {
+  const double fu = forceUnitToNewton(cal_.force_unit), tu = torqueUnitToNewtonMetre(cal_.torque_unit);
+  for (std::size_t r = 0; r < 6; ++r) {
+    double sum = 0;
+    for (float c : cal_.matrix[r]) {
+      if (!std::isfinite(c)) {
+        problem_ = "a calibration coefficient is not finite";
+        return false;
+      }
+      sum += std::fabs(static_cast<double>(c));
+    }
+    if (sum == 0.0) {
+      problem_ = "a calibration row is all zero";
+      return false;
+    }
+    const double full = r < 3 ? 32767.0 * sum / cal_.counts_per_force * fu : 32767.0 * sum / cal_.counts_per_torque * tu;
+    const bool ok = r < 3 ? full >= cfg_.min_full_scale_force && full <= cfg_.max_full_scale_force
+                          : full >= cfg_.min_full_scale_torque && full <= cfg_.max_full_scale_torque;
+    if (!ok) {
+      problem_ = "implausible full scale (calibration matrix or counts per unit)";
+      return false;
+    }
+  }
+  return true;
+}
+
 void AtiNetCanDriver::reinit() {
   ++reinits_;
   latest_.health.status = hal::DeviceStatus::kNotStarted;
@@ -44,6 +72,12 @@ void AtiNetCanDriver::reinit() {
 
 void AtiNetCanDriver::handle(const hal::CanFrame& f) {
   if ((f.id & hal::CanFrame::kErrFlag) != 0) {
+    ++latest_.health.error_count;
+    return;
+  }
+  // The board speaks 11-bit data frames only: an extended id or a remote
+  // request is no answer of it.
+  if ((f.id & (hal::CanFrame::kEffFlag | hal::CanFrame::kRtrFlag)) != 0) {
     ++latest_.health.error_count;
     return;
   }
@@ -57,7 +91,9 @@ void AtiNetCanDriver::handle(const hal::CanFrame& f) {
       if (op == kCountsPerUnit && f.len == 8) {
         cal_.counts_per_force = readU32(&f.data[0]);
         cal_.counts_per_torque = readU32(&f.data[4]);
-        step_done_ = cal_.counts_per_force > 0 && cal_.counts_per_torque > 0;
+        step_done_ = cal_.counts_per_force >= 1 && cal_.counts_per_force <= 1000000000U && cal_.counts_per_torque >= 1 &&
+                     cal_.counts_per_torque <= 1000000000U;
+        if (!step_done_) problem_ = "implausible counts per unit";
       }
       break;
     case State::kReadUnits:
@@ -107,7 +143,8 @@ void AtiNetCanDriver::handle(const hal::CanFrame& f) {
 
 void AtiNetCanDriver::poll() {
   hal::CanFrame f;
-  while (bus_.receive(f, 0) == hal::CanIoResult::kOk) handle(f);
+  // Bounded: a flooded bus cannot take the tick (the rest waits for the next).
+  for (int k = 0; k < 64 && bus_.receive(f, 0) == hal::CanIoResult::kOk; ++k) handle(f);
 }
 
 bool AtiNetCanDriver::requestSample() {
@@ -131,7 +168,10 @@ bool AtiNetCanDriver::requestSample() {
           startStep(State::kReadMatrix);
         } else if (++row_ < 6) {
           startStep(State::kReadMatrix);
+        } else if (!calibrationPlausible()) {
+          reinit();  // never a sample from a calibration that cannot be right
         } else {
+          problem_ = "";
           startStep(State::kRun);
         }
       } else if (++wait_ticks_ > cfg_.answer_timeout_ticks) {

@@ -35,6 +35,17 @@ AtiBoard::AtiBoard(hal::CanBus& bus, const AtiBoardConfig& config)
     }
   }
   inverse_ = C.inverse();
+  reported_ = cal_;
+}
+
+void AtiBoard::setReportedRow(int row, float value) {
+  if (row < 0 || row > 5) return;
+  for (float& c : reported_.matrix[static_cast<std::size_t>(row)]) c = value;
+}
+
+void AtiBoard::setReportedCountsPerUnit(std::uint32_t per_force, std::uint32_t per_torque) {
+  reported_.counts_per_force = per_force;
+  reported_.counts_per_torque = per_torque;
 }
 
 std::array<std::int16_t, 6> AtiBoard::gaugesFor(const control::Wrench& w) {
@@ -80,7 +91,7 @@ void AtiBoard::process() {
       }
       case kReadCalibrationRow: {
         if (rq.len < 1 || rq.data[0] > 5) break;
-        const auto& row = cal_.matrix[rq.data[0]];
+        const auto& row = reported_.matrix[rq.data[0]];
         for (std::uint8_t k = 0; k < 3; ++k) {
           hal::CanFrame f;
           f.id = frameId(config_.base_id, static_cast<std::uint8_t>(kReadCalibrationRow + k));
@@ -103,8 +114,8 @@ void AtiBoard::process() {
       case kCountsPerUnit:
         a.id = rq.id;
         a.len = 8;
-        writeU32(&a.data[0], cal_.counts_per_force);
-        writeU32(&a.data[4], cal_.counts_per_torque);
+        writeU32(&a.data[0], reported_.counts_per_force);
+        writeU32(&a.data[4], reported_.counts_per_torque);
         bus_.send(a);
         break;
       case kUnitCodes:

@@ -3,6 +3,9 @@
 // within one gauge count, the status word and lost frames handled.
 #include <gtest/gtest.h>
 
+#include <cmath>
+#include <string>
+
 #include "dentibot/drivers/ati_netcan_driver.h"
 #include "dentibot/sim/ati_board.h"
 #include "dentibot/sim/sim_can.h"
@@ -81,4 +84,52 @@ TEST(AtiDriver, SaturatedGaugeIsInvalid) {
   EXPECT_FALSE(rig.tick(s));
   EXPECT_TRUE(s.saturated);
   EXPECT_EQ(s.health.status, hal::DeviceStatus::kInvalid);
+}
+
+TEST(AtiDriver, ACalibrationThatCannotBeRightNeverGivesASample) {
+  struct Case {
+    const char* what;
+    void (*corrupt)(sim::AtiBoard&);
+    const char* problem;
+  } cases[] = {
+      {"NaN row", [](sim::AtiBoard& b) { b.setReportedRow(2, std::nanf("")); }, "not finite"},
+      {"zero row", [](sim::AtiBoard& b) { b.setReportedRow(4, 0.0f); }, "all zero"},
+      {"counts per unit 0", [](sim::AtiBoard& b) { b.setReportedCountsPerUnit(0, 1000000); }, "counts per unit"},
+      {"counts per unit absurd", [](sim::AtiBoard& b) { b.setReportedCountsPerUnit(4000000000U, 1000000); }, "counts per unit"},
+      // A scale 1000 times too small: 32767 counts would be 0.07 N full scale.
+      {"wrong scale", [](sim::AtiBoard& b) { b.setReportedCountsPerUnit(1000000000U, 1000000); }, "full scale"},
+  };
+  for (const Case& c : cases) {
+    Rig rig;
+    c.corrupt(rig.board);
+    hal::WrenchSample s;
+    bool got = false;
+    for (int k = 0; k < 100; ++k) got = rig.tick(s) || got;
+    EXPECT_FALSE(got) << c.what;
+    EXPECT_NE(rig.driver.state(), drivers::AtiNetCanDriver::State::kRun) << c.what;
+    EXPECT_GE(rig.driver.reinits(), 1u) << c.what;
+    EXPECT_NE(std::string(rig.driver.lastProblem()).find(c.problem), std::string::npos) << c.what << ": " << rig.driver.lastProblem();
+  }
+}
+
+TEST(AtiDriver, ExtendedAndRemoteFramesAreNoAnswer) {
+  Rig rig;
+  hal::WrenchSample s;
+  for (int k = 0; k < 20; ++k) rig.tick(s);
+  ASSERT_EQ(rig.driver.state(), drivers::AtiNetCanDriver::State::kRun);
+  (void)rig.driver.read(s);
+  const std::uint32_t before = s.health.sequence;
+  // A gauge pair with the right ids but the EFF or the RTR flag set.
+  for (std::uint32_t flag : {hal::CanFrame::kEffFlag, hal::CanFrame::kRtrFlag}) {
+    hal::CanFrame a, b;
+    a.id = drivers::ati::frameId(drivers::ati::kDefaultBaseId, 0x0) | flag;
+    a.len = 8;
+    b.id = drivers::ati::frameId(drivers::ati::kDefaultBaseId, 0x1) | flag;
+    b.len = 6;
+    rig.link.deviceSide().send(a);
+    rig.link.deviceSide().send(b);
+  }
+  EXPECT_FALSE(rig.driver.read(s));
+  EXPECT_EQ(s.health.sequence, before);
+  EXPECT_GE(s.health.error_count, 4u);
 }

@@ -32,19 +32,20 @@ TEST(Watchdog, ForcesTheSafeStateOnceWhenTheExecutiveStalls) {
   std::string why;
   w.start(10'000'000, 5, 0, action, why);
   // An executive ticking at 100 Hz for 0.3 s: no trip.
+  auto stalled = std::chrono::steady_clock::now();
   for (int i = 0; i < 30; ++i) {
+    stalled = std::chrono::steady_clock::now();  // the last beat
     w.kick();
     std::this_thread::sleep_for(std::chrono::milliseconds(10));
   }
   EXPECT_FALSE(w.tripped());
   EXPECT_EQ(action.calls.load(), 0);
-  // The executive stalls.
-  const auto stalled = std::chrono::steady_clock::now();
+  // The executive has stalled since its last beat.
   for (int i = 0; i < 100 && !w.tripped(); ++i) std::this_thread::sleep_for(std::chrono::milliseconds(5));
   ASSERT_TRUE(w.tripped());
   EXPECT_STREQ(w.reason(), "stall");
   const double after_ms = std::chrono::duration<double, std::milli>(action.at - stalled).count();
-  EXPECT_GE(after_ms, 40.0);   // not before 5 missed periods (less one period of phase)
+  EXPECT_GE(after_ms, 35.0);   // not before 5 missed wake-ups: at least 4 periods after the last beat
   EXPECT_LE(after_ms, 400.0);  // and soon after them, on a loaded machine
   // Once only, even if the stall goes on.
   std::this_thread::sleep_for(std::chrono::milliseconds(100));

@@ -25,6 +25,12 @@ struct AtiDriverConfig {
   std::uint8_t calibration_index = 0;
   int answer_timeout_ticks = 3;   // per configuration step
   int max_missed_samples = 5;     // consecutive, in run, before re-init
+  // What the board reports of its calibration must be plausible before any
+  // sample is: counts per unit within [1, 1e9], every matrix coefficient
+  // finite, no row all zero, and a full scale (32767 counts through each
+  // row) within these bounds, in N and N*m.
+  double min_full_scale_force = 1.0, max_full_scale_force = 20000.0;
+  double min_full_scale_torque = 0.01, max_full_scale_torque = 2000.0;
 };
 
 class AtiNetCanDriver final : public hal::WrenchSensor {
@@ -37,6 +43,8 @@ class AtiNetCanDriver final : public hal::WrenchSensor {
   bool requestSample() override;
 
   State state() const { return state_; }
+  // Why the last configuration was refused ("" when none was).
+  const char* lastProblem() const { return problem_; }
   std::uint32_t reinits() const { return reinits_; }
   const ati::Calibration& calibration() const { return cal_; }
   // Gauge counts subtracted before the calibration matrix (a tare).
@@ -64,6 +72,8 @@ class AtiNetCanDriver final : public hal::WrenchSensor {
   hal::WrenchSample latest_;
   bool fresh_ = false;
   std::uint32_t reinits_ = 0;
+  const char* problem_ = "";
+  bool calibrationPlausible();
 };
 
 }  // namespace dentibot::drivers

@@ -38,12 +38,17 @@ class AtiBoard {
   std::array<std::int16_t, 6> gaugesFor(const control::Wrench& wrench_S);
 
   const drivers::ati::Calibration& calibration() const { return cal_; }
+  // Fault seams: what the board reports of its calibration (the gauges it
+  // sends keep following the true one).
+  void setReportedRow(int row, float value);           // every coefficient of the row
+  void setReportedCountsPerUnit(std::uint32_t per_force, std::uint32_t per_torque);
   void setStatusWord(std::uint16_t s) { config_.status_word = s; }
 
  private:
   hal::CanBus& bus_;
   AtiBoardConfig config_;
   drivers::ati::Calibration cal_;
+  drivers::ati::Calibration reported_;  // as sent on the bus
   control::Mat6 inverse_;  // of the float32 matrix, counts -> gauges
   control::Wrench wrench_S_;
   Xorshift64Star rng_;
