@@ -33,6 +33,7 @@ add_executable(dentibot_unit_tests
   unit/test_pot_calibration.cpp
   unit/test_gravity_routine.cpp
   unit/test_controller_app.cpp
+  unit/test_executive.cpp
 )
 target_include_directories(dentibot_unit_tests PRIVATE support)
 target_link_libraries(dentibot_unit_tests PRIVATE dentibot::fsm dentibot::control dentibot::hal dentibot::drivers dentibot::sim dentibot::sim_root GTest::gtest_main)

@@ -9,7 +9,7 @@ class ManualClock final : public hal::Clock {
  public:
   hal::TimeNs now() const override { return t; }
   bool sleepUntil(hal::TimeNs w) override {
-    t = w;
+    if (w > t) t = w;  // a deadline in the past returns at once; time never goes back
     return true;
   }
   hal::TimeNs t = 0;

@@ -424,6 +424,7 @@ void parseController(Section& root, RobotConfig& c) {
     if (rt.integer("stack_prefault_kib", kib, 0, 8192)) c.rt.stack_prefault_bytes = static_cast<std::size_t>(kib) * 1024;
     rt.integerAs("priority", c.rt.priority, 0, 98);
     rt.integerAs("cpu", c.rt.cpu, -1, 1023);
+    rt.integerAs("cpu_dma_latency_us", c.rt.cpu_dma_latency_us, -1, 1000);
     std::string policy;
     if (rt.choice("on_failure", policy, {"refuse", "degraded"})) {
       c.rt.on_failure = policy == "refuse" ? RtFailurePolicy::kRefuse : RtFailurePolicy::kDegraded;

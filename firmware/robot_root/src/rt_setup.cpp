@@ -4,9 +4,12 @@
 #include <sched.h>
 #include <alloca.h>
 #include <sys/mman.h>
+#include <fcntl.h>
 #include <sys/utsname.h>
+#include <unistd.h>
 
 #include <cerrno>
+#include <cstdint>
 #include <cstdio>
 #include <cstring>
 
@@ -91,16 +94,30 @@ RtReport applyRealtime(const RtSettings& s) {
       failed = true;
     }
   }
+  if (s.cpu_dma_latency_us >= 0) {
+    // As cyclictest does: the request holds while the descriptor is open
+    // (for the process's life, deliberately never closed).
+    const int fd = ::open("/dev/cpu_dma_latency", O_WRONLY | O_CLOEXEC);
+    const std::int32_t us = s.cpu_dma_latency_us;
+    if (fd >= 0 && ::write(fd, &us, sizeof us) == static_cast<ssize_t>(sizeof us)) {
+      r.dma_latency_set = true;
+    } else {
+      r.warnings.push_back(std::string("/dev/cpu_dma_latency: ") + std::strerror(errno) +
+                           " (deep C-states stay allowed: longer wake-ups)");
+      if (fd >= 0) ::close(fd);
+    }
+  }
   r.refused = failed && s.on_failure == RtFailurePolicy::kRefuse;
   return r;
 }
 
 void printRtReport(const RtReport& r, std::FILE* out) {
-  std::fprintf(out, "real-time set-up: kernel %s (%s), clock source %s; memory %s, stack %s, SCHED_FIFO %s, affinity %s\n",
+  std::fprintf(out, "real-time set-up: kernel %s (%s), clock source %s; memory %s, stack %s, SCHED_FIFO %s, affinity %s, "
+                    "cpu_dma_latency %s\n",
                r.kernel.c_str(), r.realtime_kernel ? "PREEMPT_RT" : "not PREEMPT_RT",
                r.clock_source.empty() ? "unknown" : r.clock_source.c_str(), r.memory_locked ? "locked" : "not locked",
                r.stack_prefaulted ? "pre-faulted" : "not pre-faulted", r.scheduler_set ? "set" : "not set",
-               r.affinity_set ? "set" : "not set");
+               r.affinity_set ? "set" : "not set", r.dma_latency_set ? "held" : "not held");
   for (const std::string& w : r.warnings) std::fprintf(out, "  warning: %s\n", w.c_str());
 }
 

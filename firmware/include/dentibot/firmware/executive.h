@@ -4,6 +4,8 @@
 // is timed with the injected clock; its maximum and its overruns of budget
 // are counted, and a tick that overruns its period or wakes late (slip) is
 // reported to the application as a fault for the supervisor, not a log line.
+// Deadlines stay on the grid of the first one; deadlines more than a period
+// past when a tick ends are skipped (counted), never run back to back.
 //
 // In simulation the clock is the simulator's: tasks take no simulated time
 // and the run is deterministic. On the target the clock is CLOCK_MONOTONIC.
@@ -48,6 +50,7 @@ struct ExecutiveStats {
   std::uint64_t ticks = 0;
   std::uint32_t tick_overruns = 0;  // tick work longer than the period
   std::uint32_t slips = 0;          // woke up later than one period after the deadline
+  std::uint32_t skipped = 0;        // deadlines passed over after an overrun or a late wake-up
   std::int64_t max_tick_ns = 0;
   std::int64_t max_wake_latency_ns = 0;
   std::array<TaskStats, kTaskCount> tasks{};
@@ -116,7 +119,18 @@ class CyclicExecutive {
       }
       ++stats_.ticks;
       app.onTimingFaults(faults);
+      // The next deadline on the grid. Less than a period behind, the next
+      // tick runs at once (late); further behind (a long stall), the
+      // deadlines passed over are skipped, counted, rather than run back to
+      // back: ticks never bunch up. The overrun or slip that caused it is
+      // already a fault for the supervisor.
       deadline_ += config_.period_ns;
+      const std::int64_t behind_ns = clock_.now() - deadline_;
+      if (behind_ns > config_.period_ns) {
+        const std::int64_t skip = behind_ns / config_.period_ns;
+        deadline_ += skip * config_.period_ns;
+        stats_.skipped += static_cast<std::uint32_t>(skip);
+      }
     }
   }
 

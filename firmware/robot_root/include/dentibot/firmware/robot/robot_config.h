@@ -34,6 +34,7 @@ struct RtSettings {
   std::size_t stack_prefault_bytes = 512 * 1024;
   int priority = 80;                  // SCHED_FIFO 1..99 (0: SCHED_OTHER)
   int cpu = -1;                       // pinned CPU (-1: any)
+  int cpu_dma_latency_us = 0;         // held in /dev/cpu_dma_latency while running (no deep C-states); -1: leave it
   RtFailurePolicy on_failure = RtFailurePolicy::kRefuse;
   int watchdog_missed_ticks = 5;      // ticks without progress before the safe state
   int watchdog_priority = 90;         // above the control loop

@@ -22,6 +22,7 @@ struct RtReport {
   bool stack_prefaulted = false;
   bool scheduler_set = false;
   bool affinity_set = false;
+  bool dma_latency_set = false;   // /dev/cpu_dma_latency held (the descriptor stays open)
   std::vector<std::string> warnings;  // each names the step and the reason
   bool refused = false;               // a step failed and the policy is "refuse"
 };
