@@ -109,8 +109,11 @@ ControllerApp::TickSamples ControllerApp::sample(hal::TimeNs now) {
   // the board) shows as the wrench feed's age and health, not here.
   (void)dev_.wrench.requestSample();
   hal::OperatorInputSample op;
-  if (dev_.operator_input != nullptr && dev_.operator_input->poll(op) && op.event != hal::OperatorEvent::kNone) {
-    s.command = static_cast<fsm::OperatorCommand>(op.event);
+  if (dev_.operator_input != nullptr) {
+    if (dev_.operator_input->poll(op) && op.event != hal::OperatorEvent::kNone) {
+      s.command = static_cast<fsm::OperatorCommand>(op.event);
+    }
+    s.operator_input_lost = op.health.status == hal::DeviceStatus::kTransportError;
   }
   return s;
 }
@@ -192,6 +195,7 @@ fsm::SupervisorVerdict ControllerApp::supervise(const TickSamples& s, const Esti
   in.timing_fault = safety_.timing_fault;
   in.command_refused = safety_.command_failed;
   in.internal_error = safety_.internal_error;
+  in.operator_input_lost = cfg_.run_procedure && s.operator_input_lost;
   in.apical_force = -e.wrench_F.f.z();  // the tissue pushes the file back along -z of {F}
   in.axial_torque = std::fabs(e.wrench_F.tau.z());
   in.patient_speed_valid = usesPtm() && est_.speed.valid();

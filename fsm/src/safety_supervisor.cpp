@@ -28,6 +28,7 @@ const char* toString(SafetyReason r) {
     case SafetyReason::kStringsNearLimit: return "strings-near-limit";
     case SafetyReason::kInternalError: return "internal-error";
     case SafetyReason::kCommandRefused: return "command-refused";
+    case SafetyReason::kOperatorInputLost: return "operator-input-lost";
   }
   return "unknown";
 }
@@ -79,6 +80,7 @@ SupervisorVerdict supervise(const SupervisorConfig& c, const SupervisorInputs& i
   if (in.apical_force >= c.apical_force_limit - c.apical_force_margin) return hrc(SafetyReason::kApicalForceNearLimit);
   if (in.axial_torque >= c.axial_torque_limit - c.axial_torque_margin) return hrc(SafetyReason::kAxialTorqueNearLimit);
   if (in.ptm.required && in.ptm.started && in.stroke_margin < c.stroke_margin) return hrc(SafetyReason::kStringsNearLimit);
+  if (in.operator_input_lost) return hrc(SafetyReason::kOperatorInputLost);
   return {};
 }
 

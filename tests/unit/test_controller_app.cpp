@@ -102,14 +102,15 @@ struct FakeHandpiece final : hal::HandpieceMotor {
 
 struct FakeInput final : hal::OperatorInput {
   std::deque<hal::OperatorEvent> events;
+  bool lost = false;
   bool poll(hal::OperatorInputSample& s) override {
     s.event = hal::OperatorEvent::kNone;
     if (!events.empty()) {
       s.event = events.front();
       events.pop_front();
     }
-    s.health.status = hal::DeviceStatus::kOk;
-    return true;
+    s.health.status = lost ? hal::DeviceStatus::kTransportError : hal::DeviceStatus::kOk;
+    return !lost;
   }
 };
 
@@ -242,4 +243,19 @@ TEST(ControllerApp, AnImplausibleJointRecordFreezes) {
   b.run(1);
   EXPECT_EQ(b.last.verdict, Verdict::kFreeze);
   EXPECT_EQ(b.last.reason, SafetyReason::kArmError);
+}
+
+TEST(ControllerApp, ALostFootSwitchStopsTheAutomation) {
+  Bench b;
+  b.run(30);
+  b.input.events.push_back(hal::OperatorEvent::kStart);
+  b.run(3);
+  ASSERT_EQ(b.last.state, ProcedureState::kInsertion);
+  b.input.lost = true;  // unplugged: the dentist could not stop the file any more
+  b.run(1);
+  EXPECT_EQ(b.last.verdict, Verdict::kHrc);
+  EXPECT_EQ(b.last.reason, SafetyReason::kOperatorInputLost);
+  b.run(1);
+  EXPECT_EQ(b.last.state, ProcedureState::kHrcWait);
+  EXPECT_EQ(b.handpiece.last.direction, hal::SpinDirection::kStopped);
 }

@@ -5,6 +5,9 @@
 
 #include "dentibot/drivers/string_pot_calibration.h"
 
+#include <climits>
+#include <cstdint>
+
 using dentibot::drivers::PotCalibrationPoint;
 
 TEST(PotCalibration, FitsEachStringsLineWithItsResiduals) {
@@ -27,4 +30,56 @@ TEST(PotCalibration, FitsEachStringsLineWithItsResiduals) {
   EXPECT_FALSE(f[2].ok);  // one point
   EXPECT_EQ(f[2].points, 1);
   EXPECT_FALSE(f[3].ok);  // none
+}
+
+namespace {
+struct FakeAdc final : dentibot::hal::AdcChannels {
+  dentibot::hal::AdcSample next;
+  bool fresh = true;
+  bool read(dentibot::hal::AdcSample& s) override {
+    s = next;
+    return fresh;
+  }
+};
+}  // namespace
+
+TEST(StringPotDriver, CountsPlusOffsetCannotOverflow) {
+  using namespace dentibot;
+  FakeAdc adc;
+  adc.next.volts_per_count = 1e-3;
+  adc.next.counts = {100, 100, 100, 100, 100, 100};
+  adc.next.health.status = hal::DeviceStatus::kOk;
+  adc.next.health.sequence = 1;
+  drivers::StringPotCalibration cal;
+  cal.min_valid_count = 0;
+  cal.max_valid_count = INT32_MAX;
+  for (auto& ch : cal.channel) ch = {0.05, 0.01};
+  drivers::StringPotDriver pots(adc, cal);
+  hal::StringLengthSample s;
+  ASSERT_TRUE(pots.read(s));
+  EXPECT_NEAR(s.length_m[0], 0.05 + 0.01 * 0.1, 1e-12);
+  // counts near the top of the 32-bit range plus a positive offset: was
+  // signed overflow (undefined), now an invalid, saturated sample.
+  adc.next.counts[2] = INT32_MAX - 5;
+  adc.next.offset = 100;
+  adc.next.health.sequence = 2;
+  EXPECT_FALSE(pots.read(s));
+  EXPECT_EQ(s.health.status, hal::DeviceStatus::kInvalid);
+}
+
+TEST(StringPotDriver, NoNewScanIsNoDataAndAFailingAdcATransportError) {
+  using namespace dentibot;
+  FakeAdc adc;
+  adc.next.volts_per_count = 1e-3;
+  adc.next.health.status = hal::DeviceStatus::kNoData;  // a buffered ADC between two scans
+  adc.fresh = false;
+  drivers::StringPotCalibration cal;
+  drivers::StringPotDriver pots(adc, cal);
+  hal::StringLengthSample s;
+  EXPECT_FALSE(pots.read(s));
+  EXPECT_EQ(s.health.status, hal::DeviceStatus::kNoData);
+  EXPECT_EQ(s.health.error_count, 0u);
+  adc.next.health.status = hal::DeviceStatus::kTransportError;  // the sysfs read failed
+  EXPECT_FALSE(pots.read(s));
+  EXPECT_EQ(s.health.status, hal::DeviceStatus::kTransportError);
 }

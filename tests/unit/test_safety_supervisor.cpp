@@ -76,6 +76,9 @@ TEST(SafetySupervisor, CausesBoundariesAndPriority) {
       {"torque below the margin", [](auto& in, auto&) { in.axial_torque = 9.9e-3; }, V::kOk, R::kNone},
       {"margins from the configuration", [](auto& in, auto& c) { in.axial_torque = 9.9e-3; c.axial_torque_margin = 3e-3; }, V::kHrc, R::kAxialTorqueNearLimit},
       {"strings near their stroke end", [](auto& in, auto&) { in.stroke_margin = 1.9e-3; }, V::kHrc, R::kStringsNearLimit},
+      {"the dentist's input lost", [](auto& in, auto&) { in.operator_input_lost = true; }, V::kHrc, R::kOperatorInputLost},
+      {"internal error", [](auto& in, auto&) { in.internal_error = true; }, V::kFreeze, R::kInternalError},
+      {"a command refused", [](auto& in, auto&) { in.command_refused = true; }, V::kFreeze, R::kCommandRefused},
       {"strings at the margin", [](auto& in, auto&) { in.stroke_margin = 2e-3; }, V::kOk, R::kNone},
       // Priority: the first cause in the fixed order decides.
       {"arm beats everything", [](auto& in, auto&) { in.arm.device_ok = false; in.timing_fault = true; in.apical_force = 5; }, V::kFreeze, R::kArmError},

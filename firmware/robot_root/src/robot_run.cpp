@@ -217,8 +217,12 @@ class BringUp {
       }
       (void)d_.ati.requestSample();
       if (timedOut()) {
-        char why[96];
-        std::snprintf(why, sizeof why, "no answer in state %s", toString(d_.ati.state()));
+        char why[192];
+        if (d_.ati.lastProblem()[0] != '\0') {
+          std::snprintf(why, sizeof why, "the board's calibration was refused: %s", d_.ati.lastProblem());
+        } else {
+          std::snprintf(why, sizeof why, "no answer in state %s", toString(d_.ati.state()));
+        }
         return failed(what, why);
       }
       if (!pause()) return failed(what, "interrupted");

@@ -159,6 +159,7 @@ class ControllerApp {
   struct TickSamples {
     bool joints_fresh = false, strings_fresh = false, wrench_fresh = false;
     fsm::OperatorCommand command = fsm::OperatorCommand::kNone;
+    bool operator_input_lost = false;  // the device reports a transport error
   };
   struct Estimate {
     bool arm_valid = false;            // kinematics from usable joints

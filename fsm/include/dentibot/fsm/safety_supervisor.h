@@ -12,7 +12,8 @@
 // tolerable speed (S3: 2.5 mm/s, 1 deg/s), a load at or beyond the S2 limits,
 // a command a device refused, the controller's internal-error latch.
 // HRC: the load within the configured margin below the S2 limits (3.9 N
-// apical, 12 mN·m axial), a PTM string within its margin of a stroke end.
+// apical, 12 mN·m axial), a PTM string within its margin of a stroke end,
+// the dentist's input device gone (no automation the dentist cannot stop).
 //
 // Units: N, N*m, m, m/s, rad/s, ns. No clock, no I/O, no heap.
 #pragma once
@@ -46,6 +47,7 @@ enum class SafetyReason : std::uint8_t {
   kStringsNearLimit,
   kInternalError,   // an impossible state in the controller: the safe state, always
   kCommandRefused,  // a device refused or failed a command (arm stream, handpiece)
+  kOperatorInputLost,  // the foot switch is gone: no automation the dentist cannot stop
 };
 const char* toString(SafetyReason r);
 
@@ -73,6 +75,7 @@ struct SupervisorInputs {
   double stroke_margin = 1.0;        // m, nearest string's distance from a stroke end
   bool internal_error = false;       // the controller's internal-error latch
   bool command_refused = false;      // a device refused the previous tick's command
+  bool operator_input_lost = false;  // the dentist's input device reports a transport error
 };
 
 struct SupervisorConfig {
