@@ -58,6 +58,16 @@ if(DENTIBOT_BUILD_TOOLS)
   gtest_discover_tests(dentibot_arm_tests DISCOVERY_TIMEOUT 60)
 endif()
 
+# The robot's program against emulated devices on real descriptors.
+add_executable(dentibot_robot_run_tests unit/test_robot_run.cpp)
+target_include_directories(dentibot_robot_run_tests PRIVATE support)
+target_link_libraries(dentibot_robot_run_tests PRIVATE dentibot::sim dentibot::drivers dentibot::firmware GTest::gtest_main)
+target_compile_definitions(dentibot_robot_run_tests PRIVATE DENTIBOT="$<TARGET_FILE:dentibot>"
+                           DENTIBOT_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
+add_dependencies(dentibot_robot_run_tests dentibot)
+dentibot_host_target(dentibot_robot_run_tests)
+gtest_discover_tests(dentibot_robot_run_tests DISCOVERY_TIMEOUT 60)
+
 # The robot's program holds no simulator code.
 add_test(NAME robot_binary_has_no_sim_code
   COMMAND ${CMAKE_COMMAND} -DNM=${CMAKE_NM} -DBINARY=$<TARGET_FILE:dentibot> -P ${CMAKE_CURRENT_SOURCE_DIR}/check_no_sim_code.cmake)

@@ -18,14 +18,12 @@ using namespace control;
 
 // --- Feed tracking.
 
-void FeedTracker::onRead(bool fresh, const hal::SampleHealth& health, bool values_usable, hal::TimeNs now) {
+void FeedTracker::onRead(bool fresh, const hal::SampleHealth& health, bool values_usable) {
   status = health.status;
   usable = values_usable;
   if (!fresh) return;
   started = true;
   last_ns = health.stamp_ns;
-  // A sample stamped in the controller's future would look fresh for ever.
-  stamp_ok = health.stamp_ns <= now;
 }
 
 fsm::DataFeed FeedTracker::feed(bool required, hal::TimeNs now) const {
@@ -34,7 +32,10 @@ fsm::DataFeed FeedTracker::feed(bool required, hal::TimeNs now) const {
   // An unusable reading counts as delivered: a device that sends garbage
   // from the start is a fault, not a device still configuring itself.
   f.started = started || !usable;
-  f.device_ok = usable && stamp_ok;
+  // A sample stamped after this check (in the controller's future: a clock
+  // that is not the executive's) would look fresh for ever: a fault. `now`
+  // is taken after the devices were read, so a true stamp is never later.
+  f.device_ok = usable && (!started || last_ns <= now);
   f.age_ns = now - last_ns;
   return f;
 }
@@ -69,7 +70,7 @@ void ControllerApp::runTask(TaskId task, std::uint64_t tick, std::int64_t now_ns
   switch (task) {
     case TaskId::kSample:
       tick_.index = tick;  // every stage below overwrites its part of tick_
-      tick_.samples = sample(now_ns);
+      tick_.samples = sample();
       return;
     case TaskId::kEstimate: tick_.estimate = estimate(tick_.samples); return;
     case TaskId::kSupervise: {
@@ -94,17 +95,15 @@ void ControllerApp::onTimingFaults(const TimingFaults& faults) { safety_.timing_
 
 // --- sample: devices -> this tick's samples.
 
-ControllerApp::TickSamples ControllerApp::sample(hal::TimeNs now) {
+ControllerApp::TickSamples ControllerApp::sample() {
   TickSamples s;
   const bool joints = dev_.arm.readJoints(feeds_.joints);
   s.joints_fresh = joints && feeds_.joints.health.ok();
-  feeds_.arm.onRead(s.joints_fresh, feeds_.joints.health, deviceUsable(feeds_.joints.health.status), now);
+  feeds_.arm.onRead(s.joints_fresh, feeds_.joints.health, deviceUsable(feeds_.joints.health.status));
   s.strings_fresh = dev_.pots.read(feeds_.strings);
-  feeds_.pots.onRead(s.strings_fresh, feeds_.strings.health, feeds_.strings.health.status != hal::DeviceStatus::kInvalid,
-                     now);
+  feeds_.pots.onRead(s.strings_fresh, feeds_.strings.health, feeds_.strings.health.status != hal::DeviceStatus::kInvalid);
   s.wrench_fresh = dev_.wrench.read(feeds_.wrench_sample);
-  feeds_.wrench.onRead(s.wrench_fresh, feeds_.wrench_sample.health, deviceUsable(feeds_.wrench_sample.health.status),
-                       now);
+  feeds_.wrench.onRead(s.wrench_fresh, feeds_.wrench_sample.health, deviceUsable(feeds_.wrench_sample.health.status));
   // The next measurement; a refusal (the driver configuring or re-initialising
   // the board) shows as the wrench feed's age and health, not here.
   (void)dev_.wrench.requestSample();

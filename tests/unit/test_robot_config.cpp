@@ -116,6 +116,9 @@ TEST(RobotConfig, EveryKindOfMistakeIsNamed) {
       {"watchdog_priority = 90", "watchdog_priority = 70", "rt.watchdog_priority: must be above rt.priority (80)"},
       {"[devices.handpiece]", "[devices.handpeice]", "devices.handpeice: unknown key (did you mean handpiece?)"},
       {"lock_memory = true", "lock_memory = 1", "rt.lock_memory: expected true or false, got an integer"},
+      {"rpdo1_cob_id = 0x230", "rpdo1_cob_id = 0x20A",
+       "devices.handpiece.rpdo1_cob_id: CAN id 0x20A of the drive collides with the ATI board's ids 0x200-0x20F"},
+      {"rpdo1_cob_id = 0x230", "", "devices.handpiece.rpdo1_cob_id: CAN id 0x201 of the drive collides"},
       {"apical_force_N = 3.9", "apical_force_N = nan", "limits.apical_force_N: nan is out of range"},
   };
   for (const Case& k : cases) {

@@ -321,6 +321,29 @@ void parseDevices(Section& root, RobotConfig& c) {
     h.number("max_speed_rpm", c.handpiece.max_speed_rpm, 1.0, 5000.0);
     h.integerAs("heartbeat_ms", c.handpiece.heartbeat_ms, 10, 1000);
     h.integerAs("tpdo_event_ms", c.handpiece.tpdo_event_ms, 1, 100);
+    h.integerAs("rpdo1_cob_id", c.handpiece.rpdo1_cob_id, 0x001, 0x7FF);
+    h.integerAs("tpdo1_cob_id", c.handpiece.tpdo1_cob_id, 0x001, 0x7FF);
+    // One bus: no identifier of the drive may fall in the ATI board's range
+    // (base_id << 4 | opcode). With the defaults both want 0x200-0x20F: the
+    // board's second gauge frame 0x201 is node 1's RPDO1.
+    const std::uint32_t ati_lo = static_cast<std::uint32_t>(c.ati.base_id) << 4, ati_hi = ati_lo | 0xF;
+    const std::uint32_t n = c.handpiece.node_id;
+    const struct {
+      const char* key;
+      std::uint32_t id;
+    } ids[] = {{"rpdo1_cob_id", c.handpiece.rpdo1_cob_id != 0 ? c.handpiece.rpdo1_cob_id : 0x200 + n},
+               {"tpdo1_cob_id", c.handpiece.tpdo1_cob_id != 0 ? c.handpiece.tpdo1_cob_id : 0x180 + n},
+               {"node_id", 0x080 + n}, {"node_id", 0x580 + n}, {"node_id", 0x600 + n}, {"node_id", 0x700 + n}};
+    for (const auto& e : ids) {
+      if (e.id >= ati_lo && e.id <= ati_hi) {
+        char why[192];
+        std::snprintf(why, sizeof why,
+                      "CAN id 0x%03X of the drive collides with the ATI board's ids 0x%03X-0x%03X (devices.ati.base_id "
+                      "0x%02X); set rpdo1_cob_id/tpdo1_cob_id or another base_id",
+                      unsigned(e.id), unsigned(ati_lo), unsigned(ati_hi), unsigned(c.ati.base_id));
+        h.problem(e.key, why);
+      }
+    }
   }
   {
     Section f = dev.child("foot_switch", true);

@@ -438,6 +438,11 @@ int runRobot(const RobotConfig& config, const RobotRunOptions& options) {
                static_cast<unsigned long long>(st.ticks), st.tick_overruns, st.slips,
                static_cast<double>(st.max_wake_latency_ns) * 1e-3,
                d.watchdog.tripped() ? d.watchdog.reason() : "not tripped");
+  std::fprintf(log, "devices at the stop: arm %s, handpiece drive %s%s%s, F/T sensor %s; %u commands refused\n",
+               drivers::toString(d.arm.state()), drivers::toString(d.handpiece.state()),
+               d.handpiece.fault() != drivers::Cia402Fault::kNone ? ": " : "",
+               d.handpiece.fault() != drivers::Cia402Fault::kNone ? drivers::toString(d.handpiece.fault()) : "",
+               toString(d.ati.state()), g_app->commandFailures());
   safeRelease(d, true, true, log);
   if (d.watchdog.tripped()) return kExitFrozen;
   return g_app->verdict() == Verdict::kFreeze ? kExitFrozen : kExitOk;

@@ -124,12 +124,12 @@ struct ControllerRecord {
 struct FeedTracker {
   bool started = false;   // delivered a usable sample at least once
   bool usable = true;     // the newest read decoded to usable values
-  bool stamp_ok = true;   // no sample stamped in the controller's future
-  hal::TimeNs last_ns = 0;  // stamp of the newest usable sample
+  hal::TimeNs last_ns = 0;  // stamp of the newest sample
   hal::DeviceStatus status = hal::DeviceStatus::kNotStarted;
 
   // A read: fresh (a new sample), its health, and whether its values are usable.
-  void onRead(bool fresh, const hal::SampleHealth& health, bool values_usable, hal::TimeNs now);
+  void onRead(bool fresh, const hal::SampleHealth& health, bool values_usable);
+  // As the supervisor sees it at now (after the devices were read).
   fsm::DataFeed feed(bool required, hal::TimeNs now) const;
 };
 
@@ -235,7 +235,7 @@ class ControllerApp {
     Command command;
   };
 
-  TickSamples sample(hal::TimeNs now);
+  TickSamples sample();
   Estimate estimate(const TickSamples& s);
   fsm::SupervisorVerdict supervise(const TickSamples& s, const Estimate& e, hal::TimeNs now);
   Decision stepProcedure(const TickSamples& s, const Estimate& e);

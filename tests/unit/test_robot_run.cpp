@@ -1,0 +1,266 @@
+// `dentibot run`, the robot's program, against emulated devices on real
+// descriptors: the Meca500 emulator on loopback TCP, the ATI board and the
+// CiA 402 drive emulators on a Unix SEQPACKET virtual CAN bus, the pots as a
+// sysfs-like IIO tree, the foot switch as a FIFO. The program is the one
+// installed on the robot, run unchanged with a configuration naming these.
+#include <gtest/gtest.h>
+#include <fcntl.h>
+#include <signal.h>
+#include <sys/socket.h>
+#include <sys/stat.h>
+#include <sys/un.h>
+#include <sys/wait.h>
+#include <unistd.h>
+
+#include <atomic>
+#include <chrono>
+#include <cstdio>
+#include <cstring>
+#include <deque>
+#include <filesystem>
+#include <fstream>
+#include <mutex>
+#include <string>
+#include <thread>
+#include <vector>
+
+#include "dentibot/sim/ati_board.h"
+#include "dentibot/sim/cia402_drive_emulator.h"
+#include "emulated_robot_server.h"
+
+using namespace dentibot;
+namespace fs = std::filesystem;
+
+namespace {
+
+// A CAN bus shared by the program's sockets and the emulated devices: every
+// frame reaches every other participant (as on a wire).
+class VirtualCanHub {
+ public:
+  class Port final : public hal::CanBus {
+   public:
+    explicit Port(VirtualCanHub& hub) : hub_(hub) {}
+    hal::CanIoResult send(const hal::CanFrame& f) override {
+      hub_.broadcast(f, -1, this);
+      return hal::CanIoResult::kOk;
+    }
+    hal::CanIoResult receive(hal::CanFrame& f, hal::TimeNs) override {
+      if (queue_.empty()) return hal::CanIoResult::kWouldBlock;
+      f = queue_.front();
+      queue_.pop_front();
+      return hal::CanIoResult::kOk;
+    }
+    hal::CanBusCounters counters() const override { return {}; }
+    std::deque<hal::CanFrame> queue_;
+
+   private:
+    VirtualCanHub& hub_;
+  };
+
+  VirtualCanHub(const std::string& path, bool with_ati) : path_(path), with_ati_(with_ati) {
+    listen_fd_ = socket(AF_UNIX, SOCK_SEQPACKET | SOCK_NONBLOCK, 0);
+    sockaddr_un a{};
+    a.sun_family = AF_UNIX;
+    std::strncpy(a.sun_path, path.c_str(), sizeof a.sun_path - 1);
+    ok_ = bind(listen_fd_, reinterpret_cast<sockaddr*>(&a), sizeof a) == 0 && listen(listen_fd_, 8) == 0;
+    if (ok_) thread_ = std::thread([this] { run(); });
+  }
+  ~VirtualCanHub() {
+    stop_ = true;
+    if (thread_.joinable()) thread_.join();
+    for (int fd : clients_) close(fd);
+    close(listen_fd_);
+    unlink(path_.c_str());
+  }
+  bool ok() const { return ok_; }
+
+ private:
+  void broadcast(const hal::CanFrame& f, int from_fd, const Port* from_port) {
+    struct {
+      std::uint32_t id;
+      std::uint8_t len, pad[3];
+      std::uint8_t data[8];
+    } raw{};
+    raw.id = f.id;
+    raw.len = f.len;
+    std::memcpy(raw.data, f.data, 8);
+    for (int fd : clients_)
+      if (fd != from_fd) (void)::send(fd, &raw, sizeof raw, MSG_DONTWAIT | MSG_NOSIGNAL);
+    for (Port* p : {&ati_port_, &drive_port_})
+      if (p != from_port) p->queue_.push_back(f);
+  }
+  void run() {
+    sim::AtiBoard board(ati_port_, sim::AtiBoardConfig{});
+    sim::Cia402DriveEmulator drive(drive_port_, sim::Cia402DriveConfig{});
+    const auto t0 = std::chrono::steady_clock::now();
+    while (!stop_) {
+      const int c = accept(listen_fd_, nullptr, nullptr);
+      if (c >= 0) clients_.push_back(c);
+      for (int fd : std::vector<int>(clients_)) {
+        std::uint8_t buf[16];
+        while (recv(fd, buf, sizeof buf, MSG_DONTWAIT) == 16) {
+          hal::CanFrame f;
+          std::memcpy(&f.id, buf, 4);
+          f.len = buf[4];
+          std::memcpy(f.data, buf + 8, 8);
+          broadcast(f, fd, nullptr);
+        }
+      }
+      if (with_ati_) {
+        board.process();
+      } else {
+        ati_port_.queue_.clear();
+      }
+      drive.step(std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count());
+      std::this_thread::sleep_for(std::chrono::microseconds(500));
+    }
+  }
+  std::string path_;
+  bool with_ati_;
+  int listen_fd_ = -1;
+  bool ok_ = false;
+  std::vector<int> clients_;
+  Port ati_port_{*this}, drive_port_{*this};
+  std::atomic<bool> stop_{false};
+  std::thread thread_;
+};
+
+struct Bench {
+  fs::path dir;
+  int fifo_writer = -1;
+  std::unique_ptr<test_support::EmulatedRobotServer> robot;
+  std::unique_ptr<VirtualCanHub> hub;
+
+  explicit Bench(bool with_ati = true) {
+    char tmpl[] = "/tmp/dentibot-robot-XXXXXX";
+    dir = mkdtemp(tmpl);
+    // The pots: 12-bit ADC, 3.3 V; every string at its nominal length (mid-stroke: 2048 counts).
+    const fs::path dev = dir / "iio" / "iio:device0";
+    fs::create_directories(dev);
+    std::ofstream(dev / "name") << "dentibot-plant-adc\n";
+    std::ofstream(dev / "in_voltage_scale") << "0.805860806\n";
+    for (int i = 0; i < 6; ++i) std::ofstream(dev / ("in_voltage" + std::to_string(i) + "_raw")) << "2048\n";
+    mkfifo((dir / "foot").c_str(), 0600);
+    fifo_writer = open((dir / "foot").c_str(), O_RDWR | O_NONBLOCK);  // the switch stays plugged in
+    auto cfg = test_support::quickRobot();
+    cfg.start_activated_and_homed = true;
+    robot = std::make_unique<test_support::EmulatedRobotServer>(cfg);
+    hub = std::make_unique<VirtualCanHub>((dir / "can.sock").string(), with_ati);
+    std::ofstream(dir / "robot.toml") << "[devices.can]\ninterface = \"unix:" << (dir / "can.sock").string() << "\"\n"
+                                      << "[devices.ati]\nbase_id = 0x20\n"
+                                      << "[devices.meca500]\naddress = \"127.0.0.1\"\nport = " << robot->port() << "\n"
+                                      << "[devices.pots]\niio_device = \"dentibot-plant-adc\"\nsysfs_root = \""
+                                      << (dir / "iio").string() << "\"\n"
+                                      << "fixed_length_mm = [45.72, 62.56, 51.71, 50.90, 59.69, 65.13]\n"
+                                      << "mm_per_volt = [11.51515, 11.51515, 11.51515, 11.51515, 11.51515, 11.51515]\n"
+                                      << "[devices.handpiece]\nnode_id = 1\nrpdo1_cob_id = 0x230\n"
+                                      << "[devices.foot_switch]\npath = \"" << (dir / "foot").string()
+                                      << "\"\nstart = \"KEY_A\"\nstop = \"KEY_S\"\nacknowledge = \"KEY_F1\"\n"
+                                      << "[canal]\nfile = \"" << DENTIBOT_SOURCE_DIR << "/config/canals/A1.canal\"\n"
+                                      << "[gravity]\nmode = \"given\"\nmass_kg = 0.01\ncentroid_mm = [0, 0, 0]\n"
+                                      << "[rt]\nlock_memory = false\npriority = 0\ncpu_dma_latency_us = -1\n"
+                                      << "on_failure = \"degraded\"\n";
+  }
+  ~Bench() {
+    hub.reset();
+    robot.reset();
+    if (fifo_writer >= 0) close(fifo_writer);
+    fs::remove_all(dir);
+  }
+};
+
+struct ProgramRun {
+  int status = -1;
+  std::string out;
+  double seconds = 0;
+};
+
+// Runs the program; with interrupt_after_s > 0 sends it SIGINT then.
+ProgramRun runDentibot(const std::string& args, double interrupt_after_s = 0) {
+  int pipefd[2];
+  EXPECT_EQ(pipe(pipefd), 0);
+  const auto t0 = std::chrono::steady_clock::now();
+  const pid_t pid = fork();
+  if (pid == 0) {
+    dup2(pipefd[1], 1);
+    dup2(pipefd[1], 2);
+    close(pipefd[0]);
+    // The program itself (no shell between: the signal must reach it).
+    std::vector<std::string> words{DENTIBOT};
+    std::size_t start = 0;
+    while (start < args.size()) {
+      const std::size_t sp = args.find(' ', start);
+      words.push_back(args.substr(start, sp == std::string::npos ? std::string::npos : sp - start));
+      if (sp == std::string::npos) break;
+      start = sp + 1;
+    }
+    std::vector<char*> argv;
+    for (std::string& w : words) argv.push_back(w.data());
+    argv.push_back(nullptr);
+    execv(DENTIBOT, argv.data());
+    _exit(127);
+  }
+  close(pipefd[1]);
+  if (interrupt_after_s > 0) {
+    std::this_thread::sleep_for(std::chrono::duration<double>(interrupt_after_s));
+    kill(pid, SIGINT);
+  }
+  ProgramRun r;
+  char buf[4096];
+  ssize_t n = 0;
+  while ((n = read(pipefd[0], buf, sizeof buf)) > 0) r.out.append(buf, static_cast<std::size_t>(n));
+  close(pipefd[0]);
+  int st = 0;
+  waitpid(pid, &st, 0);
+  r.status = WIFEXITED(st) ? WEXITSTATUS(st) : -1;
+  r.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+  return r;
+}
+
+}  // namespace
+
+TEST(RobotRun, BringsUpEveryDeviceAndReleasesThem) {
+  Bench b;
+  ASSERT_TRUE(b.robot->ok() && b.hub->ok());
+  const ProgramRun r = runDentibot("run --config " + (b.dir / "robot.toml").string() + " --bring-up-only");
+  EXPECT_EQ(r.status, 0) << r.out;
+  for (const char* line : {"CAN bus      ok", "pot ADC      ok", "foot switch  ok", "arm          ok", "F/T sensor   ok",
+                           "handpiece    ok", "string pots  ok", "bring-up complete", "file stopped, arm at rest"}) {
+    EXPECT_NE(r.out.find(line), std::string::npos) << line << "\n" << r.out;
+  }
+}
+
+TEST(RobotRun, RunsTheProcedureAndStopsOnSigint) {
+  Bench b;
+  ASSERT_TRUE(b.robot->ok() && b.hub->ok());
+  const ProgramRun r = runDentibot("run --config " + (b.dir / "robot.toml").string(), 3.0);
+  EXPECT_NE(r.out.find("running the procedure at 100 Hz"), std::string::npos) << r.out;
+  // Every device still up and never refusing a command when the signal came.
+  EXPECT_NE(r.out.find("devices at the stop: arm run, handpiece drive run, F/T sensor run; 0 commands refused"),
+            std::string::npos)
+      << r.out;
+  EXPECT_NE(r.out.find("watchdog not tripped"), std::string::npos) << r.out;
+  EXPECT_NE(r.out.find("file stopped, arm at rest"), std::string::npos) << r.out;
+  // This machine is not real-time: a wake-up more than a period late is a
+  // timing fault and freezes (exit 1), as it must. Any other verdict is not.
+  if (r.status == 1) {
+    EXPECT_NE(r.out.find("freeze timing-fault"), std::string::npos) << r.out;
+  } else {
+    EXPECT_EQ(r.status, 0) << r.out;
+    EXPECT_NE(r.out.find("ok     none"), std::string::npos) << r.out;
+  }
+  for (const char* reason : {"arm-error", "stale-", "wrench-device", "ptm-", "command-refused", "operator-input-lost"}) {
+    EXPECT_EQ(r.out.find(reason), std::string::npos) << reason << "\n" << r.out;
+  }
+}
+
+TEST(RobotRun, AnAbsentForceSensorIsNamedWithinFiveSeconds) {
+  Bench b(false);  // the CAN bus is there, the ATI board is not
+  ASSERT_TRUE(b.robot->ok() && b.hub->ok());
+  const ProgramRun r = runDentibot("run --config " + (b.dir / "robot.toml").string());
+  EXPECT_EQ(r.status, 3) << r.out;
+  EXPECT_NE(r.out.find("bring-up failed: ATI NETCANOEM (base id 0x20)"), std::string::npos) << r.out;
+  EXPECT_NE(r.out.find("no answer in state set-calibration"), std::string::npos) << r.out;
+  EXPECT_LT(r.seconds, 6.0);
+  EXPECT_NE(r.out.find("arm at rest"), std::string::npos) << r.out;  // the arm was up: left at rest
+}
