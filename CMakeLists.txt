@@ -27,6 +27,10 @@ if(DENTIBOT_BUILD_TOOLS)
   add_subdirectory(tools)
 endif()
 
+if(DENTIBOT_FUZZ)
+  add_subdirectory(tests/fuzz)
+endif()
+
 if(DENTIBOT_BUILD_TESTS OR DENTIBOT_BUILD_BENCHMARKS)
   enable_testing()
   add_subdirectory(tests)

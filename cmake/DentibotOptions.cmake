@@ -5,7 +5,11 @@
 # RTTI, strict warnings as errors. Test and tool targets use
 # dentibot_host_target(<target>): same warnings, exceptions allowed.
 
-set(DENTIBOT_WARNINGS -Wall -Wextra -Wshadow -Wdouble-promotion -Werror)
+option(DENTIBOT_WERROR "Treat warnings as errors" ON)
+set(DENTIBOT_WARNINGS -Wall -Wextra -Wshadow -Wdouble-promotion)
+if(DENTIBOT_WERROR)
+  list(APPEND DENTIBOT_WARNINGS -Werror)
+endif()
 
 function(dentibot_product_target target)
   target_compile_options(${target} PRIVATE ${DENTIBOT_WARNINGS} -fno-exceptions -fno-rtti)
@@ -24,4 +28,12 @@ if(DENTIBOT_SANITIZE)
   add_compile_options(-fsanitize=${DENTIBOT_SANITIZE} -fno-sanitize=vptr -fno-omit-frame-pointer
                       -fno-sanitize-recover=all)
   add_link_options(-fsanitize=${DENTIBOT_SANITIZE} -fno-sanitize=vptr)
+endif()
+
+# The fuzz preset: every target instrumented for libFuzzer (the fuzz targets
+# link its driver), with the address and undefined-behaviour sanitizers.
+option(DENTIBOT_FUZZ "Build the libFuzzer targets (clang)" OFF)
+if(DENTIBOT_FUZZ)
+  add_compile_options(-fsanitize=fuzzer-no-link,address,undefined -fno-sanitize=vptr -fno-omit-frame-pointer -g)
+  add_link_options(-fsanitize=address,undefined -fno-sanitize=vptr)
 endif()

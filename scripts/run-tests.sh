@@ -1,6 +1,7 @@
 #!/usr/bin/env bash
 # Installs the dependencies, builds and runs every test suite: host-debug
-# (assertions on) and host-asan (address + undefined-behaviour sanitizers).
+# (assertions on), host-asan (address + undefined-behaviour sanitizers), then
+# each libFuzzer target for 15 s (scripts/run-fuzz.sh, docs/fuzzing.md).
 set -euo pipefail
 cd "$(dirname "$0")/.."
 scripts/install-deps.sh
@@ -12,3 +13,5 @@ for preset in host-debug host-asan; do
   echo "=== ${preset}: test"
   ctest --preset "${preset}" -j "${jobs}"
 done
+echo "=== fuzz: each libFuzzer target for 15 s"
+scripts/run-fuzz.sh 15

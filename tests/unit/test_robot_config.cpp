@@ -133,6 +133,21 @@ TEST(RobotConfig, EveryKindOfMistakeIsNamed) {
   EXPECT_FALSE(parseRobotConfig("[devices\ninterface = 1", "broken.toml", c, p));
   ASSERT_EQ(p.messages.size(), 1U);
   EXPECT_EQ(p.messages[0].rfind("broken.toml:1:", 0), 0U) << p.messages[0];
+  // Table headers Debian's toml++ 3.3 would assert on (found by the fuzzer).
+  for (const char* bad : {"[[[1]]]\n", "[`evices.can]\n", "[=\n", "x = 1\n  [[ ]]\n"}) {
+    ConfigProblems h;
+    EXPECT_FALSE(parseRobotConfig(bad, "bad.toml", c, h)) << bad;
+    ASSERT_FALSE(h.messages.empty());
+    EXPECT_NE(h.messages[0].find("malformed table header"), std::string::npos) << h.messages[0];
+  }
+  // Not ASCII, or a control character: refused with the line (the library
+  // reaches an unreachable point on some code points).
+  for (const char* bad : {"a = \"\xCA\xA2\"\n", "x = 1\ny = \"\x01\"\n"}) {
+    ConfigProblems h;
+    EXPECT_FALSE(parseRobotConfig(bad, "bin.toml", c, h)) << bad;
+    ASSERT_FALSE(h.messages.empty());
+    EXPECT_NE(h.messages[0].find("(the configuration is plain ASCII)"), std::string::npos) << h.messages[0];
+  }
   // A missing device table.
   ConfigProblems q;
   EXPECT_FALSE(parseRobotConfig("[canal]\nfile = \"config/canals/A1.canal\"\n", "empty.toml", c, q));

@@ -3,6 +3,7 @@
 #define TOML_EXCEPTIONS 0
 #include <sys/stat.h>
 
+#include <algorithm>
 #include <cmath>
 #include <cstdio>
 #include <cstring>
@@ -461,9 +462,59 @@ void parseController(Section& root, RobotConfig& c) {
   root.number("bring_up_timeout_s", c.bring_up_timeout_s, 0.5, 5.0);
 }
 
+// Debian's toml++ 3.3 asserts (and in release builds assumes) that a table
+// header's key starts with a bare-key character or a quote; "[[[", "[`" or
+// "[=" break that (fixed upstream after 3.3, tomlplusplus PR 301; found here by
+// tests/fuzz/fuzz_robot_config). Such headers are refused here first, with
+// the line, as any other syntax error (every line that starts with '[': the
+// configuration has no multi-line strings). The file is ASCII (its keys, values and paths): any other
+// byte, or a control character but tab, CR and LF, is refused too — the same
+// library's Unicode whitespace table reaches an unreachable point on some
+// code points (the fuzzer again).
+bool screenTableHeaders(const std::string& text, const char* source, ConfigProblems& problems) {
+  std::size_t ln = 1;
+  for (const char ch : text) {
+    const auto b = static_cast<unsigned char>(ch);
+    if (b == '\n') ++ln;
+    if (b >= 0x80 || (b < 0x20 && b != '\t' && b != '\n' && b != '\r') || b == 0x7F) {
+      char hex[8];
+      std::snprintf(hex, sizeof hex, "0x%02X", unsigned(b));
+      problems.messages.push_back(std::string(source) + ":" + std::to_string(ln) + ": byte " + hex +
+                                  " (the configuration is plain ASCII)");
+      return false;
+    }
+  }
+  std::size_t line_no = 0, pos = 0;
+  for (;;) {
+    const std::size_t end = std::min(text.find('\n', pos), text.size());
+    const std::string line = text.substr(pos, end - pos);
+    ++line_no;
+    {
+      std::size_t i = line.find_first_not_of(" \t");
+      if (i != std::string::npos && line[i] == '[') {
+        ++i;
+        if (i < line.size() && line[i] == '[') ++i;
+        while (i < line.size() && (line[i] == ' ' || line[i] == '\t')) ++i;
+        const char c = i < line.size() ? line[i] : '\0';
+        const bool ok = (c >= 'A' && c <= 'Z') || (c >= 'a' && c <= 'z') || (c >= '0' && c <= '9') || c == '_' ||
+                        c == '-' || c == '"' || c == '\'';
+        if (!ok) {
+          problems.messages.push_back(std::string(source) + ":" + std::to_string(line_no) +
+                                      ": malformed table header (a key must follow '[')");
+          return false;
+        }
+      }
+    }
+    if (end >= text.size()) break;
+    pos = end + 1;
+  }
+  return true;
+}
+
 }  // namespace
 
 bool parseRobotConfig(const std::string& text, const char* source, RobotConfig& c, ConfigProblems& problems) {
+  if (!screenTableHeaders(text, source, problems)) return false;
   toml::parse_result parsed = toml::parse(text, std::string_view(source));
   if (!parsed) {
     const toml::parse_error& e = parsed.error();

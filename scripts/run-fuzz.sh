@@ -1,0 +1,41 @@
+#!/usr/bin/env bash
+# Builds the libFuzzer targets (the fuzz preset: clang-14, address and
+# undefined-behaviour sanitizers) and runs each for SECONDS (default 20) on
+# a copy of its seed corpus (tests/fuzz/corpus/<target>/). Any crash, leak,
+# sanitizer report or timeout fails the run; the input that caused it is
+# left in build/fuzz/findings/<target>/. docs/fuzzing.md: how to run them
+# for hours.
+#   scripts/run-fuzz.sh [SECONDS]
+set -euo pipefail
+cd "$(dirname "$0")/.."
+seconds=${1:-20}
+scripts/install-deps.sh
+for p in clang-14 libfuzzer-14-dev; do
+  dpkg-query -W -f='${Status}' "$p" 2>/dev/null | grep -q "install ok installed" || missing="${missing:-} $p"
+done
+if [ -n "${missing:-}" ]; then
+  SUDO=""; [ "$(id -u)" -eq 0 ] || SUDO=sudo
+  DEBIAN_FRONTEND=noninteractive $SUDO apt-get install -y -qq --no-install-recommends $missing
+fi
+cmake --preset fuzz >/dev/null
+cmake --build --preset fuzz -j "$(nproc)"
+targets=(fuzz_meca500_codec fuzz_meca500_driver fuzz_can_drivers fuzz_canal_model fuzz_robot_config)
+failed=0
+for t in "${targets[@]}"; do
+  work=build/fuzz/corpus-run/$t
+  findings=build/fuzz/findings/$t
+  mkdir -p "$work" "$findings"
+  echo "=== $t: ${seconds} s"
+  # The configuration's canal file path is relative to the source tree.
+  if ! build/fuzz/tests/fuzz/$t -max_total_time="$seconds" -timeout=10 -rss_limit_mb=2048 \
+       -artifact_prefix="$findings/" -print_final_stats=1 "$work" "tests/fuzz/corpus/$t" \
+       > "build/fuzz/$t.log" 2>&1; then
+    echo "FAILED: $t (build/fuzz/$t.log, input in $findings/)"
+    tail -30 "build/fuzz/$t.log"
+    failed=$((failed + 1))
+  else
+    grep -E "^stat::number_of_executed_units|^#[0-9]+.*DONE" "build/fuzz/$t.log" | tail -2
+  fi
+done
+echo "fuzz: $(( ${#targets[@]} - failed )) passed, $failed failed"
+[ "$failed" -eq 0 ]

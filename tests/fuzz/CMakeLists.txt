@@ -1,0 +1,18 @@
+# libFuzzer targets (the fuzz preset: clang, -fsanitize=fuzzer,address,undefined).
+# scripts/run-fuzz.sh builds and runs each for a bounded time on its corpus
+# under tests/fuzz/corpus/<target>/; docs/fuzzing.md says how to run them long.
+set(DENTIBOT_FUZZ_TARGETS fuzz_meca500_codec fuzz_meca500_driver fuzz_can_drivers fuzz_canal_model fuzz_robot_config)
+add_executable(fuzz_meca500_codec fuzz_meca500_codec.cpp)
+target_link_libraries(fuzz_meca500_codec PRIVATE dentibot::drivers)
+add_executable(fuzz_meca500_driver fuzz_meca500_driver.cpp)
+target_link_libraries(fuzz_meca500_driver PRIVATE dentibot::drivers)
+add_executable(fuzz_can_drivers fuzz_can_drivers.cpp)
+target_link_libraries(fuzz_can_drivers PRIVATE dentibot::drivers)
+add_executable(fuzz_canal_model fuzz_canal_model.cpp)
+target_link_libraries(fuzz_canal_model PRIVATE dentibot::firmware)
+add_executable(fuzz_robot_config fuzz_robot_config.cpp)
+target_link_libraries(fuzz_robot_config PRIVATE dentibot::robot_root)
+foreach(t IN LISTS DENTIBOT_FUZZ_TARGETS)
+  target_link_options(${t} PRIVATE -fsanitize=fuzzer)
+endforeach()
+add_custom_target(fuzz_all DEPENDS ${DENTIBOT_FUZZ_TARGETS})
