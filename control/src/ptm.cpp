@@ -152,4 +152,6 @@ PtmSolution PtmSolver::forwardKinematics(const StringLengths& measured, const Po
   }
 }
 
+PtmStroke ptmPublishedStroke() { return PtmSolver::strokeAt(ptmPublishedGeometry(), ptmNominalPose(), kPtmHalfStroke); }
+
 }  // namespace dentibot::control

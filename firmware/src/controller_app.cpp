@@ -53,7 +53,7 @@ ControllerApp::ControllerApp(const ControllerDevices& devices, const ControllerC
     : dev_(devices),
       cfg_(config),
       kin_(config.arm),
-      ptm_(ptmPublishedGeometry(), PtmSolver::strokeAt(ptmPublishedGeometry(), ptmNominalPose(), 0.019), config.ptm) {
+      ptm_(ptmPublishedGeometry(), ptmPublishedStroke(), config.ptm) {
   est_.ptm_pose = poseFromTransform(ptmNominalPose());
   est_.pose_filter = PatientPoseFilter(config.pose_filter);
   est_.speed = PatientSpeedEstimator(static_cast<int>(std::lround(config.patient_speed_window / config.params.inner_period)));

@@ -133,7 +133,7 @@ BENCHMARK(BM_DampedInverse);
 // the guess, patient moving at 2.5 mm/s and 1 deg/s.
 void BM_PtmForwardWarmStart(benchmark::State& st) {
   const PtmGeometry g = ptmPublishedGeometry();
-  const PtmSolver s(g, PtmSolver::strokeAt(g, ptmNominalPose(), 0.019), PtmSolverConfig{});
+  const PtmSolver s(g, PtmSolver::strokeAt(g, ptmNominalPose(), kPtmHalfStroke), PtmSolverConfig{});
   Transform T1 = ptmNominalPose();
   T1.t += Vec3(0.025e-3, 0.0, 0.0);
   T1.R = rotX(degToRad(0.01)) * T1.R;
@@ -155,7 +155,7 @@ void BM_ControlStep(benchmark::State& st) {
   const ArmKinematics arm(meca500R3Nominal());
   const SystemGeometry geo = nominalSystemGeometry();
   const PtmGeometry g = ptmPublishedGeometry();
-  const PtmSolver ptm(g, PtmSolver::strokeAt(g, ptmNominalPose(), 0.019), PtmSolverConfig{});
+  const PtmSolver ptm(g, PtmSolver::strokeAt(g, ptmNominalPose(), kPtmHalfStroke), PtmSolverConfig{});
   const ControlParameters params = ControlParameters::published();
   GravityParams grav;
   grav.w_G = Vec3(0, 0, -3.9);

@@ -58,7 +58,7 @@ struct FakePots final : hal::StringPots {
   const hal::Clock& clock;
   StringLengths l;
   explicit FakePots(const hal::Clock& c) : clock(c) {
-    const PtmSolver ptm(ptmPublishedGeometry(), PtmSolver::strokeAt(ptmPublishedGeometry(), ptmNominalPose(), 0.019), PtmSolverConfig{});
+    const PtmSolver ptm(ptmPublishedGeometry(), ptmPublishedStroke(), PtmSolverConfig{});
     l = ptm.inverseKinematics(ptmNominalPose());
   }
   bool read(hal::StringLengthSample& s) override {

@@ -62,7 +62,7 @@ TEST(NoAllocation, ArmKinematicsAndTwistMapping) {
 
 TEST(NoAllocation, PtmSolver) {
   const PtmGeometry g = ptmPublishedGeometry();
-  const PtmSolver s(g, PtmSolver::strokeAt(g, ptmNominalPose(), 0.019), PtmSolverConfig{});
+  const PtmSolver s(g, PtmSolver::strokeAt(g, ptmNominalPose(), kPtmHalfStroke), PtmSolverConfig{});
   const PoseVector guess = poseFromTransform(ptmNominalPose());
   EXPECT_EQ(allocationsDuring([&](int i) {
               Transform T = ptmNominalPose();

@@ -14,7 +14,7 @@ namespace {
 
 PtmSolver nominalSolver(PtmSolverConfig cfg = {}) {
   const PtmGeometry g = ptmPublishedGeometry();
-  return PtmSolver(g, PtmSolver::strokeAt(g, ptmNominalPose(), 0.019), cfg);
+  return PtmSolver(g, PtmSolver::strokeAt(g, ptmNominalPose(), kPtmHalfStroke), cfg);
 }
 
 }  // namespace
@@ -131,7 +131,7 @@ TEST(PtmSolver, ReportsSingularJacobian) {
   // All six strings on one anchor point: rotations about it change no length.
   PtmGeometry g = ptmPublishedGeometry();
   for (auto& a : g.a_A) a = Vec3::Zero();
-  const PtmSolver s(g, PtmSolver::strokeAt(g, ptmNominalPose(), 0.019), PtmSolverConfig{});
+  const PtmSolver s(g, PtmSolver::strokeAt(g, ptmNominalPose(), kPtmHalfStroke), PtmSolverConfig{});
   StringLengths l = s.stroke().nominal_length;
   l[0] += 1e-3;
   const PtmSolution sol = s.forwardKinematics(l, poseFromTransform(ptmNominalPose()));

@@ -46,7 +46,7 @@ void printPose(const PoseVector& p) {
 
 PtmSolver nominalSolver() {
   const PtmGeometry g = ptmPublishedGeometry();
-  return PtmSolver(g, PtmSolver::strokeAt(g, ptmNominalPose(), 0.019), PtmSolverConfig{});
+  return PtmSolver(g, PtmSolver::strokeAt(g, ptmNominalPose(), kPtmHalfStroke), PtmSolverConfig{});
 }
 
 int cmdFk(const std::vector<double>& v) {

@@ -28,7 +28,7 @@ Eigen::Matrix<double, 6, 6> scaledJacobian(const PtmSolver& s, const Transform& 
 
 PtmNominalReport evaluatePtmNominal(const Transform& N, std::uint32_t seed) {
   const PtmGeometry g = ptmPublishedGeometry();
-  const PtmSolver s(g, PtmSolver::strokeAt(g, N, 0.019), PtmSolverConfig{});
+  const PtmSolver s(g, PtmSolver::strokeAt(g, N, kPtmHalfStroke), PtmSolverConfig{});
   const S1Workspace ws;
   PtmNominalReport r;
   r.min_sigma = 1e9;
@@ -100,7 +100,7 @@ PtmNominalReport evaluatePtmNominal(const Transform& N, std::uint32_t seed) {
 
 void printPtmNominalReport(std::ostream& os, const Transform& N, const PtmNominalReport& r) {
   const PtmGeometry g = ptmPublishedGeometry();
-  const PtmStroke st = PtmSolver::strokeAt(g, N, 0.019);
+  const PtmStroke st = PtmSolver::strokeAt(g, N, kPtmHalfStroke);
   const Eigen::Matrix4d M = N.matrix();
   os << std::fixed << std::setprecision(4);
   os << "T_B_A nominal (mm):\n";

@@ -517,7 +517,7 @@ std::vector<AnchorMotion> anchorMotions() {
 std::vector<PtmAccuracyRow> runPtmAccuracy(const PtmAccuracyOptions& o, const Progress& progress) {
   const PtmGeometry g = ptmPublishedGeometry();
   const Transform N = ptmNominalPose();
-  const PtmSolver solver(g, PtmSolver::strokeAt(g, N, 0.019), PtmSolverConfig{});
+  const PtmSolver solver(g, PtmSolver::strokeAt(g, N, kPtmHalfStroke), PtmSolverConfig{});
   std::vector<PtmAccuracyRow> rows;
   const auto motions = anchorMotions();
   for (const AnchorMotion& m : motions) {

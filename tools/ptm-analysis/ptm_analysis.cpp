@@ -54,7 +54,7 @@ std::vector<PtmType> ptmTypes() {
 }
 
 PtmSolver solverFor(const PtmGeometry& g, const Transform& N) {
-  return PtmSolver(g, PtmSolver::strokeAt(g, N, 0.019), PtmSolverConfig{});
+  return PtmSolver(g, PtmSolver::strokeAt(g, N, kPtmHalfStroke), PtmSolverConfig{});
 }
 
 // ---------------------------------------------------------------- sensitivity

@@ -11,6 +11,7 @@
 
 #include "dentibot/control/spatial.h"
 #include "dentibot/firmware/canal_file.h"
+#include "dentibot/firmware/tick_rates.h"
 
 namespace dentibot::firmware::robot {
 
@@ -530,9 +531,8 @@ bool parseRobotConfig(const std::string& text, const char* source, RobotConfig& 
   }
   c.controller.gravity.R_R_S_nominal = c.controller.geometry.T_R_S.R;
   const double period = 1.0 / c.inner_rate_hz;
-  c.controller.params.inner_period = period;
-  c.controller.params.outer_period = period * c.outer_divider;
-  c.controller.supervisor.max_data_age_ns = static_cast<std::int64_t>(std::llround(2 * period * 1e9));
+  ExecutiveConfig executive;
+  applyRates(TickRates{c.inner_rate_hz, c.outer_divider}, c.controller, executive);
   c.controller.run_procedure = true;
   c.controller.canal = nullptr;  // the caller points it at its own copy of `canal`
   c.meca_driver.monitoring_interval_s = period;

@@ -25,6 +25,7 @@
 #include "dentibot/firmware/robot/rt_setup.h"
 #include "dentibot/firmware/robot/watchdog.h"
 #include "dentibot/firmware/telemetry_ring.h"
+#include "dentibot/firmware/tick_rates.h"
 
 namespace dentibot::firmware::robot {
 
@@ -262,7 +263,7 @@ class BringUp {
 
   bool pots() {
     const control::PtmStroke stroke =
-        control::PtmSolver::strokeAt(control::ptmPublishedGeometry(), control::ptmNominalPose(), 0.019);
+        control::ptmPublishedStroke();
     hal::StringLengthSample s;
     for (;;) {
       if (d_.pots.read(s) && s.health.ok()) break;
@@ -400,10 +401,9 @@ int runRobot(const RobotConfig& config, const RobotRunOptions& options) {
   }
 
   ControllerDevices devices{d.arm, d.pots, d.ati, d.ring, &d.handpiece, &d.input};
-  g_app.emplace(devices, cc);
   ExecutiveConfig ec;
-  ec.period_ns = static_cast<std::int64_t>(std::llround(1e9 / config.inner_rate_hz));
-  ec.outer_divider = config.outer_divider;
+  applyRates(TickRates{config.inner_rate_hz, config.outer_divider}, cc, ec);
+  g_app.emplace(devices, cc);
   CyclicExecutive exec(d.clock, ec);
   std::string why;
   if (!d.watchdog.start(ec.period_ns, config.rt.watchdog_missed_ticks, config.rt.watchdog_priority, d.quick_stop, why)) {

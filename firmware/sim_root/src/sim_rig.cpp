@@ -1,5 +1,7 @@
 #include "dentibot/firmware/sim_rig.h"
 
+#include "dentibot/firmware/tick_rates.h"
+
 #include <cmath>
 
 namespace dentibot::firmware {
@@ -27,8 +29,8 @@ drivers::Meca500DriverConfig mecaConfig(double period) {
 sim::StringPotAdcConfig simulatedPotAdc(SensorRealism sensors, std::uint32_t seed) {
   const bool ideal = sensors == SensorRealism::kIdeal;
   sim::StringPotAdcConfig adc;
-  const PtmStroke stroke = PtmSolver::strokeAt(ptmPublishedGeometry(), ptmNominalPose(), 0.019);
-  for (std::size_t i = 0; i < 6; ++i) adc.fixed_length_m[i] = stroke.nominal_length[static_cast<int>(i)] - 0.019;
+  const PtmStroke stroke = ptmPublishedStroke();
+  for (std::size_t i = 0; i < 6; ++i) adc.fixed_length_m[i] = stroke.nominal_length[static_cast<int>(i)] - kPtmHalfStroke;
   adc.resolution_m = ideal ? 0.0 : 0.2e-3;
   adc.noise_m = ideal ? 0.0 : 0.05e-3;
   adc.bits = ideal ? 24 : 12;
@@ -102,7 +104,6 @@ SimRig::SimRig(const SimRunConfig& config)
       handpiece(plant, clock),
       dentist(plant, clock, observed_state, config.dentist) {
   plant.setFileSpeed(cfg.file_speed_rpm * 2.0 * kPi / 60.0);
-  const double period = 1.0 / cfg.inner_rate_hz;
   const sim::PlantConfig& pc = plant_config;
   ControllerConfig& cc = controller;
   cc.scheme = cfg.scheme;
@@ -132,8 +133,7 @@ SimRig::SimRig(const SimRunConfig& config)
     const GravityIdentification id = identifyGravity(samples, cc.geometry.T_R_S.R);
     if (id.ok()) cc.gravity = id.params;
   }
-  cc.params.inner_period = period;
-  cc.supervisor.max_data_age_ns = static_cast<std::int64_t>(std::llround(2 * period * 1e9));
+  applyRates(publishedRatesAt(cfg.inner_rate_hz), cc, executive);
   cc.supervisor.check_patient_speed = cfg.patient_speed_check;
   cc.run_procedure = cfg.procedure;
   cc.canal = cfg.canal;

@@ -47,10 +47,7 @@ SimRunResult runSimulation(const SimRunConfig& cfg) {
   const double period = 1.0 / cfg.inner_rate_hz;
   SimRig rig(cfg);
   ControllerApp app(rig.devices(), rig.controller);
-  ExecutiveConfig ec;
-  ec.period_ns = static_cast<std::int64_t>(std::llround(period * 1e9));
-  ec.outer_divider = static_cast<int>(std::lround(rig.controller.params.outer_period / period));
-  CyclicExecutive exec(rig.clock, ec);
+  CyclicExecutive exec(rig.clock, rig.executive);
   StallingApp<ControllerApp> stalling{app, rig.clock, false, TaskId::kControl};
   SimFaultInjector faults(cfg);
   SimMetrics metrics(cfg, rig.plant, period);

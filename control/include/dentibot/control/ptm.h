@@ -36,6 +36,9 @@ PtmGeometry ptmPublishedGeometry();
 // The nominal (initialisation) pose of {A} in {B}: file tip at the centre of
 // the S1 cylinder. Chosen and justified in docs/ptm-nominal-pose.md.
 Transform ptmNominalPose();
+// The string pots' travel about their lengths at the nominal pose: +-19 mm
+// (a 38 mm stroke), defined here once.
+constexpr double kPtmHalfStroke = 0.019;  // m
 
 enum class PtmStatus : std::uint8_t {
   kConverged = 0,
@@ -59,7 +62,7 @@ struct PtmSolverConfig {
 // length it had at the nominal pose.
 struct PtmStroke {
   StringLengths nominal_length = StringLengths::Zero();
-  double half_stroke = 0.019;  // m
+  double half_stroke = kPtmHalfStroke;  // m
 };
 
 struct PtmSolution {
@@ -99,5 +102,8 @@ class PtmSolver {
   PtmStroke stroke_;
   PtmSolverConfig config_;
 };
+
+// The published PTM's stroke: kPtmHalfStroke about the nominal pose's lengths.
+PtmStroke ptmPublishedStroke();
 
 }  // namespace dentibot::control

@@ -35,6 +35,7 @@ struct SimRig {
   sim::SimHandpiece handpiece;
   sim::SimDentist dentist;
   ControllerConfig controller;  // from the run's options and the rig's calibration
+  ExecutiveConfig executive;    // the tick (firmware/tick_rates.h)
 
   ControllerDevices devices();
 };
