@@ -10,17 +10,12 @@
 #include "dentibot/drivers/cia402_codec.h"
 #include "dentibot/drivers/cia402_handpiece.h"
 
+#include "manual_clock.h"
+
 namespace {
 using namespace dentibot;
 
-struct Clock final : hal::Clock {
-  hal::TimeNs t = 0;
-  hal::TimeNs now() const override { return t; }
-  bool sleepUntil(hal::TimeNs w) override {
-    if (w > t) t = w;
-    return true;
-  }
-};
+using Clock = test_support::ManualClock;
 
 struct ReplayBus final : hal::CanBus {
   const std::uint8_t* data = nullptr;

@@ -7,17 +7,12 @@
 
 #include "dentibot/drivers/meca500_driver.h"
 
+#include "manual_clock.h"
+
 namespace {
 using namespace dentibot;
 
-struct Clock final : hal::Clock {
-  hal::TimeNs t = 0;
-  hal::TimeNs now() const override { return t; }
-  bool sleepUntil(hal::TimeNs w) override {
-    if (w > t) t = w;
-    return true;
-  }
-};
+using Clock = test_support::ManualClock;
 
 struct ReplayChannel final : hal::MessageChannel {
   const char* data = nullptr;

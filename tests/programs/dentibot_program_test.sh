@@ -5,26 +5,11 @@
 set -uo pipefail
 bin=$1
 src=$2
+here=$(cd "$(dirname "$0")" && pwd)
 cd "$src" || exit 1
 tmp=$(mktemp -d)
 trap 'rm -rf "$tmp"' EXIT
-failures=0
-passes=0
-check() {  # name, expected status, regex the output must match, command...
-  local name=$1 want=$2 regex=$3
-  shift 3
-  local out status
-  out=$("$@" 2>&1)
-  status=$?
-  if [ "$status" -ne "$want" ]; then
-    echo "FAIL $name: exit $status, expected $want"; echo "$out" | sed 's/^/    /'; failures=$((failures + 1)); return
-  fi
-  if ! grep -Eq -- "$regex" <<<"$out"; then
-    echo "FAIL $name: output does not match /$regex/"; echo "$out" | sed 's/^/    /'; failures=$((failures + 1)); return
-  fi
-  echo "ok   $name"
-  passes=$((passes + 1))
-}
+. "$here/check.sh"
 
 check "help" 0 "check-config" "$bin" --help
 check "no subcommand" 2 "subcommand" "$bin"
@@ -66,5 +51,4 @@ echo "7,1.0,50" > "$tmp/bad.csv"
 check "pot calibration names a bad line" 2 "bad.csv:1: expected" "$bin" calibrate pots --samples "$tmp/bad.csv"
 check "pot calibration needs input" 2 "--samples FILE or --config" "$bin" calibrate pots
 
-echo "$passes passed, $failures failed"
-[ "$failures" -eq 0 ]
+report

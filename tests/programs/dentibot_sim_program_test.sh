@@ -5,26 +5,11 @@
 set -uo pipefail
 bin=$1
 src=$2
+here=$(cd "$(dirname "$0")" && pwd)
 cd "$src" || exit 1
 tmp=$(mktemp -d)
 trap 'rm -rf "$tmp"' EXIT
-failures=0
-passes=0
-check() {  # name, expected status, regex the output must match, command...
-  local name=$1 want=$2 regex=$3
-  shift 3
-  local out status
-  out=$("$@" 2>&1)
-  status=$?
-  if [ "$status" -ne "$want" ]; then
-    echo "FAIL $name: exit $status, expected $want"; echo "$out" | tail -5 | sed 's/^/    /'; failures=$((failures + 1)); return
-  fi
-  if ! grep -Eq -- "$regex" <<<"$out"; then
-    echo "FAIL $name: output does not match /$regex/"; echo "$out" | tail -5 | sed 's/^/    /'; failures=$((failures + 1)); return
-  fi
-  echo "ok   $name"
-  passes=$((passes + 1))
-}
+. "$here/check.sh"
 check "help" 0 "--procedure" "$bin" sim --help
 check "a short run" 0 "OK throughout" "$bin" sim --duration 0.5
 check "duration zero" 2 "--duration: 0 is out of range" "$bin" sim --duration 0
@@ -55,5 +40,4 @@ ln -s /dev/full "$tmp/full/trace.csv"
 check "a full disk" 3 "trace.csv: No space left on device" "$bin" sim --duration 1 --out "$tmp/full"
 touch "$tmp/notadir"
 check "out is a file" 3 "notadir" "$bin" sim --duration 0.2 --out "$tmp/notadir"
-echo "$passes passed, $failures failed"
-[ "$failures" -eq 0 ]
+report

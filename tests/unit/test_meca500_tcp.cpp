@@ -101,66 +101,63 @@ TEST(Meca500OverTcp, MessagesSplitAcrossSegmentsAndOverlongOnesAreFramed) {
   EXPECT_EQ(server.receive(buf, sizeof buf, n, clock.now() + 1'000'000'000), hal::ChannelResult::kClosed);
 }
 
-TEST(Meca500OverTcp, ReconnectsAfterTheNetworkDropsAndRunsAgain) {
-  auto cfg = test_support::quickRobot();
-  cfg.start_activated_and_homed = true;
-  EmulatedRobotServer server(cfg);
-  ASSERT_TRUE(server.ok());
+namespace {
+// A driver on a robot that is up, connected over loopback, with a quick
+// reconnect; until() polls it every 10 ms of real time.
+struct ReconnectRig {
+  EmulatedRobotServer server{[] {
+    auto cfg = test_support::quickRobot();
+    cfg.start_activated_and_homed = true;
+    return cfg;
+  }()};
   drivers::TcpMessageChannel channel;
-  ASSERT_TRUE(channel.connectTo("127.0.0.1", server.port(), 1'000'000'000));
   firmware::MonotonicClock clock;
-  drivers::Meca500DriverConfig dc;
-  dc.reconnect_interval_ns = 50'000'000;
-  dc.reconnect_timeout_ns = 20'000'000;
-  drivers::Meca500Driver driver(channel, clock, dc);
+  drivers::Meca500Driver driver{channel, clock, [] {
+                                  drivers::Meca500DriverConfig dc;
+                                  dc.reconnect_interval_ns = 50'000'000;
+                                  dc.reconnect_timeout_ns = 20'000'000;
+                                  return dc;
+                                }()};
   hal::JointSample s;
-  const auto until = [&](Meca500State want, int ticks) {
+  bool connect() { return server.ok() && channel.connectTo("127.0.0.1", server.port(), 1'000'000'000); }
+  void poll(int ticks) {
+    for (int k = 0; k < ticks; ++k) {
+      clock.sleepUntil(clock.now() + 10'000'000);
+      driver.readJoints(s);
+    }
+  }
+  bool until(Meca500State want, int ticks) {
     for (int k = 0; k < ticks && driver.state() != want; ++k) {
       clock.sleepUntil(clock.now() + 10'000'000);
       driver.readJoints(s);
     }
     return driver.state() == want;
-  };
-  ASSERT_TRUE(until(Meca500State::kRun, 200));
-  server.hang_up = true;
-  ASSERT_TRUE(until(Meca500State::kReconnect, 100));
-  EXPECT_EQ(s.health.status, hal::DeviceStatus::kTransportError);
-  ASSERT_TRUE(until(Meca500State::kRun, 300)) << drivers::toString(driver.state());
-  EXPECT_EQ(driver.counters().disconnects, 1u);
-  EXPECT_EQ(driver.counters().reconnects, 1u);
-  EXPECT_EQ(server.clients.load(), 2);
-  for (int k = 0; k < 5; ++k) {
-    clock.sleepUntil(clock.now() + 10'000'000);
-    driver.readJoints(s);
   }
-  EXPECT_EQ(s.health.status, hal::DeviceStatus::kOk);
+};
+}  // namespace
+
+TEST(Meca500OverTcp, ReconnectsAfterTheNetworkDropsAndRunsAgain) {
+  ReconnectRig rig;
+  ASSERT_TRUE(rig.connect());
+  ASSERT_TRUE(rig.until(Meca500State::kRun, 200));
+  rig.server.hang_up = true;
+  ASSERT_TRUE(rig.until(Meca500State::kReconnect, 100));
+  EXPECT_EQ(rig.s.health.status, hal::DeviceStatus::kTransportError);
+  ASSERT_TRUE(rig.until(Meca500State::kRun, 300)) << drivers::toString(rig.driver.state());
+  EXPECT_EQ(rig.driver.counters().disconnects, 1u);
+  EXPECT_EQ(rig.driver.counters().reconnects, 1u);
+  EXPECT_EQ(rig.server.clients.load(), 2);
+  rig.poll(5);
+  EXPECT_EQ(rig.s.health.status, hal::DeviceStatus::kOk);
 }
 
 TEST(Meca500OverTcp, AfterAReconnectADeactivatedRobotIsNotActivatedByTheDriver) {
-  auto cfg = test_support::quickRobot();
-  cfg.start_activated_and_homed = true;
-  EmulatedRobotServer server(cfg);
-  ASSERT_TRUE(server.ok());
-  drivers::TcpMessageChannel channel;
-  ASSERT_TRUE(channel.connectTo("127.0.0.1", server.port(), 1'000'000'000));
-  firmware::MonotonicClock clock;
-  drivers::Meca500DriverConfig dc;
-  dc.reconnect_interval_ns = 50'000'000;
-  dc.reconnect_timeout_ns = 20'000'000;
-  drivers::Meca500Driver driver(channel, clock, dc);
-  hal::JointSample s;
-  for (int k = 0; k < 200 && driver.state() != Meca500State::kRun; ++k) {
-    clock.sleepUntil(clock.now() + 10'000'000);
-    driver.readJoints(s);
-  }
-  ASSERT_EQ(driver.state(), Meca500State::kRun);
-  server.next_deactivated = true;  // power-cycled while the network was down
-  server.hang_up = true;
-  for (int k = 0; k < 300 && driver.state() != Meca500State::kError; ++k) {
-    clock.sleepUntil(clock.now() + 10'000'000);
-    driver.readJoints(s);
-  }
-  EXPECT_EQ(driver.state(), Meca500State::kError);
-  EXPECT_EQ(server.activations.load(), 0);  // the arm did not move on its own
-  EXPECT_FALSE(driver.commandJointVelocity({0.1, 0, 0, 0, 0, 0}));
+  ReconnectRig rig;
+  ASSERT_TRUE(rig.connect());
+  ASSERT_TRUE(rig.until(Meca500State::kRun, 200));
+  rig.server.next_deactivated = true;  // power-cycled while the network was down
+  rig.server.hang_up = true;
+  EXPECT_TRUE(rig.until(Meca500State::kError, 300));
+  EXPECT_EQ(rig.server.activations.load(), 0);  // the arm did not move on its own
+  EXPECT_FALSE(rig.driver.commandJointVelocity({0.1, 0, 0, 0, 0, 0}));
 }
