@@ -385,6 +385,21 @@ int runRobot(const RobotConfig& config, const RobotRunOptions& options) {
     GravityIdentificationRoutine routine(d.arm, d.ati, cc.arm, cc.geometry.T_R_S.R, gc);
     hal::TimeNs next = d.clock.now();
     while (routine.step() == GravityRoutineStatus::kRunning) {
+      // The drive is kept served meanwhile (file stopped; its heartbeat and
+      // PDOs drained, or the first command after the routine would see it
+      // as lost), and so is the foot switch.
+      if (!d.handpiece.command(hal::HandpieceCommand{})) {
+        std::fprintf(log, "dentibot run: the handpiece drive failed during the identification: %s\n",
+                     drivers::toString(d.handpiece.fault()));
+        safeRelease(d, true, true, log);
+        return kExitDeviceFailed;
+      }
+      hal::OperatorInputSample op;
+      if (d.input.poll(op) && op.event == hal::OperatorEvent::kStop) {
+        std::fprintf(log, "dentibot run: stopped by the dentist during the identification\n");
+        safeRelease(d, true, true, log);
+        return kExitOk;
+      }
       next += static_cast<hal::TimeNs>(gc.period_s * 1e9);
       if (!d.clock.sleepUntil(next) || g_signals.load() > 0) break;
     }
