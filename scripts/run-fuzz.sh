@@ -15,6 +15,7 @@ for p in clang-14 libfuzzer-14-dev; do
 done
 if [ -n "${missing:-}" ]; then
   SUDO=""; [ "$(id -u)" -eq 0 ] || SUDO=sudo
+  $SUDO apt-get update -qq
   DEBIAN_FRONTEND=noninteractive $SUDO apt-get install -y -qq --no-install-recommends $missing
 fi
 cmake --preset fuzz >/dev/null
