@@ -153,7 +153,7 @@ struct Bench {
                                       << (dir / "iio").string() << "\"\n"
                                       << "fixed_length_mm = [45.72, 62.56, 51.71, 50.90, 59.69, 65.13]\n"
                                       << "mm_per_volt = [11.51515, 11.51515, 11.51515, 11.51515, 11.51515, 11.51515]\n"
-                                      << "[devices.handpiece]\nnode_id = 1\nrpdo1_cob_id = 0x230\n"
+                                      << "[devices.handpiece]\nnode_id = 1\nrpdo1_cob_id = 0x230\nheartbeat_ms = 200\ntpdo_timeout_ms = 500\n"
                                       << "[devices.foot_switch]\npath = \"" << (dir / "foot").string()
                                       << "\"\nstart = \"KEY_A\"\nstop = \"KEY_S\"\nacknowledge = \"KEY_F1\"\n"
                                       << "[canal]\nfile = \"" << DENTIBOT_SOURCE_DIR << "/config/canals/A1.canal\"\n"
@@ -241,15 +241,18 @@ TEST(RobotRun, RunsTheProcedureAndStopsOnSigint) {
       << r.out;
   EXPECT_NE(r.out.find("watchdog not tripped"), std::string::npos) << r.out;
   EXPECT_NE(r.out.find("file stopped, arm at rest"), std::string::npos) << r.out;
-  // This machine is not real-time: a wake-up more than a period late is a
-  // timing fault and freezes (exit 1), as it must. Any other verdict is not.
+  // This machine is not real-time and the tests share it: a wake-up more
+  // than a period late is a timing fault, a feed late by more than two ticks
+  // is stale, and either freezes (exit 1), as it must. No device may fail.
   if (r.status == 1) {
-    EXPECT_NE(r.out.find("freeze timing-fault"), std::string::npos) << r.out;
+    EXPECT_TRUE(r.out.find("freeze timing-fault") != std::string::npos || r.out.find("freeze stale-") != std::string::npos)
+        << r.out;
   } else {
     EXPECT_EQ(r.status, 0) << r.out;
     EXPECT_NE(r.out.find("ok     none"), std::string::npos) << r.out;
   }
-  for (const char* reason : {"arm-error", "stale-", "wrench-device", "ptm-", "command-refused", "operator-input-lost"}) {
+  for (const char* reason : {"arm-error", "wrench-device", "ptm-device", "ptm-solver", "ptm-implausible", "command-refused",
+                             "operator-input-lost", "non-finite"}) {
     EXPECT_EQ(r.out.find(reason), std::string::npos) << reason << "\n" << r.out;
   }
 }

@@ -323,6 +323,10 @@ void parseDevices(Section& root, RobotConfig& c) {
     h.number("max_speed_rpm", c.handpiece.max_speed_rpm, 1.0, 5000.0);
     h.integerAs("heartbeat_ms", c.handpiece.heartbeat_ms, 10, 1000);
     h.integerAs("tpdo_event_ms", c.handpiece.tpdo_event_ms, 1, 100);
+    std::int64_t tpdo_timeout_ms = 50;
+    if (h.integer("tpdo_timeout_ms", tpdo_timeout_ms, 10, 1000)) {
+      c.handpiece.tpdo_timeout_ns = tpdo_timeout_ms * 1'000'000;
+    }
     h.integerAs("rpdo1_cob_id", c.handpiece.rpdo1_cob_id, 0x001, 0x7FF);
     h.integerAs("tpdo1_cob_id", c.handpiece.tpdo1_cob_id, 0x001, 0x7FF);
     // One bus: no identifier of the drive may fall in the ATI board's range
