@@ -34,6 +34,7 @@ add_executable(dentibot_unit_tests
   unit/test_gravity_routine.cpp
   unit/test_controller_app.cpp
   unit/test_executive.cpp
+  unit/test_candump_log.cpp
 )
 target_include_directories(dentibot_unit_tests PRIVATE support)
 target_link_libraries(dentibot_unit_tests PRIVATE dentibot::fsm dentibot::control dentibot::hal dentibot::drivers dentibot::sim dentibot::sim_root GTest::gtest_main)
@@ -56,6 +57,18 @@ if(DENTIBOT_BUILD_TOOLS)
   add_dependencies(dentibot_arm_tests dentibot-arm)
   dentibot_host_target(dentibot_arm_tests)
   gtest_discover_tests(dentibot_arm_tests DISCOVERY_TIMEOUT 60)
+endif()
+
+# The CAN bus monitor: its decoding (a library) and the program.
+if(DENTIBOT_BUILD_TOOLS)
+  add_executable(dentibot_canmon_tests unit/test_bus_monitor.cpp unit/test_canmon_live.cpp)
+  target_link_libraries(dentibot_canmon_tests PRIVATE dentibot_canmon GTest::gtest_main)
+  target_compile_definitions(dentibot_canmon_tests PRIVATE DENTIBOT_CANMON="$<TARGET_FILE:dentibot-canmon>")
+  add_dependencies(dentibot_canmon_tests dentibot-canmon)
+  dentibot_host_target(dentibot_canmon_tests)
+  gtest_discover_tests(dentibot_canmon_tests DISCOVERY_TIMEOUT 60)
+  add_test(NAME dentibot_canmon_program COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/programs/dentibot_canmon_program_test.sh
+    $<TARGET_FILE:dentibot-canmon> ${PROJECT_SOURCE_DIR})
 endif()
 
 # The robot's program against emulated devices on real descriptors.
@@ -124,3 +137,4 @@ if(DENTIBOT_BUILD_BENCHMARKS AND DENTIBOT_BUILD_TOOLS)
   target_link_libraries(bench_ptm_analysis PRIVATE dentibot_ptm_analysis benchmark::benchmark)
   target_compile_options(bench_ptm_analysis PRIVATE -Wall -Wextra)
 endif()
+

@@ -46,3 +46,17 @@ add_executable(dentibot-arm dentibot-arm/main.cpp)
 target_link_libraries(dentibot-arm PRIVATE dentibot::drivers dentibot::firmware dentibot_cli)
 dentibot_host_target(dentibot-arm)
 install(TARGETS dentibot-arm RUNTIME DESTINATION bin)
+
+# The bench monitor of the robot's CAN bus: a library (tested in tests/) and
+# the program, decoding with the drivers' codecs.
+add_library(dentibot_canmon STATIC canmon/bus_monitor.cpp canmon/can_frame_bits.cpp)
+target_include_directories(dentibot_canmon PUBLIC canmon)
+target_link_libraries(dentibot_canmon PUBLIC dentibot::drivers)
+dentibot_host_target(dentibot_canmon)
+
+find_path(CANMON_TOMLPP_INCLUDE_DIR toml++/toml.h REQUIRED)
+add_executable(dentibot-canmon canmon/main.cpp)
+target_include_directories(dentibot-canmon SYSTEM PRIVATE ${CANMON_TOMLPP_INCLUDE_DIR})
+target_link_libraries(dentibot-canmon PRIVATE dentibot_canmon dentibot::robot_root dentibot_cli)
+dentibot_host_target(dentibot-canmon)
+install(TARGETS dentibot-canmon RUNTIME DESTINATION bin)
