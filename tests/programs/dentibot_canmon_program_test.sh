@@ -47,7 +47,7 @@ check "calibration off the bus" 0 "ATI calibration row 5 SG4 3.6  SG5 27.3" "$bi
 check "samples in N and N*m" 0 \
   "201#FFC200BBFCC3  ATI sample: status ok  sg \[253 -62 1006 187 -164 -829\]  F \[\+0\.500 -0\.249 \+1\.499\] N  T \[\+0\.00999 -0\.00001 -0\.02001\] N\*m" \
   "$bin" -r "$ati" --lines
-check "summary" 0 "ATI base 0x20: 122 requests, 122 samples, 0 missing replies, 0 late samples" "$bin" -r "$ati"
+check "summary" 0 "ATI base 0x20: 122 requests, 122 samples, 0 missing replies, 0 late replies, 0 late samples" "$bin" -r "$ati"
 # Without the bring-up the calibration comes from a file, with the same result.
 grep -v -E ' 20[2-8]#' "$ati" > "$tmp/samples-only.log"
 check "no calibration on the bus" 0 "sg \[253 -62 1006 187 -164 -829\]  \(no calibration yet\)" "$bin" -r "$tmp/samples-only.log" --lines

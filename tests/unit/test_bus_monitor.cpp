@@ -155,14 +155,27 @@ TEST(BusMonitor, NamesStatusBitsSaturationAndMissingReplies) {
   EXPECT_EQ(m.counters().ati_saturated, 1u);
   EXPECT_EQ(m.counters().ati_status_errors, 1u);
 
-  // A request left unanswered: a missing reply once the 5 ms have passed.
+  // A request unanswered after 5 ms is said at once; its reply at 7 ms is late.
   t += 10 * kMs;
   m.feed(frame(0x200, {}), t);
   EXPECT_TRUE(m.advance(t + 4 * kMs).empty());
   const std::vector<std::string> alarms = m.advance(t + 6 * kMs);
   ASSERT_EQ(alarms.size(), 1u);
   EXPECT_NE(alarms[0].find("no reply"), std::string::npos);
+  EXPECT_TRUE(m.advance(t + 6 * kMs + 1).empty());  // said once
+  m.feed(frame(0x200, {0, 0, 0, 0, 0, 0, 0, 0}), t + 7 * kMs);
+  r = m.feed(frame(0x201, {0, 0, 0, 0, 0, 0}), t + 7 * kMs);
+  EXPECT_TRUE(hasAlarm(r, "late reply, 7.00 ms")) << r.text;
+  EXPECT_EQ(m.counters().ati_late_replies, 1u);
+  EXPECT_EQ(m.counters().ati_missing_replies, 0u);
+  // A request followed by the next one without a reply: missing; so is the last at the end.
+  t += 20 * kMs;
+  m.feed(frame(0x200, {}), t);
+  r = m.feed(frame(0x200, {}), t + 10 * kMs);
+  EXPECT_TRUE(hasAlarm(r, "got no reply")) << r.text;
   EXPECT_EQ(m.counters().ati_missing_replies, 1u);
+  EXPECT_FALSE(m.finish(t + 11 * kMs).empty());
+  EXPECT_EQ(m.counters().ati_missing_replies, 2u);
 }
 
 TEST(BusMonitor, ASampleLaterThanOneAndAHalfPeriodsIsLate) {
@@ -210,6 +223,7 @@ TEST(BusMonitor, DecodesTheHandpieceDrive) {
   EXPECT_EQ(m.counters().sdo_aborts, 1u);
   // An SDO request left unanswered past 100 ms.
   m.feed(frame(0x601, {0x40, 0x41, 0x60, 0x00, 0, 0, 0, 0}), t += kMs);
+  EXPECT_TRUE(m.advance(t + 90 * kMs).empty());
   EXPECT_EQ(m.advance(t + 150 * kMs).size(), 1u);
   EXPECT_EQ(m.counters().sdo_missing_replies, 1u);
   // EMCY 0x8130 (heartbeat error).

@@ -8,6 +8,7 @@
 #include <signal.h>
 #include <sys/socket.h>
 #include <sys/stat.h>
+#include <net/if.h>
 #include <sys/un.h>
 #include <sys/wait.h>
 #include <unistd.h>
@@ -24,6 +25,8 @@
 #include <thread>
 #include <vector>
 
+#include "dentibot/drivers/socketcan_bus.h"
+#include "dentibot/firmware/monotonic_clock.h"
 #include "dentibot/sim/ati_board.h"
 #include "dentibot/sim/cia402_drive_emulator.h"
 #include "emulated_robot_server.h"
@@ -125,13 +128,68 @@ class VirtualCanHub {
   std::thread thread_;
 };
 
+// The ATI board and the drive emulators on a kernel CAN interface (vcan0 in
+// the qemu guest of tests/vcan): each on its own AF_CAN socket, filtered to
+// the ids it answers, as separate nodes on a wire are.
+class KernelCanEmulators {
+ public:
+  explicit KernelCanEmulators(const char* interface) : board_bus_(clock_), drive_bus_(clock_) {
+    drivers::SocketCanConfig b;
+    drivers::setCanInterface(b, interface);
+    b.filters[0] = {0x200, 0x7F0};  // the board's ids (base 0x20)
+    b.filter_count = 1;
+    drivers::SocketCanConfig d;
+    drivers::setCanInterface(d, interface);
+    d.filters[0] = {0x000, 0x7FF};  // NMT
+    d.filters[1] = {0x230, 0x7FF};  // RPDO1 (configured id)
+    d.filters[2] = {0x601, 0x7FF};  // SDO requests to node 1
+    d.filter_count = 3;
+    char why[256];
+    ok_ = board_bus_.open(b, why, sizeof why) && drive_bus_.open(d, why, sizeof why);
+    if (!ok_) std::fprintf(stderr, "kernel CAN emulators: %s\n", why);
+    if (ok_) thread_ = std::thread([this] { run(); });
+  }
+  ~KernelCanEmulators() {
+    stop_ = true;
+    if (thread_.joinable()) thread_.join();
+  }
+  bool ok() const { return ok_; }
+
+ private:
+  void run() {
+    sim::AtiBoard board(board_bus_, sim::AtiBoardConfig{});
+    sim::Cia402DriveEmulator drive(drive_bus_, sim::Cia402DriveConfig{});
+    const auto t0 = std::chrono::steady_clock::now();
+    while (!stop_) {
+      board.process();
+      drive.step(std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count());
+      std::this_thread::sleep_for(std::chrono::microseconds(200));
+    }
+  }
+  firmware::MonotonicClock clock_;
+  drivers::SocketCanBus board_bus_, drive_bus_;
+  bool ok_ = false;
+  std::atomic<bool> stop_{false};
+  std::thread thread_;
+};
+
+struct BenchOptions {
+  bool with_ati = true;
+  std::string kernel_can;  // empty: the Unix-socket virtual bus; else an AF_CAN interface
+  bool real_time = false;  // [rt] as on the robot (refuse unless every step succeeds)
+};
+
 struct Bench {
   fs::path dir;
   int fifo_writer = -1;
   std::unique_ptr<test_support::EmulatedRobotServer> robot;
   std::unique_ptr<VirtualCanHub> hub;
+  std::unique_ptr<KernelCanEmulators> kernel_can;
 
-  explicit Bench(bool with_ati = true) {
+  bool ok() const { return robot->ok() && (hub ? hub->ok() : kernel_can->ok()); }
+
+  explicit Bench(bool with_ati = true) : Bench(BenchOptions{with_ati, "", false}) {}
+  explicit Bench(const BenchOptions& o) {
     char tmpl[] = "/tmp/dentibot-robot-XXXXXX";
     dir = mkdtemp(tmpl);
     // The pots: 12-bit ADC, 3.3 V; every string at its nominal length (mid-stroke: 2048 counts).
@@ -145,8 +203,19 @@ struct Bench {
     auto cfg = test_support::quickRobot();
     cfg.start_activated_and_homed = true;
     robot = std::make_unique<test_support::EmulatedRobotServer>(cfg);
-    hub = std::make_unique<VirtualCanHub>((dir / "can.sock").string(), with_ati);
-    std::ofstream(dir / "robot.toml") << "[devices.can]\ninterface = \"unix:" << (dir / "can.sock").string() << "\"\n"
+    std::string interface;
+    if (o.kernel_can.empty()) {
+      hub = std::make_unique<VirtualCanHub>((dir / "can.sock").string(), o.with_ati);
+      interface = "unix:" + (dir / "can.sock").string();
+    } else {
+      kernel_can = std::make_unique<KernelCanEmulators>(o.kernel_can.c_str());
+      interface = o.kernel_can;
+    }
+    const char* rt = o.real_time ? "[rt]\nlock_memory = true\npriority = 80\ncpu = 0\ncpu_dma_latency_us = 0\n"
+                                   "on_failure = \"refuse\"\n"
+                                 : "[rt]\nlock_memory = false\npriority = 0\ncpu_dma_latency_us = -1\n"
+                                   "on_failure = \"degraded\"\n";
+    std::ofstream(dir / "robot.toml") << "[devices.can]\ninterface = \"" << interface << "\"\n"
                                       << "[devices.ati]\nbase_id = 0x20\n"
                                       << "[devices.meca500]\naddress = \"127.0.0.1\"\nport = " << robot->port() << "\n"
                                       << "[devices.pots]\niio_device = \"dentibot-plant-adc\"\nsysfs_root = \""
@@ -158,11 +227,11 @@ struct Bench {
                                       << "\"\nstart = \"KEY_A\"\nstop = \"KEY_S\"\nacknowledge = \"KEY_F1\"\n"
                                       << "[canal]\nfile = \"" << DENTIBOT_SOURCE_DIR << "/config/canals/A1.canal\"\n"
                                       << "[gravity]\nmode = \"given\"\nmass_kg = 0.01\ncentroid_mm = [0, 0, 0]\n"
-                                      << "[rt]\nlock_memory = false\npriority = 0\ncpu_dma_latency_us = -1\n"
-                                      << "on_failure = \"degraded\"\n";
+                                      << rt;
   }
   ~Bench() {
     hub.reset();
+    kernel_can.reset();
     robot.reset();
     if (fifo_writer >= 0) close(fifo_writer);
     fs::remove_all(dir);
@@ -221,7 +290,7 @@ ProgramRun runDentibot(const std::string& args, double interrupt_after_s = 0) {
 
 TEST(RobotRun, BringsUpEveryDeviceAndReleasesThem) {
   Bench b;
-  ASSERT_TRUE(b.robot->ok() && b.hub->ok());
+  ASSERT_TRUE(b.ok());
   const ProgramRun r = runDentibot("run --config " + (b.dir / "robot.toml").string() + " --bring-up-only");
   EXPECT_EQ(r.status, 0) << r.out;
   for (const char* line : {"CAN bus      ok", "pot ADC      ok", "foot switch  ok", "arm          ok", "F/T sensor   ok",
@@ -232,7 +301,7 @@ TEST(RobotRun, BringsUpEveryDeviceAndReleasesThem) {
 
 TEST(RobotRun, RunsTheProcedureAndStopsOnSigint) {
   Bench b;
-  ASSERT_TRUE(b.robot->ok() && b.hub->ok());
+  ASSERT_TRUE(b.ok());
   const ProgramRun r = runDentibot("run --config " + (b.dir / "robot.toml").string(), 3.0);
   EXPECT_NE(r.out.find("running the procedure at 100 Hz"), std::string::npos) << r.out;
   // Every device still up and never refusing a command when the signal came.
@@ -259,7 +328,7 @@ TEST(RobotRun, RunsTheProcedureAndStopsOnSigint) {
 
 TEST(RobotRun, AnAbsentForceSensorIsNamedWithinFiveSeconds) {
   Bench b(false);  // the CAN bus is there, the ATI board is not
-  ASSERT_TRUE(b.robot->ok() && b.hub->ok());
+  ASSERT_TRUE(b.ok());
   const ProgramRun r = runDentibot("run --config " + (b.dir / "robot.toml").string());
   EXPECT_EQ(r.status, 3) << r.out;
   EXPECT_NE(r.out.find("bring-up failed: ATI NETCANOEM (base id 0x20)"), std::string::npos) << r.out;
@@ -268,4 +337,35 @@ TEST(RobotRun, AnAbsentForceSensorIsNamedWithinFiveSeconds) {
   EXPECT_NE(r.out.find("no answer in state "), std::string::npos) << r.out;
   EXPECT_LT(r.seconds, 6.0);
   EXPECT_NE(r.out.find("arm at rest"), std::string::npos) << r.out;  // the arm was up: left at rest
+}
+
+// On a kernel with CAN (the qemu guest of tests/vcan): the program's ATI and
+// CiA 402 drivers talk to the emulators across vcan0 through AF_CAN sockets.
+TEST(RobotRunOnKernelCan, BringsUpTheBoardAndTheDriveAcrossVcan) {
+  if (if_nametoindex("vcan0") == 0) GTEST_SKIP() << "no vcan0 on this kernel (tests/vcan runs this in a qemu guest)";
+  Bench b(BenchOptions{true, "vcan0", false});
+  ASSERT_TRUE(b.ok());
+  const ProgramRun r = runDentibot("run --config " + (b.dir / "robot.toml").string() + " --bring-up-only");
+  EXPECT_EQ(r.status, 0) << r.out;
+  for (const char* line : {"CAN bus      ok", "F/T sensor   ok", "handpiece    ok", "bring-up complete"})
+    EXPECT_NE(r.out.find(line), std::string::npos) << line << "\n" << r.out;
+}
+
+// On a PREEMPT_RT kernel, as root: the RT set-up of `dentibot run` succeeds
+// with the robot's policy (refuse unless every step works).
+TEST(RobotRunOnPreemptRt, TheRealTimeSetUpSucceeds) {
+  std::ifstream rt_flag("/sys/kernel/realtime");
+  int realtime = 0;
+  if (!(rt_flag >> realtime) || realtime != 1) GTEST_SKIP() << "not a PREEMPT_RT kernel (tests/vcan boots one in qemu)";
+  if (geteuid() != 0) GTEST_SKIP() << "needs root for SCHED_FIFO and mlockall";
+  const bool vcan = if_nametoindex("vcan0") != 0;
+  Bench b(BenchOptions{true, vcan ? "vcan0" : "", true});
+  ASSERT_TRUE(b.ok());
+  const ProgramRun r = runDentibot("run --config " + (b.dir / "robot.toml").string() + " --bring-up-only");
+  EXPECT_EQ(r.status, 0) << r.out;
+  EXPECT_NE(r.out.find("(PREEMPT_RT)"), std::string::npos) << r.out;
+  EXPECT_NE(r.out.find("memory locked, stack pre-faulted, SCHED_FIFO set, affinity set, cpu_dma_latency held"),
+            std::string::npos)
+      << r.out;
+  EXPECT_NE(r.out.find("bring-up complete"), std::string::npos) << r.out;
 }

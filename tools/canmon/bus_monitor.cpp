@@ -209,6 +209,7 @@ FrameReport BusMonitor::decodeAti(const CanFrame& f, std::int64_t t) {
                                       toMs(t - *gauge_request_ns_)));
         }
         gauge_request_ns_ = t;
+        gauge_request_overdue_ = false;
         rep.text = "ATI read gauges (request)";
         return rep;
       }
@@ -237,7 +238,12 @@ FrameReport BusMonitor::decodeAti(const CanFrame& f, std::int64_t t) {
       if (gauge_request_ns_) {
         ati_.last_latency_s = static_cast<double>(t - *gauge_request_ns_) * 1e-9;
         if (ati_.last_latency_s > ati_.max_latency_s) ati_.max_latency_s = ati_.last_latency_s;
+        if (gauge_request_overdue_) {
+          ++counters_.ati_late_replies;
+          rep.alarms.push_back(format("ATI: late reply, %.2f ms after the request", ati_.last_latency_s * 1e3));
+        }
         gauge_request_ns_.reset();
+        gauge_request_overdue_ = false;
       }
       checkPeriodic(last_sample_ns_, cfg_.sample_period_s, t, counters_.ati_late_samples, "ATI sample", rep.alarms);
       if (g.saturated) {
@@ -353,6 +359,7 @@ FrameReport BusMonitor::decodeAti(const CanFrame& f, std::int64_t t) {
       rep.text = "ATI reset";
       set_calibration_pending_ = false;
       gauge_request_ns_.reset();
+      gauge_request_overdue_ = false;
       return rep;
     case ati::kSetBaseId:
       if (f.len == 1) {
@@ -589,12 +596,28 @@ FrameReport BusMonitor::feed(const CanFrame& frame, std::int64_t t) {
   return rep;
 }
 
+std::vector<std::string> BusMonitor::finish(std::int64_t t) {
+  std::vector<std::string> alarms = advance(t);
+  if (gauge_request_ns_) {
+    ++counters_.ati_missing_replies;
+    alarms.push_back("ATI: the last gauge request got no reply");
+    gauge_request_ns_.reset();
+  }
+  if (sdo_request_ns_) {
+    ++counters_.sdo_missing_replies;
+    alarms.push_back("SDO: the last request got no reply");
+    sdo_request_ns_.reset();
+  }
+  return alarms;
+}
+
 std::vector<std::string> BusMonitor::advance(std::int64_t t) {
   std::vector<std::string> alarms;
-  if (gauge_request_ns_ && t - *gauge_request_ns_ > toNs(cfg_.reply_timeout_s)) {
-    ++counters_.ati_missing_replies;
+  // Overdue: said at once (the live view); counted as missing when the next
+  // request or the end comes first, as late when the reply does.
+  if (gauge_request_ns_ && !gauge_request_overdue_ && t - *gauge_request_ns_ > toNs(cfg_.reply_timeout_s)) {
+    gauge_request_overdue_ = true;
     alarms.push_back(format("ATI: no reply to the gauge request within %.1f ms", cfg_.reply_timeout_s * 1e3));
-    gauge_request_ns_.reset();
   }
   if (sdo_request_ns_ && t - *sdo_request_ns_ > toNs(cfg_.sdo_timeout_s)) {
     ++counters_.sdo_missing_replies;
@@ -625,9 +648,10 @@ std::string BusMonitor::view(std::int64_t now_ns) const {
               counters_.frames, span, meanLoadPercent(), recentLoadPercent(now_ns), unsigned(cfg_.bitrate),
               canerr::toString(bus_state_), counters_.error_frames);
   v += format("ATI base 0x%02X: %" PRIu64 " requests, %" PRIu64 " samples, %" PRIu64 " missing replies, %" PRIu64
-              " late samples, %" PRIu64 " saturated, %" PRIu64 " with status errors, %" PRIu64 " malformed\n",
+              " late replies, %" PRIu64 " late samples, %" PRIu64 " saturated, %" PRIu64 " with status errors, %" PRIu64
+              " malformed\n",
               unsigned(cfg_.ati_base_id), counters_.ati_requests, counters_.ati_samples, counters_.ati_missing_replies,
-              counters_.ati_late_samples, counters_.ati_saturated, counters_.ati_status_errors, counters_.ati_malformed);
+              counters_.ati_late_replies, counters_.ati_late_samples, counters_.ati_saturated, counters_.ati_status_errors, counters_.ati_malformed);
   if (ati_.have_sample) {
     v += format("  status %s   reply %.2f ms (max %.2f)   ", atiStatusText(ati_.status).c_str(),
                 ati_.last_latency_s * 1e3, ati_.max_latency_s * 1e3);

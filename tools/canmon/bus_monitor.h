@@ -60,7 +60,7 @@ struct Counters {
   std::uint64_t frames = 0;       // including error frames
   std::uint64_t error_frames = 0;
   std::uint64_t bits = 0;         // bit times of the frames on the wire
-  std::uint64_t ati_requests = 0, ati_samples = 0, ati_missing_replies = 0, ati_late_samples = 0;
+  std::uint64_t ati_requests = 0, ati_samples = 0, ati_missing_replies = 0, ati_late_replies = 0, ati_late_samples = 0;
   std::uint64_t ati_saturated = 0, ati_status_errors = 0, ati_malformed = 0;
   std::uint64_t sdo_requests = 0, sdo_missing_replies = 0, sdo_aborts = 0;
   std::uint64_t emergencies = 0, tpdo_late = 0, heartbeat_late = 0;
@@ -92,9 +92,13 @@ class BusMonitor {
   // One frame at time_ns (wall clock or the log's); times must not go back
   // by more than a reorder (they are then taken as equal).
   FrameReport feed(const hal::CanFrame& frame, std::int64_t time_ns);
-  // Time passes without frames: requests unanswered past their timeout
-  // become missing replies (returned as alarms).
+  // Time passes without frames: a gauge request unanswered past its
+  // timeout is reported (returned as an alarm) and counted as a late reply
+  // when the reply comes, as missing when the next request or the end
+  // comes first; an SDO request past its timeout is missing.
   std::vector<std::string> advance(std::int64_t time_ns);
+  // The end of the capture or of the live run: what is still unanswered is missing.
+  std::vector<std::string> finish(std::int64_t time_ns);
 
   // The refreshing terminal view and the end-of-run summary.
   std::string view(std::int64_t now_ns) const;
@@ -128,6 +132,7 @@ class BusMonitor {
   // ATI state.
   drivers::ati::GaugeAssembler assembler_;
   std::optional<std::int64_t> gauge_request_ns_;
+  bool gauge_request_overdue_ = false;
   std::int64_t last_sample_ns_ = 0;
   AtiView ati_;
   bool set_calibration_pending_ = false;

@@ -243,7 +243,7 @@ int replay(const Options& o, canmon::BusMonitor& monitor, LogWriter& writer) {
     std::fprintf(stderr, "dentibot-canmon: reading %s failed\n", o.read_path.c_str());
     status = kExitUsage;
   }
-  for (const std::string& a : monitor.advance(last_ns + 1'000'000'000)) std::printf("!! %s\n", a.c_str());
+  for (const std::string& a : monitor.finish(last_ns)) if (!o.quiet) std::printf("!! %s\n", a.c_str());
   if (!writer.close() && status == 0) status = kExitDevice;
   std::printf("%s", monitor.view(last_ns).c_str());
   return status;
@@ -321,7 +321,7 @@ int live(const Options& o, canmon::BusMonitor& monitor, LogWriter& writer) {
   }
   if (!writer.close() && status == 0) status = kExitDevice;
   const std::int64_t wall = wallNowNs();
-  for (const std::string& a : monitor.advance(wall))
+  for (const std::string& a : monitor.finish(wall))
     if (!o.quiet) std::printf("!! %s\n", a.c_str());
   std::printf("%s", monitor.view(wall).c_str());
   const hal::CanBusCounters c = bus.counters();
