@@ -1,16 +1,35 @@
 #!/usr/bin/env bash
 # Installs the build and test dependencies from Debian 12's packages.
+#   scripts/install-deps.sh            build, run and test on this host
+#   scripts/install-deps.sh --vcan     also the qemu guest of the SocketCAN and PREEMPT_RT suites
+#                                      (tests/vcan: qemu, a static busybox, can-utils, cyclictest)
+#   scripts/install-deps.sh --cross    also the aarch64 and armhf cross compilers, qemu-user, and the
+#                                      target libraries unpacked under build/ (toolchain/fetch-target-root.sh)
 set -euo pipefail
+cd "$(dirname "$0")/.."
 pkgs=(build-essential cmake ninja-build pkg-config
       libeigen3-dev libccd-dev libgtest-dev libgmock-dev libbenchmark-dev
       liborocos-kdl-dev gnuplot-nox libcli11-dev libtomlplusplus-dev)
+cross=0
+for arg in "$@"; do
+  case "$arg" in
+    --vcan) pkgs+=(qemu-system-x86 busybox-static can-utils rt-tests iproute2 cpio kmod binutils xz-utils) ;;
+    --cross) pkgs+=(g++-aarch64-linux-gnu g++-arm-linux-gnueabihf qemu-user); cross=1 ;;
+    *) echo "install-deps: unknown option $arg (--vcan, --cross)" >&2; exit 2 ;;
+  esac
+done
 missing=()
 for p in "${pkgs[@]}"; do
   dpkg-query -W -f='${Status}' "$p" 2>/dev/null | grep -q "install ok installed" || missing+=("$p")
 done
+SUDO=""
+[ "$(id -u)" -eq 0 ] || SUDO=sudo
 if [ ${#missing[@]} -gt 0 ]; then
-  SUDO=""
-  [ "$(id -u)" -eq 0 ] || SUDO=sudo
   $SUDO apt-get update -qq
   DEBIAN_FRONTEND=noninteractive $SUDO apt-get install -y -qq --no-install-recommends "${missing[@]}"
+fi
+if [ $cross = 1 ]; then
+  for arch in arm64 armhf; do
+    [ -f "build/target-root-$arch/usr/include/gtest/gtest.h" ] || toolchain/fetch-target-root.sh "$arch"
+  done
 fi

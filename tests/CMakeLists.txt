@@ -39,7 +39,12 @@ add_executable(dentibot_unit_tests
 target_include_directories(dentibot_unit_tests PRIVATE support)
 target_link_libraries(dentibot_unit_tests PRIVATE dentibot::fsm dentibot::control dentibot::hal dentibot::drivers dentibot::sim dentibot::sim_root GTest::gtest_main)
 dentibot_host_target(dentibot_unit_tests)
-gtest_discover_tests(dentibot_unit_tests DISCOVERY_TIMEOUT 60)
+# Labels: "long" marks the closed-loop runs of many simulated seconds (run
+# in the debug build; the sanitizer and emulated target runs leave them
+# out); "spawns" marks tests that start other programs of the build (an
+# emulated target run cannot exec a second target binary).
+gtest_discover_tests(dentibot_unit_tests DISCOVERY_TIMEOUT 60 TEST_FILTER "-SimClosedLoop.*")
+gtest_discover_tests(dentibot_unit_tests DISCOVERY_TIMEOUT 60 TEST_FILTER "SimClosedLoop.*" PROPERTIES LABELS long)
 
 # The robot's composition root: configuration, watchdog, RT set-up.
 add_executable(dentibot_robot_tests unit/test_robot_config.cpp unit/test_watchdog.cpp)
@@ -56,7 +61,7 @@ if(DENTIBOT_BUILD_TOOLS)
   target_compile_definitions(dentibot_arm_tests PRIVATE DENTIBOT_ARM="$<TARGET_FILE:dentibot-arm>")
   add_dependencies(dentibot_arm_tests dentibot-arm)
   dentibot_host_target(dentibot_arm_tests)
-  gtest_discover_tests(dentibot_arm_tests DISCOVERY_TIMEOUT 60)
+  gtest_discover_tests(dentibot_arm_tests DISCOVERY_TIMEOUT 60 PROPERTIES LABELS spawns)
 endif()
 
 # The CAN bus monitor: its decoding (a library) and the program.
@@ -66,9 +71,11 @@ if(DENTIBOT_BUILD_TOOLS)
   target_compile_definitions(dentibot_canmon_tests PRIVATE DENTIBOT_CANMON="$<TARGET_FILE:dentibot-canmon>")
   add_dependencies(dentibot_canmon_tests dentibot-canmon)
   dentibot_host_target(dentibot_canmon_tests)
-  gtest_discover_tests(dentibot_canmon_tests DISCOVERY_TIMEOUT 60)
+  gtest_discover_tests(dentibot_canmon_tests DISCOVERY_TIMEOUT 60 TEST_FILTER "-CanmonLive.*")
+  gtest_discover_tests(dentibot_canmon_tests DISCOVERY_TIMEOUT 60 TEST_FILTER "CanmonLive.*" PROPERTIES LABELS spawns)
   add_test(NAME dentibot_canmon_program COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/programs/dentibot_canmon_program_test.sh
     $<TARGET_FILE:dentibot-canmon> ${PROJECT_SOURCE_DIR})
+  set_tests_properties(dentibot_canmon_program PROPERTIES LABELS spawns)
 endif()
 
 # The robot's program against emulated devices on real descriptors.
@@ -79,7 +86,7 @@ target_compile_definitions(dentibot_robot_run_tests PRIVATE DENTIBOT="$<TARGET_F
                            DENTIBOT_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
 add_dependencies(dentibot_robot_run_tests dentibot)
 dentibot_host_target(dentibot_robot_run_tests)
-gtest_discover_tests(dentibot_robot_run_tests DISCOVERY_TIMEOUT 60)
+gtest_discover_tests(dentibot_robot_run_tests DISCOVERY_TIMEOUT 60 PROPERTIES LABELS spawns)
 
 # The robot's program holds no simulator code.
 add_test(NAME robot_binary_has_no_sim_code
@@ -89,13 +96,14 @@ add_test(NAME dentibot_program COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/programs/dent
   $<TARGET_FILE:dentibot> ${PROJECT_SOURCE_DIR})
 add_test(NAME dentibot_sim_program COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/programs/dentibot_sim_program_test.sh
   $<TARGET_FILE:dentibot> ${PROJECT_SOURCE_DIR})
+set_tests_properties(dentibot_program dentibot_sim_program PROPERTIES LABELS spawns)
 
 # The host tools' libraries: PTM design analyses, experiments.
-if(DENTIBOT_BUILD_TOOLS)
+if(DENTIBOT_BUILD_TOOLS AND DENTIBOT_BUILD_ANALYSIS_TOOLS)
   add_executable(dentibot_tool_tests unit/test_ptm_analysis.cpp unit/test_experiments.cpp)
   target_link_libraries(dentibot_tool_tests PRIVATE dentibot_ptm_analysis dentibot_experiments GTest::gtest_main)
   dentibot_host_target(dentibot_tool_tests)
-  gtest_discover_tests(dentibot_tool_tests DISCOVERY_TIMEOUT 60)
+  gtest_discover_tests(dentibot_tool_tests DISCOVERY_TIMEOUT 60 PROPERTIES LABELS long)
 endif()
 
 # Allocation counting replaces the global operator new: its own binary.
@@ -132,9 +140,36 @@ if(DENTIBOT_BUILD_BENCHMARKS)
   target_compile_options(bench_sim PRIVATE -Wall -Wextra)
 endif()
 
-if(DENTIBOT_BUILD_BENCHMARKS AND DENTIBOT_BUILD_TOOLS)
+if(DENTIBOT_BUILD_BENCHMARKS AND DENTIBOT_BUILD_TOOLS AND DENTIBOT_BUILD_ANALYSIS_TOOLS)
   add_executable(bench_ptm_analysis bench/bench_ptm_analysis.cpp)
   target_link_libraries(bench_ptm_analysis PRIVATE dentibot_ptm_analysis benchmark::benchmark)
   target_compile_options(bench_ptm_analysis PRIVATE -Wall -Wextra)
 endif()
 
+# SocketCAN in a real kernel: the cases of dentibot_vcan_tests (and the
+# robot program across vcan0) run inside a throw-away qemu guest with
+# Debian's stock and PREEMPT_RT kernels (tests/vcan/run-in-guest.sh); here,
+# whose kernel has no CAN, they report skipped. Exit 77 from the harness is
+# a skip with its reason (no qemu or no kernel to be had).
+add_executable(dentibot_vcan_tests vcan/test_socketcan_vcan.cpp)
+target_link_libraries(dentibot_vcan_tests PRIVATE dentibot::drivers dentibot::sim dentibot::firmware GTest::gtest_main)
+dentibot_host_target(dentibot_vcan_tests)
+gtest_discover_tests(dentibot_vcan_tests DISCOVERY_TIMEOUT 60)
+if(DENTIBOT_BUILD_TOOLS AND NOT CMAKE_CROSSCOMPILING AND NOT DENTIBOT_SANITIZE)
+  add_test(NAME socketcan_in_qemu_guest
+    COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/vcan/run-in-guest.sh -k generic -t 300
+            -f $<TARGET_FILE:dentibot_vcan_tests> -f $<TARGET_FILE:dentibot-canmon>
+            -f $<TARGET_FILE:dentibot_robot_run_tests> -f $<TARGET_FILE:dentibot>
+            -f ${PROJECT_SOURCE_DIR}/config/canals -f ${CMAKE_CURRENT_SOURCE_DIR}/programs/check.sh
+            -- ${CMAKE_CURRENT_SOURCE_DIR}/vcan/guest-generic.sh
+               $<TARGET_FILE:dentibot_vcan_tests> $<TARGET_FILE:dentibot-canmon>
+               $<TARGET_FILE:dentibot_robot_run_tests> ${PROJECT_SOURCE_DIR})
+  add_test(NAME preempt_rt_in_qemu_guest
+    COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/vcan/run-in-guest.sh -k rt -t 300
+            -f $<TARGET_FILE:dentibot_robot_run_tests> -f $<TARGET_FILE:dentibot>
+            -f ${PROJECT_SOURCE_DIR}/config/canals -f ${CMAKE_CURRENT_SOURCE_DIR}/programs/check.sh
+            -- ${CMAKE_CURRENT_SOURCE_DIR}/vcan/guest-rt.sh
+               $<TARGET_FILE:dentibot_robot_run_tests> $<TARGET_FILE:dentibot> ${PROJECT_SOURCE_DIR})
+  set_tests_properties(socketcan_in_qemu_guest preempt_rt_in_qemu_guest PROPERTIES
+    SKIP_RETURN_CODE 77 LABELS qemu TIMEOUT 360 RESOURCE_LOCK qemu_guest)
+endif()
