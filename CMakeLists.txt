@@ -9,7 +9,8 @@ list(APPEND CMAKE_MODULE_PATH ${CMAKE_CURRENT_SOURCE_DIR}/cmake)
 
 option(DENTIBOT_BUILD_TESTS "Build the unit and closed-loop tests" ON)
 option(DENTIBOT_BUILD_BENCHMARKS "Build the Google Benchmark programs" ON)
-option(DENTIBOT_BUILD_TOOLS "Build the host tools (calculator, analyses)" ON)
+option(DENTIBOT_BUILD_TOOLS "Build the tools (bench monitor and arm tool, calculator, analyses)" ON)
+option(DENTIBOT_BUILD_ANALYSIS_TOOLS "With the tools: the host analyses too (calculator, PTM analyses, experiments)" ON)
 
 include(DentibotOptions)
 

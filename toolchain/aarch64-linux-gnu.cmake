@@ -1,7 +1,7 @@
 # Cross toolchain for the aarch64 RT-PREEMPT Linux target (Debian 12 arm64).
 #
 # Host packages: g++-aarch64-linux-gnu qemu-user. Target libraries are
-# unpacked into DENTIBOT_TARGET_ROOT by toolchain/fetch-target-root.sh (no
+# unpacked into DENTIBOT_TARGET_ROOT by toolchain/fetch-target-root.sh arm64 (no
 # multiarch on the host). Tests run under qemu-aarch64 through
 # CMAKE_CROSSCOMPILING_EMULATOR; their timings mean nothing there.
 set(CMAKE_SYSTEM_NAME Linux)

@@ -3,6 +3,7 @@ add_library(dentibot_report_output STATIC common/report_output.cpp)
 target_include_directories(dentibot_report_output PUBLIC common)
 dentibot_host_target(dentibot_report_output)
 
+if(DENTIBOT_BUILD_ANALYSIS_TOOLS)
 # PTM design analyses: a library (tested in tests/) and the program.
 add_library(dentibot_ptm_analysis STATIC ptm-analysis/ptm_analysis.cpp)
 target_include_directories(dentibot_ptm_analysis PUBLIC ptm-analysis)
@@ -40,6 +41,7 @@ add_executable(dentibot-experiments experiments/main.cpp)
 target_link_libraries(dentibot-experiments PRIVATE dentibot_experiments dentibot_report_output dentibot_cli)
 dentibot_host_target(dentibot-experiments)
 install(TARGETS dentibot-experiments RUNTIME DESTINATION bin)
+endif()
 
 # The bench tool for a real Meca500 (or its emulator).
 add_executable(dentibot-arm dentibot-arm/main.cpp)

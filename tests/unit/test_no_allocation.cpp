@@ -23,13 +23,21 @@ using namespace dentibot::control;
 
 namespace {
 
-constexpr int kCalls = 10000;
+// 10^4 calls of each function; DENTIBOT_NO_ALLOCATION_CALLS lowers it for
+// the emulated target runs (qemu-user), where each call costs 20-40 times
+// more and the first calls already take every path that could allocate.
+int callCount() {
+  const char* v = std::getenv("DENTIBOT_NO_ALLOCATION_CALLS");
+  const int n = v != nullptr ? std::atoi(v) : 0;
+  return n > 0 && n < 10000 ? n : 10000;
+}
 
 template <typename F>
 long allocationsDuring(F&& f) {
+  const int calls = callCount();
   Eigen::internal::set_is_malloc_allowed(false);
   const long before = dentibot::test_support::heapAllocations();
-  for (int i = 0; i < kCalls; ++i) f(i);
+  for (int i = 0; i < calls; ++i) f(i);
   const long after = dentibot::test_support::heapAllocations();
   Eigen::internal::set_is_malloc_allowed(true);
   return after - before;
