@@ -14,6 +14,15 @@ option(DENTIBOT_BUILD_ANALYSIS_TOOLS "With the tools: the host analyses too (cal
 
 include(DentibotOptions)
 
+# 32-bit targets (armhf): 64-bit file offsets and inode numbers. Without it
+# readdir() fails with EOVERFLOW on a filesystem whose inode numbers need
+# more than 32 bits, and the IIO driver could not find its device in
+# /sys/bus/iio/devices (seen under qemu-arm on this host's filesystem).
+# On 64-bit targets these are the types already.
+if(CMAKE_SIZEOF_VOID_P EQUAL 4)
+  add_compile_definitions(_FILE_OFFSET_BITS=64)
+endif()
+
 find_package(Eigen3 3.3 REQUIRED NO_MODULE)
 find_package(ccd REQUIRED)   # cmake/Findccd.cmake
 

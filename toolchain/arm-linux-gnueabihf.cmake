@@ -21,9 +21,11 @@ get_filename_component(DENTIBOT_TARGET_ROOT "${DENTIBOT_TARGET_ROOT}" ABSOLUTE)
 list(APPEND CMAKE_TRY_COMPILE_PLATFORM_VARIABLES DENTIBOT_TARGET_ROOT)
 
 # Same CPU flags in every translation unit (Eigen's alignment depends on
-# them): Debian armhf's baseline, as the compiler's defaults are.
-set(CMAKE_C_FLAGS_INIT "-march=armv7-a -mfpu=vfpv3-d16 -mfloat-abi=hard")
-set(CMAKE_CXX_FLAGS_INIT "-march=armv7-a -mfpu=vfpv3-d16 -mfloat-abi=hard")
+# them): Debian armhf's baseline, as the compiler's defaults are. -Wno-psabi:
+# GCC notes that passing some aggregates changed in GCC 7.1; everything here
+# is built by one compiler.
+set(CMAKE_C_FLAGS_INIT "-march=armv7-a -mfpu=vfpv3-d16 -mfloat-abi=hard -Wno-psabi")
+set(CMAKE_CXX_FLAGS_INIT "-march=armv7-a -mfpu=vfpv3-d16 -mfloat-abi=hard -Wno-psabi")
 
 set(CMAKE_FIND_ROOT_PATH "${DENTIBOT_TARGET_ROOT}" /usr/arm-linux-gnueabihf)
 set(CMAKE_FIND_ROOT_PATH_MODE_PROGRAM NEVER)
