@@ -568,7 +568,7 @@ FrameReport BusMonitor::feed(const CanFrame& frame, std::int64_t t) {
   const int bits = frameBits(frame);
   counters_.bits += static_cast<std::uint64_t>(bits);
   if (bits > 0) recent_bits_.emplace_back(t, bits);
-  while (!recent_bits_.empty() && recent_bits_.front().first <= t - 1'000'000'000) recent_bits_.erase(recent_bits_.begin());
+  while (!recent_bits_.empty() && recent_bits_.front().first <= t - 1'000'000'000) recent_bits_.pop_front();
 
   const std::uint32_t key = frame.id & (CanFrame::kEffMask | CanFrame::kEffFlag | CanFrame::kErrFlag);
   IdStats& s = ids_[key];

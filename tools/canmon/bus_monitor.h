@@ -10,6 +10,7 @@
 
 #include <array>
 #include <cstdint>
+#include <deque>
 #include <map>
 #include <optional>
 #include <string>
@@ -147,7 +148,7 @@ class BusMonitor {
   // Bus.
   drivers::canerr::BusState bus_state_ = drivers::canerr::BusState::kErrorActive;
   std::int64_t first_ns_ = 0, last_ns_ = 0;
-  std::vector<std::pair<std::int64_t, int>> recent_bits_;  // (time, bits) of the last second
+  std::deque<std::pair<std::int64_t, int>> recent_bits_;  // (time, bits) of the last second
 };
 
 // "Fx +0.123 N ..." helpers shared with the program.
