@@ -20,7 +20,8 @@ if [ -n "${missing:-}" ]; then
 fi
 cmake --preset fuzz >/dev/null
 cmake --build --preset fuzz -j "$(nproc)"
-targets=(fuzz_meca500_codec fuzz_meca500_driver fuzz_can_drivers fuzz_canal_model fuzz_robot_config)
+targets=(fuzz_meca500_codec fuzz_meca500_driver fuzz_can_drivers fuzz_canal_model fuzz_robot_config
+         fuzz_candump_log fuzz_tcp_framing)
 failed=0
 for t in "${targets[@]}"; do
   work=build/fuzz/corpus-run/$t

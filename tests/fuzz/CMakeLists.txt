@@ -1,7 +1,8 @@
 # libFuzzer targets (the fuzz preset: clang, -fsanitize=fuzzer,address,undefined).
 # scripts/run-fuzz.sh builds and runs each for a bounded time on its corpus
 # under tests/fuzz/corpus/<target>/; docs/fuzzing.md says how to run them long.
-set(DENTIBOT_FUZZ_TARGETS fuzz_meca500_codec fuzz_meca500_driver fuzz_can_drivers fuzz_canal_model fuzz_robot_config)
+set(DENTIBOT_FUZZ_TARGETS fuzz_meca500_codec fuzz_meca500_driver fuzz_can_drivers fuzz_canal_model fuzz_robot_config
+    fuzz_candump_log fuzz_tcp_framing)
 add_executable(fuzz_meca500_codec fuzz_meca500_codec.cpp)
 target_link_libraries(fuzz_meca500_codec PRIVATE dentibot::drivers)
 add_executable(fuzz_meca500_driver fuzz_meca500_driver.cpp)
@@ -12,6 +13,14 @@ add_executable(fuzz_canal_model fuzz_canal_model.cpp)
 target_link_libraries(fuzz_canal_model PRIVATE dentibot::firmware)
 add_executable(fuzz_robot_config fuzz_robot_config.cpp)
 target_link_libraries(fuzz_robot_config PRIVATE dentibot::robot_root)
+# The bench monitor's decoding is a host tool's library: its sources are
+# compiled in here (the fuzz preset builds no tools).
+add_executable(fuzz_candump_log fuzz_candump_log.cpp ${PROJECT_SOURCE_DIR}/tools/canmon/bus_monitor.cpp
+               ${PROJECT_SOURCE_DIR}/tools/canmon/can_frame_bits.cpp)
+target_include_directories(fuzz_candump_log PRIVATE ${PROJECT_SOURCE_DIR}/tools/canmon)
+target_link_libraries(fuzz_candump_log PRIVATE dentibot::drivers)
+add_executable(fuzz_tcp_framing fuzz_tcp_framing.cpp)
+target_link_libraries(fuzz_tcp_framing PRIVATE dentibot::drivers)
 foreach(t IN LISTS DENTIBOT_FUZZ_TARGETS)
   target_include_directories(${t} PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/../unit)
   target_link_options(${t} PRIVATE -fsanitize=fuzzer)
