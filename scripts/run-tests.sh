@@ -14,20 +14,18 @@ scripts/install-deps.sh --vcan --cross
 jobs=$(nproc)
 stage_start=$SECONDS
 stage() { echo "=== $1 ($((SECONDS - stage_start)) s since the start)"; }
-for preset in host-debug host-asan; do
-  stage "${preset}: configure and build"
-  cmake --preset "${preset}" >/dev/null
-  cmake --build --preset "${preset}" -j "${jobs}"
-  stage "${preset}: test"
-  ctest --preset "${preset}" -j "${jobs}"
-done
+# build_and_test PRESET WHAT: configure, build and run the preset's tests.
+build_and_test() {
+  stage "$1: configure and build"
+  cmake --preset "$1" >/dev/null
+  cmake --build --preset "$1" -j "${jobs}"
+  stage "$1: $2"
+  ctest --preset "$1" -j "${jobs}"
+}
+build_and_test host-debug "test"
+build_and_test host-asan "test"
 stage "fuzz: each libFuzzer target for 15 s"
 scripts/run-fuzz.sh 15
-for preset in aarch64-test armhf-test; do
-  stage "${preset}: configure and cross-build"
-  cmake --preset "${preset}" >/dev/null
-  cmake --build --preset "${preset}" -j "${jobs}"
-  stage "${preset}: unit tests under qemu-user"
-  ctest --preset "${preset}" -j "${jobs}"
-done
+build_and_test aarch64-test "unit tests under qemu-user"
+build_and_test armhf-test "unit tests under qemu-user"
 stage "all suites passed"
