@@ -1,7 +1,16 @@
-# Sourced by the program tests: check NAME STATUS REGEX COMMAND... runs the
+# Sourced by the program tests, with the program and the source tree as
+# their $1 and $2: sets bin, src and here (this folder), changes to the
+# source tree and makes $tmp (removed at exit, read-only folders inside it
+# included). check NAME STATUS REGEX COMMAND... runs the
 # command, and counts it passed when it exits with STATUS and its output
 # (stdout and stderr) matches REGEX; report prints the closing line and
 # returns non-zero when anything failed.
+bin=$1
+src=$2
+here=$(cd "$(dirname "${BASH_SOURCE[0]}")" && pwd)
+cd "$src" || exit 1
+tmp=$(mktemp -d)
+trap 'chmod -R u+w "$tmp"; rm -rf "$tmp"' EXIT
 failures=0
 passes=0
 check() {

@@ -6,13 +6,7 @@
 # candump's, exit statuses and messages that name what is wrong.
 #   dentibot_canmon_program_test.sh CANMON SOURCE_DIR
 set -uo pipefail
-bin=$1
-src=$2
-here=$(cd "$(dirname "$0")" && pwd)
-cd "$src" || exit 1
-tmp=$(mktemp -d)
-trap 'chmod -R u+w "$tmp"; rm -rf "$tmp"' EXIT
-. "$here/check.sh"
+. "$(dirname "$0")/check.sh"
 ati=tests/data/canmon/ati-session-vcan.log
 bringup=tests/data/canmon/robot-bring-up-vcan.log
 cal=tests/data/canmon/ati-calibration.toml

@@ -3,13 +3,7 @@
 # name what is wrong, bounded failure with absent devices, the calibration.
 #   dentibot_program_test.sh DENTIBOT SOURCE_DIR
 set -uo pipefail
-bin=$1
-src=$2
-here=$(cd "$(dirname "$0")" && pwd)
-cd "$src" || exit 1
-tmp=$(mktemp -d)
-trap 'rm -rf "$tmp"' EXIT
-. "$here/check.sh"
+. "$(dirname "$0")/check.sh"
 
 check "help" 0 "check-config" "$bin" --help
 check "no subcommand" 2 "subcommand" "$bin"

@@ -3,13 +3,7 @@
 # that cannot be written end the run with exit 3 and the reason.
 #   dentibot_sim_program_test.sh DENTIBOT SOURCE_DIR
 set -uo pipefail
-bin=$1
-src=$2
-here=$(cd "$(dirname "$0")" && pwd)
-cd "$src" || exit 1
-tmp=$(mktemp -d)
-trap 'rm -rf "$tmp"' EXIT
-. "$here/check.sh"
+. "$(dirname "$0")/check.sh"
 check "help" 0 "--procedure" "$bin" sim --help
 check "a short run" 0 "OK throughout" "$bin" sim --duration 0.5
 check "duration zero" 2 "--duration: 0 is out of range" "$bin" sim --duration 0

@@ -4,7 +4,7 @@
 #   guest-generic.sh VCAN_TESTS CANMON ROBOT_RUN_TESTS SOURCE_DIR
 set -uo pipefail
 vcan_tests=$1 canmon=$2 robot_run_tests=$3 src=$4
-. "$src/tests/programs/check.sh"
+. "$src/tests/programs/check.sh" "$canmon" "$src"
 cd /tmp
 # A gtest run passes only when every selected case ran: no skip in the guest.
 gtest() {

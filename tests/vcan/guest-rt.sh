@@ -5,7 +5,7 @@
 #   guest-rt.sh ROBOT_RUN_TESTS DENTIBOT SOURCE_DIR
 set -uo pipefail
 robot_run_tests=$1 dentibot=$2 src=$3
-. "$src/tests/programs/check.sh"
+. "$src/tests/programs/check.sh" "$dentibot" "$src"
 cd /tmp
 check "PREEMPT_RT kernel" 0 '^1$' cat /sys/kernel/realtime
 out=$("$robot_run_tests" --gtest_filter='RobotRunOnPreemptRt.*' 2>&1); status=$?
