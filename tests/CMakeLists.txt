@@ -67,6 +67,7 @@ endif()
 # The CAN bus monitor: its decoding (a library) and the program.
 if(DENTIBOT_BUILD_TOOLS)
   add_executable(dentibot_canmon_tests unit/test_bus_monitor.cpp unit/test_canmon_live.cpp)
+  target_include_directories(dentibot_canmon_tests PRIVATE support)
   target_link_libraries(dentibot_canmon_tests PRIVATE dentibot_canmon GTest::gtest_main)
   target_compile_definitions(dentibot_canmon_tests PRIVATE DENTIBOT_CANMON="$<TARGET_FILE:dentibot-canmon>")
   add_dependencies(dentibot_canmon_tests dentibot-canmon)
@@ -152,6 +153,7 @@ endif()
 # whose kernel has no CAN, they report skipped. Exit 77 from the harness is
 # a skip with its reason (no qemu or no kernel to be had).
 add_executable(dentibot_vcan_tests vcan/test_socketcan_vcan.cpp)
+target_include_directories(dentibot_vcan_tests PRIVATE support)
 target_link_libraries(dentibot_vcan_tests PRIVATE dentibot::drivers dentibot::sim dentibot::firmware GTest::gtest_main)
 dentibot_host_target(dentibot_vcan_tests)
 gtest_discover_tests(dentibot_vcan_tests DISCOVERY_TIMEOUT 60)

@@ -7,6 +7,7 @@
 #include <string>
 
 #include "bus_monitor.h"
+#include "can_frames.h"
 #include "can_frame_bits.h"
 
 using namespace dentibot;
@@ -15,14 +16,7 @@ using hal::CanFrame;
 
 namespace {
 
-CanFrame frame(std::uint32_t id, std::initializer_list<std::uint8_t> bytes) {
-  CanFrame f;
-  f.id = id;
-  f.len = static_cast<std::uint8_t>(bytes.size());
-  std::size_t i = 0;
-  for (std::uint8_t b : bytes) f.data[i++] = b;
-  return f;
-}
+constexpr auto frame = test_support::canFrame;
 
 constexpr std::int64_t kMs = 1'000'000;
 

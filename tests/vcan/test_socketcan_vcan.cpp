@@ -24,6 +24,7 @@
 #include "dentibot/drivers/socketcan_bus.h"
 #include "dentibot/firmware/monotonic_clock.h"
 #include "dentibot/sim/ati_board.h"
+#include "can_frames.h"
 
 using namespace dentibot;
 using hal::CanFrame;
@@ -44,14 +45,7 @@ drivers::SocketCanConfig vcan(std::initializer_list<drivers::CanFilter> filters 
   return c;
 }
 
-CanFrame frame(std::uint32_t id, std::initializer_list<std::uint8_t> bytes) {
-  CanFrame f;
-  f.id = id;
-  f.len = static_cast<std::uint8_t>(bytes.size());
-  std::size_t i = 0;
-  for (std::uint8_t b : bytes) f.data[i++] = b;
-  return f;
-}
+constexpr auto frame = test_support::canFrame;
 
 std::int64_t wallNowNs() {
   timespec ts{};
