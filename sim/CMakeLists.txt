@@ -11,11 +11,12 @@ add_library(dentibot_sim STATIC
   src/file_cutting.cpp
   src/file_size.cpp
   src/sim_message_link.cpp
+  src/meca500_text.cpp
   src/meca500_emulator.cpp
   src/sim_operators.cpp
   src/cia402_drive_emulator.cpp
 )
 add_library(dentibot::sim ALIAS dentibot_sim)
 target_include_directories(dentibot_sim PUBLIC include)
-target_link_libraries(dentibot_sim PUBLIC dentibot::fsm dentibot::control dentibot::hal dentibot::drivers)
+target_link_libraries(dentibot_sim PUBLIC dentibot::fsm dentibot::control dentibot::hal)
 dentibot_product_target(dentibot_sim)

@@ -35,6 +35,7 @@ add_executable(dentibot_unit_tests
   unit/test_controller_app.cpp
   unit/test_executive.cpp
   unit/test_candump_log.cpp
+  unit/test_wire_golden.cpp
 )
 target_include_directories(dentibot_unit_tests PRIVATE support)
 target_link_libraries(dentibot_unit_tests PRIVATE dentibot::fsm dentibot::control dentibot::hal dentibot::drivers dentibot::sim dentibot::sim_root GTest::gtest_main)
@@ -89,6 +90,10 @@ add_dependencies(dentibot_robot_run_tests dentibot)
 dentibot_host_target(dentibot_robot_run_tests)
 gtest_discover_tests(dentibot_robot_run_tests DISCOVERY_TIMEOUT 60 PROPERTIES LABELS spawns)
 
+# The emulators hold none of the drivers' code (DESIGN.md: a shared bug must
+# not cancel out).
+add_test(NAME sim_has_no_driver_code
+  COMMAND ${CMAKE_COMMAND} -DSIM_DIR=${PROJECT_SOURCE_DIR}/sim -P ${CMAKE_CURRENT_SOURCE_DIR}/check_sim_has_no_driver_code.cmake)
 # The robot's program holds no simulator code.
 add_test(NAME robot_binary_has_no_sim_code
   COMMAND ${CMAKE_COMMAND} -DNM=${CMAKE_NM} -DBINARY=$<TARGET_FILE:dentibot> -P ${CMAKE_CURRENT_SOURCE_DIR}/check_no_sim_code.cmake)

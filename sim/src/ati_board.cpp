@@ -3,10 +3,9 @@
 #include <Eigen/LU>
 #include <algorithm>
 #include <cmath>
+#include <cstring>
 
 namespace dentibot::sim {
-
-using namespace drivers::ati;
 
 AtiBoard::AtiBoard(hal::CanBus& bus, const AtiBoardConfig& config)
     : bus_(bus), config_(config), rng_(config.seed * 0x9E3779B97F4A7C15ULL + 0xA0761D6478BD642FULL) {
@@ -63,74 +62,93 @@ std::array<std::int16_t, 6> AtiBoard::gaugesFor(const control::Wrench& w) {
   return sg;
 }
 
+namespace {
+
+// INTERFACES.md 2: 11-bit ids (base_id << 4) | opcode, big-endian fields.
+enum : std::uint8_t {
+  kOpGauges = 0x0,          // -> op 0x0 (status, sg0, sg2, sg4), op 0x1 (sg1, sg3, sg5)
+  kOpGaugesSecond = 0x1,
+  kOpCalibrationRow = 0x2,  // axis -> ops 0x2, 0x3, 0x4, two float32 each
+  kOpActiveCalibration = 0x6,
+  kOpCountsPerUnit = 0x7,
+  kOpUnitCodes = 0x8,
+  kOpReset = 0xC,
+};
+
+std::uint8_t* bigEndian16(std::uint8_t* p, std::uint16_t v) {
+  p[0] = static_cast<std::uint8_t>(v >> 8);
+  p[1] = static_cast<std::uint8_t>(v);
+  return p + 2;
+}
+
+std::uint8_t* bigEndian32(std::uint8_t* p, std::uint32_t v) {
+  return bigEndian16(bigEndian16(p, static_cast<std::uint16_t>(v >> 16)), static_cast<std::uint16_t>(v));
+}
+
+std::uint8_t* bigEndianFloat(std::uint8_t* p, float v) {
+  std::uint32_t bits = 0;
+  static_assert(sizeof bits == sizeof v);
+  std::memcpy(&bits, &v, sizeof bits);
+  return bigEndian32(p, bits);
+}
+
+}  // namespace
+
+void AtiBoard::send(std::uint8_t opcode, const std::uint8_t* data, std::uint8_t length) {
+  hal::CanFrame f;
+  f.id = (static_cast<std::uint32_t>(config_.base_id & 0x7F) << 4) | (opcode & 0x0F);
+  f.len = length;
+  std::memcpy(f.data, data, length);
+  bus_.send(f);
+}
+
+void AtiBoard::answer(const hal::CanFrame& rq) {
+  std::uint8_t d[8] = {};
+  switch (rq.id & 0x0F) {
+    case kOpGauges: {
+      const std::array<std::int16_t, 6> sg = gaugesFor(wrench_S_);
+      auto gauge = [&](std::size_t i) { return static_cast<std::uint16_t>(sg[i]); };
+      bigEndian16(bigEndian16(bigEndian16(bigEndian16(d, config_.status_word), gauge(0)), gauge(2)), gauge(4));
+      send(kOpGauges, d, 8);
+      bigEndian16(bigEndian16(bigEndian16(d, gauge(1)), gauge(3)), gauge(5));
+      send(kOpGaugesSecond, d, 6);
+      break;
+    }
+    case kOpCalibrationRow:
+      if (rq.len < 1 || rq.data[0] > 5) break;
+      for (std::uint8_t k = 0; k < 3; ++k) {
+        const auto& row = reported_.matrix[rq.data[0]];
+        bigEndianFloat(bigEndianFloat(d, row[2 * k]), row[2 * k + 1]);
+        send(static_cast<std::uint8_t>(kOpCalibrationRow + k), d, 8);
+      }
+      break;
+    case kOpActiveCalibration:
+      if (rq.len < 1 || rq.data[0] > 15) break;
+      active_calibration_ = rq.data[0];
+      send(kOpActiveCalibration, &active_calibration_, 1);  // the echo of the index
+      break;
+    case kOpCountsPerUnit:
+      bigEndian32(bigEndian32(d, reported_.counts_per_force), reported_.counts_per_torque);
+      send(kOpCountsPerUnit, d, 8);
+      break;
+    case kOpUnitCodes:
+      d[0] = cal_.force_unit;
+      d[1] = cal_.torque_unit;
+      send(kOpUnitCodes, d, 2);
+      break;
+    case kOpReset:  // no response; the active calibration is slot 0 again
+      active_calibration_ = 0;
+      break;
+    default:  // requests this board model does not answer
+      break;
+  }
+}
+
 void AtiBoard::process() {
+  constexpr std::uint32_t kFlags = hal::CanFrame::kEffFlag | hal::CanFrame::kRtrFlag | hal::CanFrame::kErrFlag;
   hal::CanFrame rq;
   while (bus_.receive(rq, 0) == hal::CanIoResult::kOk) {
-    if ((rq.id & (hal::CanFrame::kEffFlag | hal::CanFrame::kRtrFlag | hal::CanFrame::kErrFlag)) != 0) continue;
-    if (baseIdOf(rq.id) != config_.base_id) continue;
-    const std::uint8_t op = opcodeOf(rq.id);
-    hal::CanFrame a;
-    switch (op) {
-      case kReadGauges: {
-        const std::array<std::int16_t, 6> sg = gaugesFor(wrench_S_);
-        a.id = frameId(config_.base_id, kReadGauges);
-        a.len = 8;
-        writeU16(&a.data[0], config_.status_word);
-        writeU16(&a.data[2], static_cast<std::uint16_t>(sg[0]));
-        writeU16(&a.data[4], static_cast<std::uint16_t>(sg[2]));
-        writeU16(&a.data[6], static_cast<std::uint16_t>(sg[4]));
-        bus_.send(a);
-        hal::CanFrame b;
-        b.id = frameId(config_.base_id, kGaugesSecond);
-        b.len = 6;
-        writeU16(&b.data[0], static_cast<std::uint16_t>(sg[1]));
-        writeU16(&b.data[2], static_cast<std::uint16_t>(sg[3]));
-        writeU16(&b.data[4], static_cast<std::uint16_t>(sg[5]));
-        bus_.send(b);
-        break;
-      }
-      case kReadCalibrationRow: {
-        if (rq.len < 1 || rq.data[0] > 5) break;
-        const auto& row = reported_.matrix[rq.data[0]];
-        for (std::uint8_t k = 0; k < 3; ++k) {
-          hal::CanFrame f;
-          f.id = frameId(config_.base_id, static_cast<std::uint8_t>(kReadCalibrationRow + k));
-          f.len = 8;
-          writeF32(&f.data[0], row[2 * k]);
-          writeF32(&f.data[4], row[2 * k + 1]);
-          bus_.send(f);
-        }
-        break;
-      }
-      case kSetActiveCalibration:
-        if (rq.len >= 1 && rq.data[0] < 16) {
-          active_calibration_ = rq.data[0];
-          a.id = rq.id;
-          a.len = 1;
-          a.data[0] = active_calibration_;
-          bus_.send(a);
-        }
-        break;
-      case kCountsPerUnit:
-        a.id = rq.id;
-        a.len = 8;
-        writeU32(&a.data[0], reported_.counts_per_force);
-        writeU32(&a.data[4], reported_.counts_per_torque);
-        bus_.send(a);
-        break;
-      case kUnitCodes:
-        a.id = rq.id;
-        a.len = 2;
-        a.data[0] = cal_.force_unit;
-        a.data[1] = cal_.torque_unit;
-        bus_.send(a);
-        break;
-      case kReset:
-        active_calibration_ = 0;
-        break;
-      default:
-        break;
-    }
+    if ((rq.id & kFlags) == 0 && ((rq.id >> 4) & 0x7F) == config_.base_id) answer(rq);
   }
 }
 

@@ -3,7 +3,9 @@
 # under tests/fuzz/corpus/<target>/; docs/fuzzing.md says how to run them long.
 set(DENTIBOT_FUZZ_TARGETS fuzz_meca500_codec fuzz_meca500_driver fuzz_can_drivers fuzz_canal_model fuzz_robot_config
     fuzz_candump_log fuzz_tcp_framing)
-add_executable(fuzz_meca500_codec fuzz_meca500_codec.cpp)
+# The emulator's request codec is compiled in alone (not the whole simulator).
+add_executable(fuzz_meca500_codec fuzz_meca500_codec.cpp ${PROJECT_SOURCE_DIR}/sim/src/meca500_text.cpp)
+target_include_directories(fuzz_meca500_codec PRIVATE ${PROJECT_SOURCE_DIR}/sim/include)
 target_link_libraries(fuzz_meca500_codec PRIVATE dentibot::drivers)
 add_executable(fuzz_meca500_driver fuzz_meca500_driver.cpp)
 target_link_libraries(fuzz_meca500_driver PRIVATE dentibot::drivers)

@@ -127,7 +127,14 @@ SimRig::SimRig(const SimRunConfig& config)
       const Mat3 R_true = ArmKinematics(pc.arm.model).forward(q).R;
       const auto sg = plant.atiBoard().gaugesFor(plant.gravityWrenchAt(R_true));
       std::array<double, 6> ft{};
-      drivers::ati::gaugesToWrench(plant.atiBoard().calibration(), sg, {}, ft);
+      const sim::AtiBoardCalibration& held = plant.atiBoard().calibration();
+      drivers::ati::Calibration cal;
+      cal.matrix = held.matrix;
+      cal.counts_per_force = held.counts_per_force;
+      cal.counts_per_torque = held.counts_per_torque;
+      cal.force_unit = held.force_unit;
+      cal.torque_unit = held.torque_unit;
+      drivers::ati::gaugesToWrench(cal, sg, {}, ft);
       samples[j] = GravitySample{nominal.forward(q).R, Wrench{Vec3(ft[0], ft[1], ft[2]), Vec3(ft[3], ft[4], ft[5])}};
     }
     const GravityIdentification id = identifyGravity(samples, cc.geometry.T_R_S.R);
