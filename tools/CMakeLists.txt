@@ -1,5 +1,5 @@
 # Report files and gnuplot runs shared by the tools.
-add_library(dentibot_report_output STATIC common/report_output.cpp)
+add_library(dentibot_report_output STATIC common/report_output.cpp common/line_file_writer.cpp)
 target_include_directories(dentibot_report_output PUBLIC common)
 dentibot_host_target(dentibot_report_output)
 
@@ -59,6 +59,6 @@ dentibot_host_target(dentibot_canmon)
 find_path(CANMON_TOMLPP_INCLUDE_DIR toml++/toml.h REQUIRED)
 add_executable(dentibot-canmon canmon/main.cpp)
 target_include_directories(dentibot-canmon SYSTEM PRIVATE ${CANMON_TOMLPP_INCLUDE_DIR})
-target_link_libraries(dentibot-canmon PRIVATE dentibot_canmon dentibot::robot_root dentibot_cli)
+target_link_libraries(dentibot-canmon PRIVATE dentibot_canmon dentibot_report_output dentibot::robot_root dentibot_cli)
 dentibot_host_target(dentibot-canmon)
 install(TARGETS dentibot-canmon RUNTIME DESTINATION bin)

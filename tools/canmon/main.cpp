@@ -25,6 +25,8 @@
 #include <toml++/toml.h>
 
 #include "bus_monitor.h"
+#include "line_file_writer.h"
+#include "stop_signals.h"
 #include "dentibot/cli/options.h"
 #include "dentibot/drivers/candump_log.h"
 #include "dentibot/drivers/socketcan_bus.h"
@@ -136,54 +138,6 @@ bool loadCalibration(const std::string& path, drivers::ati::Calibration& cal, st
   return true;
 }
 
-class LogWriter {
- public:
-  bool open(const std::string& path) {
-    path_ = path;
-    // An existing capture is never overwritten ("x"); a FIFO or a device
-    // (a pipe to canplayer, /dev/stdout) is written to as it is.
-    struct stat st {};
-    const bool special = stat(path.c_str(), &st) == 0 && !S_ISREG(st.st_mode) && !S_ISDIR(st.st_mode);
-    file_ = std::fopen(path.c_str(), special ? "w" : "wx");
-    if (file_ == nullptr) {
-      std::fprintf(stderr, "dentibot-canmon: cannot write %s: %s%s\n", path.c_str(), std::strerror(errno),
-                   errno == EEXIST ? " (an existing log is never overwritten: remove it or choose another name)" : "");
-      return false;
-    }
-    return true;
-  }
-  bool write(const char* line, std::size_t length) {
-    if (file_ == nullptr) return true;
-    if (std::fwrite(line, 1, length, file_) != length || std::fputc('\n', file_) == EOF) return fail();
-    return true;
-  }
-  bool close() {
-    if (file_ == nullptr) return true;
-    struct stat st {};
-    const bool regular = fstat(fileno(file_), &st) == 0 && S_ISREG(st.st_mode);
-    const bool flushed = std::fflush(file_) == 0 && (!regular || fsync(fileno(file_)) == 0);
-    const int saved = errno;
-    const bool closed = std::fclose(file_) == 0;
-    file_ = nullptr;
-    if (!flushed || !closed) {
-      errno = flushed ? errno : saved;
-      return fail();
-    }
-    return true;
-  }
-
- private:
-  bool fail() {
-    std::fprintf(stderr, "dentibot-canmon: writing %s failed: %s (the log is incomplete)\n", path_.c_str(),
-                 std::strerror(errno));
-    if (file_ != nullptr) std::fclose(file_);
-    file_ = nullptr;
-    return false;
-  }
-  std::string path_;
-  std::FILE* file_ = nullptr;
-};
-
 struct Options {
   std::string interface;
   std::string read_path, write_path, config_path, calibration_path;
@@ -201,7 +155,7 @@ void report(const char* log_line, const canmon::FrameReport& rep, const Options&
     for (const std::string& a : rep.alarms) std::printf("!! %s\n", a.c_str());
 }
 
-int replay(const Options& o, canmon::BusMonitor& monitor, LogWriter& writer) {
+int replay(const Options& o, canmon::BusMonitor& monitor, tools::LineFileWriter& writer) {
   std::FILE* in = std::fopen(o.read_path.c_str(), "r");
   if (in == nullptr) {
     std::fprintf(stderr, "dentibot-canmon: cannot read %s: %s\n", o.read_path.c_str(), std::strerror(errno));
@@ -249,7 +203,7 @@ int replay(const Options& o, canmon::BusMonitor& monitor, LogWriter& writer) {
   return status;
 }
 
-int live(const Options& o, canmon::BusMonitor& monitor, LogWriter& writer) {
+int live(const Options& o, canmon::BusMonitor& monitor, tools::LineFileWriter& writer) {
   firmware::MonotonicClock clock;
   drivers::SocketCanConfig cfg;
   if (!drivers::setCanInterface(cfg, o.interface.c_str())) {
@@ -263,10 +217,7 @@ int live(const Options& o, canmon::BusMonitor& monitor, LogWriter& writer) {
     std::fprintf(stderr, "dentibot-canmon: %s\n", why);
     return kExitDevice;
   }
-  struct sigaction sa {};
-  sa.sa_handler = onSignal;
-  sigaction(SIGINT, &sa, nullptr);
-  sigaction(SIGTERM, &sa, nullptr);
+  tools::onStopSignals(onSignal);
 
   const bool screen = !o.lines && isatty(STDOUT_FILENO) == 1;
   const hal::TimeNs start = clock.now();
@@ -418,7 +369,7 @@ int main(int argc, char** argv) {
       }
       mc.calibration = cal;
     }
-    LogWriter writer;
+    tools::LineFileWriter writer("dentibot-canmon", "log");
     if (!o.write_path.empty() && !writer.open(o.write_path)) return errno == EEXIST ? kExitUsage : kExitDevice;
     canmon::BusMonitor monitor(mc);
     return o.read_path.empty() ? live(o, monitor, writer) : replay(o, monitor, writer);
