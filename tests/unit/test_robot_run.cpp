@@ -227,6 +227,11 @@ struct Bench {
                                       << "\"\nstart = \"KEY_A\"\nstop = \"KEY_S\"\nacknowledge = \"KEY_F1\"\n"
                                       << "[canal]\nfile = \"" << DENTIBOT_SOURCE_DIR << "/config/canals/A1.canal\"\n"
                                       << "[gravity]\nmode = \"given\"\nmass_kg = 0.01\ncentroid_mm = [0, 0, 0]\n"
+                                      // The pots here are files that do not follow the arm: any motion of
+                                      // the arm (the admittance drifting on the sensor's offset) reads as
+                                      // the patient turning with it, and S3 froze about one run in six.
+                                      // S3 is tested against the plant, whose strings do follow.
+                                      << "[limits]\npatient_speed_check = false\n"
                                       << rt;
   }
   ~Bench() {
