@@ -14,6 +14,7 @@ add_library(dentibot_drivers STATIC
   src/evdev_input.cpp
   src/string_pot_calibration.cpp
   src/candump_log.cpp
+  src/udp_sender.cpp
 )
 add_library(dentibot::drivers ALIAS dentibot_drivers)
 target_include_directories(dentibot_drivers PUBLIC include)

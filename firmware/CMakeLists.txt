@@ -15,6 +15,7 @@ add_library(dentibot_firmware STATIC
   src/monotonic_clock.cpp
   src/gravity_identification.cpp
   src/canal_file.cpp
+  src/telemetry_record.cpp
 )
 add_library(dentibot::firmware ALIAS dentibot_firmware)
 target_include_directories(dentibot_firmware PUBLIC include)
@@ -28,6 +29,7 @@ target_include_directories(dentibot_cli PUBLIC cli/include)
 target_include_directories(dentibot_cli SYSTEM PUBLIC ${CLI11_INCLUDE_DIR})
 dentibot_host_target(dentibot_cli)
 
+add_subdirectory(telemetry)
 add_subdirectory(sim_root)
 add_subdirectory(robot_root)
 

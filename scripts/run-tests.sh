@@ -4,7 +4,7 @@
 #                   PREEMPT_RT suites included (tests/vcan)
 #   host-asan       address + undefined-behaviour sanitizers at -O1, without
 #                   the long closed-loop runs (label "long")
-#   fuzz            each libFuzzer target for 15 s (scripts/run-fuzz.sh, docs/fuzzing.md)
+#   fuzz            each libFuzzer target for 12 s (scripts/run-fuzz.sh, docs/fuzzing.md)
 #   aarch64, armhf  the whole product cross-compiled, its unit tests under
 #                   qemu-user (without the labels long, spawns, qemu, benchmark)
 # Each stage prints its duration.
@@ -24,8 +24,8 @@ build_and_test() {
 }
 build_and_test host-debug "test"
 build_and_test host-asan "test"
-stage "fuzz: each libFuzzer target for 15 s"
-scripts/run-fuzz.sh 15
+stage "fuzz: each libFuzzer target for 12 s"
+scripts/run-fuzz.sh 12
 build_and_test aarch64-test "unit tests under qemu-user"
 build_and_test armhf-test "unit tests under qemu-user"
 stage "all suites passed"

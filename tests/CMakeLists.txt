@@ -80,6 +80,20 @@ if(DENTIBOT_BUILD_TOOLS)
   set_tests_properties(dentibot_canmon_program PROPERTIES LABELS spawns)
 endif()
 
+# Telemetry: the record's codec, the publisher and the sender thread over
+# loopback UDP, the receiver's accounting; and dentibot-telemetry watching a
+# running dentibot sim.
+if(DENTIBOT_BUILD_TOOLS)
+  add_executable(dentibot_telemetry_tests unit/test_telemetry.cpp)
+  target_include_directories(dentibot_telemetry_tests PRIVATE support)
+  target_link_libraries(dentibot_telemetry_tests PRIVATE dentibot::telemetry dentibot_telemetry_feed GTest::gtest_main)
+  dentibot_host_target(dentibot_telemetry_tests)
+  gtest_discover_tests(dentibot_telemetry_tests DISCOVERY_TIMEOUT 60)
+  add_test(NAME dentibot_telemetry_program COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/programs/dentibot_telemetry_program_test.sh
+    $<TARGET_FILE:dentibot-telemetry> ${PROJECT_SOURCE_DIR} $<TARGET_FILE:dentibot-sim>)
+  set_tests_properties(dentibot_telemetry_program PROPERTIES LABELS spawns)
+endif()
+
 # The robot's program against emulated devices on real descriptors.
 add_executable(dentibot_robot_run_tests unit/test_robot_run.cpp)
 target_include_directories(dentibot_robot_run_tests PRIVATE support)
@@ -130,7 +144,7 @@ endif()
 # The product libraries carry no exception machinery and no operator new.
 add_test(NAME product_libraries_have_no_exceptions
   COMMAND ${CMAKE_COMMAND} -DNM=${CMAKE_NM}
-          "-DLIBS=$<TARGET_FILE:dentibot_robot_root>;$<TARGET_FILE:dentibot_control>;$<TARGET_FILE:dentibot_hal>;$<TARGET_FILE:dentibot_drivers>;$<TARGET_FILE:dentibot_sim>;$<TARGET_FILE:dentibot_firmware>;$<TARGET_FILE:dentibot_sim_root>;$<TARGET_FILE:dentibot_fsm>"
+          "-DLIBS=$<TARGET_FILE:dentibot_robot_root>;$<TARGET_FILE:dentibot_control>;$<TARGET_FILE:dentibot_hal>;$<TARGET_FILE:dentibot_drivers>;$<TARGET_FILE:dentibot_sim>;$<TARGET_FILE:dentibot_firmware>;$<TARGET_FILE:dentibot_sim_root>;$<TARGET_FILE:dentibot_fsm>;$<TARGET_FILE:dentibot_telemetry>"
           -P ${CMAKE_CURRENT_SOURCE_DIR}/check_no_exceptions.cmake)
 
 if(DENTIBOT_BUILD_BENCHMARKS)

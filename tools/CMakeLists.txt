@@ -62,3 +62,15 @@ target_include_directories(dentibot-canmon SYSTEM PRIVATE ${CANMON_TOMLPP_INCLUD
 target_link_libraries(dentibot-canmon PRIVATE dentibot_canmon dentibot_report_output dentibot::robot_root dentibot_cli)
 dentibot_host_target(dentibot-canmon)
 install(TARGETS dentibot-canmon RUNTIME DESTINATION bin)
+
+# The receiver of the controller's telemetry: a library (tested in tests/)
+# and the program.
+add_library(dentibot_telemetry_feed STATIC telemetry/telemetry_feed.cpp)
+target_include_directories(dentibot_telemetry_feed PUBLIC telemetry)
+target_link_libraries(dentibot_telemetry_feed PUBLIC dentibot::firmware)
+dentibot_host_target(dentibot_telemetry_feed)
+
+add_executable(dentibot-telemetry telemetry/main.cpp)
+target_link_libraries(dentibot-telemetry PRIVATE dentibot_telemetry_feed dentibot_report_output dentibot::drivers dentibot_cli)
+dentibot_host_target(dentibot-telemetry)
+install(TARGETS dentibot-telemetry RUNTIME DESTINATION bin)

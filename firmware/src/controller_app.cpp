@@ -91,7 +91,11 @@ void ControllerApp::runTask(TaskId task, std::uint64_t tick, std::int64_t now_ns
   latchFreeze(FreezeReason::kInternalError);
 }
 
-void ControllerApp::onTimingFaults(const TimingFaults& faults) { safety_.timing_fault = faults.any(); }
+void ControllerApp::onTimingFaults(const TimingFaults& faults) {
+  safety_.timing_fault = faults.any();
+  safety_.wake_latency_ns = faults.wake_latency_ns;
+  safety_.tick_work_ns = faults.tick_work_ns;
+}
 
 // --- sample: devices -> this tick's samples.
 
@@ -107,6 +111,9 @@ ControllerApp::TickSamples ControllerApp::sample() {
   // The next measurement; a refusal (the driver configuring or re-initialising
   // the board) shows as the wrench feed's age and health, not here.
   (void)dev_.wrench.requestSample();
+  // The drive's own account of the file's speed and torque: shown to the
+  // people watching, not used by the loop.
+  s.handpiece_read = dev_.handpiece != nullptr && dev_.handpiece->read(feeds_.handpiece);
   hal::OperatorInputSample op;
   if (dev_.operator_input != nullptr) {
     if (dev_.operator_input->poll(op) && op.event != hal::OperatorEvent::kNone) {
@@ -372,6 +379,17 @@ ControllerRecord ControllerApp::record(std::uint64_t tick, hal::TimeNs now) cons
                : hc.direction == hal::SpinDirection::kForward ? hc.speed_rpm
                                                               : 0.0;
   r.apex_warning = cfg_.canal != nullptr && est_.depth >= cfg_.canal->length_mm * 1e-3 - cfg_.apex_warning_distance;
+  r.q_rad = feeds_.joints.q_rad;
+  r.pose_valid = est_.have_pose;
+  auto age = [now](const FeedTracker& f) { return f.started ? now - f.last_ns : std::int64_t{-1}; };
+  r.arm_age_ns = age(feeds_.arm);
+  r.pots_age_ns = age(feeds_.pots);
+  r.wrench_age_ns = age(feeds_.wrench);
+  r.handpiece_read = tick_.samples.handpiece_read;
+  r.handpiece_speed_rpm = r.handpiece_read ? feeds_.handpiece.speed_rpm : 0.0;
+  r.handpiece_torque_nm = r.handpiece_read ? feeds_.handpiece.torque_nm : 0.0;
+  r.prev_wake_latency_ns = safety_.wake_latency_ns;
+  r.prev_tick_work_ns = safety_.tick_work_ns;
   return r;
 }
 

@@ -2,7 +2,7 @@
 # scripts/run-fuzz.sh builds and runs each for a bounded time on its corpus
 # under tests/fuzz/corpus/<target>/; docs/fuzzing.md says how to run them long.
 set(DENTIBOT_FUZZ_TARGETS fuzz_meca500_codec fuzz_meca500_driver fuzz_can_drivers fuzz_canal_model fuzz_robot_config
-    fuzz_candump_log fuzz_tcp_framing)
+    fuzz_candump_log fuzz_tcp_framing fuzz_telemetry_record)
 # The emulator's request codec is compiled in alone (not the whole simulator).
 add_executable(fuzz_meca500_codec fuzz_meca500_codec.cpp ${PROJECT_SOURCE_DIR}/sim/src/meca500_text.cpp)
 target_include_directories(fuzz_meca500_codec PRIVATE ${PROJECT_SOURCE_DIR}/sim/include)
@@ -21,6 +21,10 @@ add_executable(fuzz_candump_log fuzz_candump_log.cpp ${PROJECT_SOURCE_DIR}/tools
                ${PROJECT_SOURCE_DIR}/tools/canmon/can_frame_bits.cpp)
 target_include_directories(fuzz_candump_log PRIVATE ${PROJECT_SOURCE_DIR}/tools/canmon)
 target_link_libraries(fuzz_candump_log PRIVATE dentibot::drivers)
+# The telemetry receiver's accounting is a host tool's library: compiled in.
+add_executable(fuzz_telemetry_record fuzz_telemetry_record.cpp ${PROJECT_SOURCE_DIR}/tools/telemetry/telemetry_feed.cpp)
+target_include_directories(fuzz_telemetry_record PRIVATE ${PROJECT_SOURCE_DIR}/tools/telemetry)
+target_link_libraries(fuzz_telemetry_record PRIVATE dentibot::firmware)
 add_executable(fuzz_tcp_framing fuzz_tcp_framing.cpp)
 target_link_libraries(fuzz_tcp_framing PRIVATE dentibot::drivers)
 foreach(t IN LISTS DENTIBOT_FUZZ_TARGETS)

@@ -80,6 +80,23 @@ TEST(RobotConfig, TheDocumentedExamplesParse) {
   EXPECT_EQ(c.controller.supervisor.max_data_age_ns, 20'000'000);
   EXPECT_EQ(c.rt.priority, 80);
   EXPECT_EQ(c.operator_input.key_count, 8U);
+  ASSERT_EQ(c.telemetry.size(), 1U);  // the supervision PC, every tick
+  EXPECT_STREQ(c.telemetry[0].endpoint.host, "192.168.0.20");
+  EXPECT_EQ(c.telemetry[0].endpoint.port, 7600);
+  EXPECT_EQ(c.telemetry[0].every, 1);
+}
+
+TEST(RobotConfig, TelemetryDestinationsAtTheirRates) {
+  InSourceDir here;
+  RobotConfig c;
+  ConfigProblems p;
+  ASSERT_TRUE(parseRobotConfig(benchWith("decimated = []", "decimated = [\"127.0.0.1:7601\", \"localhost:7602\"]"),
+                               "bench.toml", c, p))
+      << all(p);
+  ASSERT_EQ(c.telemetry.size(), 3U);
+  EXPECT_EQ(c.telemetry[1].endpoint.port, 7601);
+  EXPECT_EQ(c.telemetry[1].every, 10);  // decimation
+  EXPECT_STREQ(c.telemetry[2].endpoint.host, "localhost");
 }
 
 TEST(RobotConfig, AMisspeltKeyAndAValueOutOfRangeAreBothNamed) {
@@ -120,6 +137,10 @@ TEST(RobotConfig, EveryKindOfMistakeIsNamed) {
        "devices.handpiece.rpdo1_cob_id: CAN id 0x20A of the drive collides with the ATI board's ids 0x200-0x20F"},
       {"rpdo1_cob_id = 0x230", "", "devices.handpiece.rpdo1_cob_id: CAN id 0x201 of the drive collides"},
       {"apical_force_N = 3.9", "apical_force_N = nan", "limits.apical_force_N: nan is out of range"},
+      {"\"192.168.0.20:7600\"", "\"supervisor.local:7600\"",
+       "telemetry.destinations: element 0: \"supervisor.local:7600\": host must be a numeric IPv4 address"},
+      {"\"192.168.0.20:7600\"", "7600", "telemetry.destinations: element 0: expected a string \"HOST:PORT\""},
+      {"decimation = 10", "decimation = 0", "telemetry.decimation: 0 is out of range [1, 1000]"},
   };
   for (const Case& k : cases) {
     RobotConfig c;

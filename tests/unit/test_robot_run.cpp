@@ -18,6 +18,8 @@
 #include <cstdio>
 #include <cstring>
 #include <deque>
+#include <set>
+#include <sstream>
 #include <filesystem>
 #include <fstream>
 #include <mutex>
@@ -26,10 +28,12 @@
 #include <vector>
 
 #include "dentibot/drivers/socketcan_bus.h"
+#include "dentibot/firmware/telemetry_record.h"
 #include "dentibot/firmware/monotonic_clock.h"
 #include "dentibot/sim/ati_board.h"
 #include "dentibot/sim/cia402_drive_emulator.h"
 #include "emulated_robot_server.h"
+#include "udp_receiver.h"
 
 using namespace dentibot;
 namespace fs = std::filesystem;
@@ -249,16 +253,25 @@ struct ProgramRun {
   double seconds = 0;
 };
 
-// Runs the program; with interrupt_after_s > 0 sends it SIGINT then.
-ProgramRun runDentibot(const std::string& args, double interrupt_after_s = 0) {
+// The program running, its output on a pipe.
+struct Spawned {
+  pid_t pid = -1;
+  int out = -1;
+  std::chrono::steady_clock::time_point t0;
+};
+
+Spawned spawnDentibot(const std::string& args) {
   int pipefd[2];
   EXPECT_EQ(pipe(pipefd), 0);
-  const auto t0 = std::chrono::steady_clock::now();
-  const pid_t pid = fork();
-  if (pid == 0) {
+  Spawned s;
+  s.t0 = std::chrono::steady_clock::now();
+  s.pid = fork();
+  if (s.pid == 0) {
     dup2(pipefd[1], 1);
     dup2(pipefd[1], 2);
-    close(pipefd[0]);
+    // Nothing of the test's (its emulators' sockets) is handed down: the
+    // program starts with what a shell would give it.
+    close_range(3, ~0U, 0);
     // The program itself (no shell between: the signal must reach it).
     std::vector<std::string> words{DENTIBOT};
     std::size_t start = 0;
@@ -275,20 +288,32 @@ ProgramRun runDentibot(const std::string& args, double interrupt_after_s = 0) {
     _exit(127);
   }
   close(pipefd[1]);
-  if (interrupt_after_s > 0) {
-    std::this_thread::sleep_for(std::chrono::duration<double>(interrupt_after_s));
-    kill(pid, SIGINT);
-  }
+  s.out = pipefd[0];
+  return s;
+}
+
+// Reads the output to the end and waits for the program.
+ProgramRun finish(Spawned& s) {
   ProgramRun r;
   char buf[4096];
   ssize_t n = 0;
-  while ((n = read(pipefd[0], buf, sizeof buf)) > 0) r.out.append(buf, static_cast<std::size_t>(n));
-  close(pipefd[0]);
+  while ((n = read(s.out, buf, sizeof buf)) > 0) r.out.append(buf, static_cast<std::size_t>(n));
+  close(s.out);
   int st = 0;
-  waitpid(pid, &st, 0);
+  waitpid(s.pid, &st, 0);
   r.status = WIFEXITED(st) ? WEXITSTATUS(st) : -1;
-  r.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+  r.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - s.t0).count();
   return r;
+}
+
+// Runs the program; with interrupt_after_s > 0 sends it SIGINT then.
+ProgramRun runDentibot(const std::string& args, double interrupt_after_s = 0) {
+  Spawned s = spawnDentibot(args);
+  if (interrupt_after_s > 0) {
+    std::this_thread::sleep_for(std::chrono::duration<double>(interrupt_after_s));
+    kill(s.pid, SIGINT);
+  }
+  return finish(s);
 }
 
 }  // namespace
@@ -329,6 +354,95 @@ TEST(RobotRun, RunsTheProcedureAndStopsOnSigint) {
                              "operator-input-lost", "non-finite"}) {
     EXPECT_EQ(r.out.find(reason), std::string::npos) << reason << "\n" << r.out;
   }
+}
+
+// The process's sockets as the kernel lists them: for each socket inode of
+// /proc/PID/fd, its table (tcp, tcp6, udp, udp6, unix) and state.
+struct ProcessSocket {
+  std::string table;
+  std::string local, remote;
+  unsigned state = 0;      // TCP states: 0x0A listen; UDP: 0x01 connected, 0x07 not
+  unsigned long flags = 0;  // unix: 0x10000 accepting connections
+};
+
+std::vector<ProcessSocket> socketsOf(pid_t pid) {
+  std::set<std::string> inodes;
+  const fs::path fd_dir = "/proc/" + std::to_string(pid) + "/fd";
+  for (const auto& e : fs::directory_iterator(fd_dir)) {
+    std::error_code ec;
+    const std::string target = fs::read_symlink(e.path(), ec).string();
+    if (!ec && target.rfind("socket:[", 0) == 0) inodes.insert(target.substr(8, target.size() - 9));
+  }
+  std::vector<ProcessSocket> out;
+  for (const char* table : {"tcp", "tcp6", "udp", "udp6"}) {
+    std::ifstream in("/proc/" + std::to_string(pid) + "/net/" + table);
+    std::string line;
+    std::getline(in, line);  // header
+    while (std::getline(in, line)) {
+      std::istringstream f(line);
+      std::string sl, local, remote, st, queues, timer, retr, uid, timeout, inode;
+      f >> sl >> local >> remote >> st >> queues >> timer >> retr >> uid >> timeout >> inode;
+      if (inodes.count(inode) != 0) out.push_back({table, local, remote, static_cast<unsigned>(std::stoul(st, nullptr, 16)), 0});
+    }
+  }
+  std::ifstream in("/proc/" + std::to_string(pid) + "/net/unix");
+  std::string line;
+  std::getline(in, line);
+  while (std::getline(in, line)) {
+    std::istringstream f(line);
+    std::string num, refs, proto, flags, type, st, inode;
+    f >> num >> refs >> proto >> flags >> type >> st >> inode;
+    if (inodes.count(inode) != 0) out.push_back({"unix", "", "", static_cast<unsigned>(std::stoul(st, nullptr, 16)), std::stoul(flags, nullptr, 16)});
+  }
+  return out;
+}
+
+TEST(RobotRun, TelemetryIsOutboundOnlyAndTheProgramListensNowhere) {
+  Bench b;
+  ASSERT_TRUE(b.ok());
+  test_support::LoopbackUdpReceiver rx;
+  ASSERT_TRUE(rx.ok());
+  const unsigned port = rx.port();
+  std::ofstream(b.dir / "robot.toml", std::ios::app) << "[telemetry]\ndestinations = [\"127.0.0.1:" << port << "\"]\n";
+  Spawned s = spawnDentibot("run --config " + (b.dir / "robot.toml").string());
+  // Wait for the first record: the loop is running, every device is open.
+  const bool got = rx.waitReadable(10'000);
+  std::vector<ProcessSocket> sockets;
+  if (got) sockets = socketsOf(s.pid);
+  kill(s.pid, SIGINT);
+  const ProgramRun r = finish(s);
+  ASSERT_TRUE(got) << r.out;
+  const auto datagrams = rx.drain(100);
+  ASSERT_FALSE(datagrams.empty());
+  firmware::telemetry::Record rec;
+  EXPECT_EQ(firmware::telemetry::decode(datagrams[0].data(), datagrams[0].size(), rec),
+            firmware::telemetry::DecodeStatus::kOk);
+  EXPECT_NE(r.out.find("telemetry to 127.0.0.1:" + std::to_string(port) + ", every 1 tick(s)"), std::string::npos) << r.out;
+  int tcp = 0, udp = 0, unix_sockets = 0;
+  for (const ProcessSocket& k : sockets) {
+    if (k.table.rfind("tcp", 0) == 0) {
+      ++tcp;
+      EXPECT_NE(k.state, 0x0Au) << "a listening TCP socket at " << k.local;
+    } else if (k.table.rfind("udp", 0) == 0) {
+      ++udp;
+      // Connected to its destination (state 1, a remote port): the kernel
+      // hands it datagrams from that peer only, and the program never reads.
+      EXPECT_EQ(k.state, 0x01u) << "an unconnected UDP socket at " << k.local;
+      EXPECT_EQ(k.remote.substr(k.remote.find(':') + 1), [&] {
+        char hex[8];
+        std::snprintf(hex, sizeof hex, "%04X", port);
+        return std::string(hex);
+      }());
+    } else {
+      ++unix_sockets;
+      EXPECT_EQ(k.flags & 0x10000u, 0u) << "a listening Unix socket";
+    }
+  }
+  // The sockets the program has to have were all seen: the Meca500's TCP
+  // connection, the telemetry's UDP socket, the virtual CAN bus's.
+  EXPECT_EQ(tcp, 1);
+  EXPECT_EQ(udp, 1);
+  EXPECT_GE(unix_sockets, 1);
 }
 
 TEST(RobotRun, AnAbsentForceSensorIsNamedWithinFiveSeconds) {

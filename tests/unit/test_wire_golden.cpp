@@ -58,7 +58,10 @@ struct EmulatedRobot {
   }
   std::string reply() {
     const auto r = replies();
-    return r.size() == 1 ? r[0] : "(" + std::to_string(r.size()) + " replies)";
+    if (r.size() == 1) return r[0];
+    char count[32];
+    std::snprintf(count, sizeof count, "(%zu replies)", r.size());
+    return count;
   }
   sim::SimMessageLink link;
   sim::ArmPlant arm;

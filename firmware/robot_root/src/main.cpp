@@ -94,6 +94,13 @@ void printConfig(const RobotConfig& c) {
               c.rt.priority, c.rt.cpu, c.rt.lock_memory ? "locked" : "not locked",
               c.rt.on_failure == RtFailurePolicy::kRefuse ? "refuse" : "run degraded", c.rt.watchdog_missed_ticks,
               c.rt.watchdog_priority);
+  std::printf("telemetry:     ");
+  if (c.telemetry.empty()) std::printf(" none (outbound only when configured)");
+  for (const firmware::TelemetryDestination& t : c.telemetry) {
+    std::printf(" %s:%u every %u tick(s);", t.endpoint.host, static_cast<unsigned>(t.endpoint.port),
+                static_cast<unsigned>(t.every));
+  }
+  std::printf("\n");
 }
 
 // Calibration points: "string,volts,length_mm" per line (# comments).

@@ -440,6 +440,30 @@ void parseController(Section& root, RobotConfig& c) {
              control::kPi / 180.0);
   }
   {
+    Section t = root.child("telemetry");
+    std::int64_t decimation = 10;
+    t.integer("decimation", decimation, 1, 1000);
+    auto endpoints = [&](const char* k, std::uint16_t every) {
+      const toml::array* a = t.array(k);
+      if (a == nullptr) return;
+      for (std::size_t i = 0; i < a->size(); ++i) {
+        const auto* s = a->get(i)->as_string();
+        TelemetryDestination d;
+        d.every = every;
+        char why[160];
+        if (s == nullptr) {
+          t.problem(k, "element " + std::to_string(i) + ": expected a string \"HOST:PORT\"");
+        } else if (!drivers::parseUdpEndpoint(s->get().c_str(), d.endpoint, why, sizeof why)) {
+          t.problem(k, "element " + std::to_string(i) + ": " + why);
+        } else {
+          c.telemetry.push_back(d);
+        }
+      }
+    };
+    endpoints("destinations", 1);
+    endpoints("decimated", static_cast<std::uint16_t>(decimation));
+  }
+  {
     Section r = root.child("rates");
     std::int64_t hz = 100;
     if (r.integer("inner_hz", hz, 100, 1000) && hz != 100 && hz != 1000) r.problem("inner_hz", "must be 100 or 1000");

@@ -24,6 +24,7 @@
 #include "dentibot/firmware/monotonic_clock.h"
 #include "dentibot/firmware/robot/rt_setup.h"
 #include "dentibot/firmware/robot/watchdog.h"
+#include "dentibot/firmware/telemetry_publisher.h"
 #include "dentibot/firmware/telemetry_ring.h"
 #include "dentibot/firmware/tick_rates.h"
 
@@ -426,16 +427,28 @@ int runRobot(const RobotConfig& config, const RobotRunOptions& options) {
   }
   g_watchdog = &d.watchdog;
   WatchedApp watched{*g_app, d.watchdog};
+  // Telemetry: a thread of its own drains the ring (sending never delays a
+  // tick); without destinations it drains it all the same.
+  TelemetryPublisher publisher(telemetry::RunConstants{canal.length_mm * 1e-3, cc.supervisor.apical_force_limit,
+                                                       cc.supervisor.axial_torque_limit});
+  if (!publisher.open(config.telemetry, why)) {
+    std::fprintf(log, "  warning: %s; no telemetry sent\n", why.c_str());
+  } else {
+    for (std::size_t i = 0; i < publisher.streamCount(); ++i) {
+      std::fprintf(log, "telemetry to %s:%u, every %u tick(s)\n", publisher.endpoint(i).host,
+                   static_cast<unsigned>(publisher.endpoint(i).port), static_cast<unsigned>(config.telemetry[i].every));
+    }
+  }
+  TelemetrySender sender(d.ring, publisher);
+  sender.start(config.rt.cpu);
   std::fprintf(log, "running the procedure at %.0f Hz (Ctrl-C: controlled stop; twice: immediate safe stop)\n",
                config.inner_rate_hz);
   const hal::TimeNs t0 = d.clock.now();
   hal::TimeNs last_status = t0;
-  ControllerRecord r;
   bool ended = false;
   while (g_signals.load() == 0 && !d.watchdog.tripped() && !ended) {
     exec.run(watched, 1);
-    while (d.ring.pop(r)) {
-    }
+    const ControllerRecord& r = g_app->lastRecord();
     const hal::TimeNs now = d.clock.now();
     if (now - last_status >= 1'000'000'000) {
       last_status = now;
@@ -448,6 +461,18 @@ int runRobot(const RobotConfig& config, const RobotRunOptions& options) {
   }
   d.watchdog.stop();
   g_watchdog = nullptr;
+  sender.stop();
+  for (std::size_t i = 0; i < publisher.streamCount(); ++i) {
+    const TelemetryStreamCounters tc = publisher.counters(i);
+    std::fprintf(log, "telemetry to %s:%u: %llu sent, %llu dropped, %llu failed%s%s\n", publisher.endpoint(i).host,
+                 static_cast<unsigned>(publisher.endpoint(i).port), static_cast<unsigned long long>(tc.sent),
+                 static_cast<unsigned long long>(tc.dropped), static_cast<unsigned long long>(tc.failed),
+                 tc.failed > 0 ? ", last: " : "", tc.failed > 0 ? std::strerror(tc.last_errno) : "");
+  }
+  if (d.ring.dropped() > 0) {
+    std::fprintf(log, "telemetry ring: %llu records dropped (the sender fell behind)\n",
+                 static_cast<unsigned long long>(d.ring.dropped()));
+  }
   const ExecutiveStats& st = exec.stats();
   std::fprintf(log, "stopped after %llu ticks: %u tick overruns, %u slips, max wake-up latency %.1f us; watchdog %s\n",
                static_cast<unsigned long long>(st.ticks), st.tick_overruns, st.slips,

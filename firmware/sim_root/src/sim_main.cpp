@@ -1,6 +1,7 @@
 // dentibot-sim: the controller against the simulated plant; `dentibot sim`
 // runs this program. The simulator owns time: runs are deterministic from
-// --seed and much faster than real time.
+// --seed and much faster than real time (--real-time paces them to the wall
+// clock); --telemetry sends the records to a watcher.
 #include <sys/stat.h>
 
 #include <cerrno>
@@ -14,6 +15,7 @@
 #include "dentibot/control/spatial.h"
 #include "dentibot/firmware/canal_file.h"
 #include "dentibot/firmware/sim_run.h"
+#include "dentibot/firmware/telemetry_publisher.h"
 #include "dentibot/sim/canal_model.h"
 
 namespace {
@@ -175,6 +177,16 @@ int main(int argc, char** argv) {
   cli::addOnOff(app, "--speed-check", cfg.patient_speed_check,
                 "the supervisor's S3 patient-speed freeze (off by default: the SPEC 11 runs' 2.5 mm/s mean speed peaks above it)");
   app.add_option("--out", out_dir, "write DIR/trace.csv (per tick), DIR/summary.csv and DIR/summary.md");
+  std::vector<std::string> telemetry_to;
+  int telemetry_every = 1;
+  app.add_option("--telemetry", telemetry_to,
+                 "send the telemetry records (docs/telemetry.md) over UDP to HOST:PORT (repeatable; dentibot-telemetry\n"
+                 "shows them)");
+  app.add_option("--telemetry-every", telemetry_every, "one telemetry record every N ticks")
+      ->check(cli::Number(1, 1000))
+      ->capture_default_str();
+  app.add_flag("--real-time", cfg.real_time,
+               "pace the run to the wall clock (one simulated second a second), for watching it live");
   app.footer("Exit status: 0 the run ended without a FREEZE, 1 after a FREEZE, 2 bad usage, 3 an output could not be written.");
 
   static sim::CanalModel loaded;
@@ -220,8 +232,22 @@ int main(int argc, char** argv) {
       cfg.file_size = cfg.dentist.files[0];
       if (cfg.dentist.file_count == 1) cfg.dentist.file_count = 0;  // one round with the plant's file
     }
+    std::vector<firmware::TelemetryDestination> destinations;
+    for (const std::string& t : telemetry_to) {
+      firmware::TelemetryDestination d;
+      d.every = static_cast<std::uint16_t>(telemetry_every);
+      char err[160];
+      if (!drivers::parseUdpEndpoint(t.c_str(), d.endpoint, err, sizeof err)) return usage("--telemetry: " + std::string(err));
+      destinations.push_back(d);
+    }
+    firmware::TelemetryPublisher publisher;
     OutputFile trace, csv, md;
     std::string why;
+    if (!publisher.open(destinations, why)) {
+      std::fprintf(stderr, "dentibot sim: %s\n", why.c_str());
+      return 3;
+    }
+    if (publisher.active()) cfg.telemetry = &publisher;
     if (!out_dir.empty()) {
       if (!makeDirs(out_dir, why) || !trace.open(out_dir + "/trace.csv", why) || !csv.open(out_dir + "/summary.csv", why) ||
           !md.open(out_dir + "/summary.md", why)) {
@@ -269,6 +295,12 @@ int main(int argc, char** argv) {
         std::fprintf(stderr, "dentibot sim: writing %s\n", w.c_str());
         written = false;
       }
+    }
+    for (std::size_t i = 0; i < publisher.streamCount(); ++i) {
+      const firmware::TelemetryStreamCounters tc = publisher.counters(i);
+      std::printf("telemetry to %s:%u: %llu sent, %llu dropped, %llu failed\n", publisher.endpoint(i).host,
+                  static_cast<unsigned>(publisher.endpoint(i).port), static_cast<unsigned long long>(tc.sent),
+                  static_cast<unsigned long long>(tc.dropped), static_cast<unsigned long long>(tc.failed));
     }
     if (!written) return 3;
     if (!out_dir.empty()) std::printf("\nwrote %s/trace.csv, summary.csv, summary.md\n", out_dir.c_str());

@@ -2,10 +2,12 @@
 
 #include <chrono>
 #include <cmath>
+#include <thread>
 
 #include "dentibot/firmware/sim_fault_injector.h"
 #include "dentibot/firmware/sim_metrics.h"
 #include "dentibot/firmware/sim_rig.h"
+#include "dentibot/firmware/telemetry_publisher.h"
 
 namespace dentibot::firmware {
 
@@ -55,6 +57,11 @@ SimRunResult runSimulation(const SimRunConfig& cfg) {
   SimRunResult& res = metrics.result();
   if (cfg.trace_csv != nullptr) writeTraceHeader(cfg.trace_csv);
   const auto ticks = static_cast<std::uint64_t>(std::llround(cfg.duration / period));
+  if (cfg.telemetry != nullptr) {
+    cfg.telemetry->setConstants(telemetry::RunConstants{
+        rig.controller.canal != nullptr ? rig.controller.canal->length_mm * 1e-3 : 0.0,
+        rig.controller.supervisor.apical_force_limit, rig.controller.supervisor.axial_torque_limit});
+  }
   for (std::uint64_t k = 0; k < ticks; ++k) {
     if (cfg.procedure && cfg.end_with_treatment && rig.dentist.endedAt() >= 0 &&
         rig.plant.time() >= rig.dentist.endedAt() + 0.5) {
@@ -67,11 +74,13 @@ SimRunResult runSimulation(const SimRunConfig& cfg) {
     faults.apply(rig.plant, stalling.stall_pending, res.freeze_time >= 0);
     if (cfg.procedure) rig.dentist.guide();
     exec.run(stalling, 1);
+    if (cfg.real_time) std::this_thread::sleep_until(wall0 + std::chrono::duration<double>(rig.plant.time()));
     // The record of this tick, with the plant's truth at the same instant.
     ControllerRecord r;
     bool have = false;
     while (rig.ring.pop(r)) have = true;
     if (!have) continue;
+    if (cfg.telemetry != nullptr) cfg.telemetry->publish(r, rig.ring.dropped());
     metrics.observe(r, rig.plant, app.patientSpeed(), app.patientAngularSpeed());
     rig.observed_state = r.state;  // what the dentist sees on the GUI
     if (cfg.trace_csv != nullptr) writeTraceRow(cfg.trace_csv, r, metrics.lastError(), exec.stats());

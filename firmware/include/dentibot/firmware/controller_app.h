@@ -23,6 +23,7 @@
 // internal-error bit, which forces the safe state. No heap, no exceptions.
 #pragma once
 
+#include <array>
 #include <cstdint>
 
 #include "dentibot/control/canal_path.h"
@@ -118,6 +119,16 @@ struct ControllerRecord {
   double desired_force = 0.0;  // N
   double spin_rpm = 0.0;       // commanded (0 under an override)
   bool apex_warning = false;   // the tip within apex_warning_distance of the canal length
+  // For the people watching (telemetry, docs/telemetry.md).
+  std::array<double, 6> q_rad{};  // the newest joint sample, as measured
+  bool pose_valid = false;        // p_meas holds a tooth pose estimate
+  // Age of each feed's newest sample at this tick (ns); -1 before the first.
+  std::int64_t arm_age_ns = -1, pots_age_ns = -1, wrench_age_ns = -1;
+  bool handpiece_read = false;       // the drive reported its state this tick
+  double handpiece_speed_rpm = 0.0;  // measured by the drive, signed
+  double handpiece_torque_nm = 0.0;  // from the drive's actual torque, signed
+  // The executive's timing of the previous tick (ns).
+  std::int64_t prev_wake_latency_ns = 0, prev_tick_work_ns = 0;
 };
 
 // One data feed's age, health and validity, in the controller's clock.
@@ -160,6 +171,7 @@ class ControllerApp {
     bool joints_fresh = false, strings_fresh = false, wrench_fresh = false;
     fsm::OperatorCommand command = fsm::OperatorCommand::kNone;
     bool operator_input_lost = false;  // the device reports a transport error
+    bool handpiece_read = false;       // the drive reported its state (telemetry only)
   };
   struct Estimate {
     bool arm_valid = false;            // kinematics from usable joints
@@ -194,6 +206,7 @@ class ControllerApp {
     hal::JointSample joints;
     hal::StringLengthSample strings;
     hal::WrenchSample wrench_sample;
+    hal::HandpieceState handpiece;
   };
   struct EstimatorState {
     control::PoseVector ptm_pose;      // warm start
@@ -215,6 +228,8 @@ class ControllerApp {
     FreezeReason reason = FreezeReason::kNone;
     fsm::SupervisorVerdict last_check;
     bool timing_fault = false;         // from the previous tick's executive report
+    std::int64_t wake_latency_ns = 0;  // of the previous tick
+    std::int64_t tick_work_ns = 0;
     bool command_failed = false;       // a device refused a command last tick
     std::uint32_t command_failures = 0;
     bool internal_error = false;

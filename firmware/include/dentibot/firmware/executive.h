@@ -62,6 +62,7 @@ struct TimingFaults {
   bool tick_overrun = false;
   bool slip = false;
   std::int64_t wake_latency_ns = 0;  // this tick's wake-up after its deadline (not a fault by itself)
+  std::int64_t tick_work_ns = 0;     // this tick's tasks, start to end
   bool any() const { return task_overrun || tick_overrun || slip; }
 };
 
@@ -112,6 +113,7 @@ class CyclicExecutive {
         }
       }
       const std::int64_t work = clock_.now() - start;
+      faults.tick_work_ns = work;
       if (work > stats_.max_tick_ns) stats_.max_tick_ns = work;
       if (work > config_.period_ns) {
         faults.tick_overrun = true;

@@ -18,6 +18,8 @@
 
 namespace dentibot::firmware {
 
+class TelemetryPublisher;
+
 // kAlignmentCircle: the slanted circle of SPEC 11.3 at patient_speed;
 // kLinearRamp: the 1-D platform of SPEC 11.1, a ramp at patient_speed along
 // x of {F} for ramp_duration seconds from ramp_start; kRandom: random motion
@@ -92,6 +94,11 @@ struct SimRunConfig {
   double arm_error_at = -1.0;     // s: the robot reports a motion error then (-1: never)
   std::FILE* trace_csv = nullptr;  // per-tick trace (deterministic)
   std::FILE* progress = nullptr;   // a progress line at most every 0.3 s of wall time
+  // Telemetry of every published record (docs/telemetry.md); none: not sent.
+  TelemetryPublisher* telemetry = nullptr;
+  // Paced to the wall clock (one simulated second a second), for watching
+  // it live; otherwise as fast as it computes.
+  bool real_time = false;
 };
 
 struct StateChange {

@@ -24,6 +24,7 @@
 #include "dentibot/drivers/socketcan_bus.h"
 #include "dentibot/drivers/string_pot_driver.h"
 #include "dentibot/firmware/controller_app.h"
+#include "dentibot/firmware/telemetry_publisher.h"
 
 namespace dentibot::firmware::robot {
 
@@ -66,6 +67,8 @@ struct RobotConfig {
   double inner_rate_hz = 100.0;
   int outer_divider = 5;
   RtSettings rt;
+  // [telemetry]: outbound UDP records for the people watching (docs/telemetry.md).
+  std::vector<TelemetryDestination> telemetry;
   double bring_up_timeout_s = 5.0;        // every device up within this, or a named failure
 };
 

@@ -1,0 +1,175 @@
+#include "dentibot/firmware/telemetry_record.h"
+
+#include <cstring>
+
+namespace dentibot::firmware::telemetry {
+
+namespace {
+
+constexpr std::uint8_t kMagic[4] = {'D', 'B', 'T', 'M'};
+
+// Little-endian, byte by byte: the same bytes on every host.
+class Writer {
+ public:
+  explicit Writer(std::uint8_t* p) : p_(p) {}
+  void u8(std::uint8_t v) { *p_++ = v; }
+  void u16(std::uint16_t v) { bytes(v, 2); }
+  void u32(std::uint32_t v) { bytes(v, 4); }
+  void u64(std::uint64_t v) { bytes(v, 8); }
+  void i64(std::int64_t v) { bytes(static_cast<std::uint64_t>(v), 8); }
+  void f64(double v) {
+    std::uint64_t bits = 0;
+    std::memcpy(&bits, &v, sizeof bits);
+    bytes(bits, 8);
+  }
+  void f64s(const std::array<double, 6>& v) {
+    for (double x : v) f64(x);
+  }
+
+ private:
+  void bytes(std::uint64_t v, int n) {
+    for (int i = 0; i < n; ++i) *p_++ = static_cast<std::uint8_t>(v >> (8 * i));
+  }
+  std::uint8_t* p_;
+};
+
+class Reader {
+ public:
+  explicit Reader(const std::uint8_t* p) : p_(p) {}
+  std::uint8_t u8() { return *p_++; }
+  std::uint16_t u16() { return static_cast<std::uint16_t>(bytes(2)); }
+  std::uint32_t u32() { return static_cast<std::uint32_t>(bytes(4)); }
+  std::uint64_t u64() { return bytes(8); }
+  std::int64_t i64() { return static_cast<std::int64_t>(bytes(8)); }
+  double f64() {
+    const std::uint64_t bits = bytes(8);
+    double v = 0;
+    std::memcpy(&v, &bits, sizeof v);
+    return v;
+  }
+  void f64s(std::array<double, 6>& v) {
+    for (double& x : v) x = f64();
+  }
+
+ private:
+  std::uint64_t bytes(int n) {
+    std::uint64_t v = 0;
+    for (int i = 0; i < n; ++i) v |= static_cast<std::uint64_t>(*p_++) << (8 * i);
+    return v;
+  }
+  const std::uint8_t* p_;
+};
+
+}  // namespace
+
+Record fromController(const ControllerRecord& c, const RunConstants& k) {
+  Record r;
+  r.tick = c.tick;
+  r.t_ns = c.t_ns;
+  r.q_rad = c.q_rad;
+  for (int i = 0; i < 6; ++i) {
+    const auto u = static_cast<std::size_t>(i);
+    r.T_F_P[u] = c.p_meas[i];
+    r.wrench_F[u] = c.wrench_F[i];
+    r.error[u] = c.error[i];
+  }
+  r.depth_m = c.depth;
+  r.canal_length_m = k.canal_length_m;
+  r.desired_force_N = c.desired_force;
+  r.spin_command_rpm = c.spin_rpm;
+  r.handpiece_speed_rpm = c.handpiece_speed_rpm;
+  r.handpiece_torque_Nm = c.handpiece_torque_nm;
+  r.force_limit_N = k.force_limit_N;
+  r.torque_limit_Nm = k.torque_limit_Nm;
+  r.arm_age_ns = c.arm_age_ns;
+  r.pots_age_ns = c.pots_age_ns;
+  r.wrench_age_ns = c.wrench_age_ns;
+  r.wake_latency_ns = c.prev_wake_latency_ns;
+  r.tick_work_ns = c.prev_tick_work_ns;
+  r.state = static_cast<std::uint8_t>(c.state);
+  r.transition = static_cast<std::uint8_t>(c.transition);
+  r.verdict = static_cast<std::uint8_t>(c.verdict);
+  r.reason = static_cast<std::uint8_t>(c.reason);
+  r.ptm_status = c.ptm_status;
+  r.ptm_iterations = c.ptm_iterations;
+  r.flags = static_cast<std::uint8_t>((c.pose_valid ? kPoseValid : 0) | (c.apex_warning ? kApexWarning : 0) |
+                                      (c.rate_limited ? kRateLimited : 0) | (c.handpiece_read ? kHandpieceRead : 0));
+  return r;
+}
+
+std::size_t encode(const Record& r, std::uint8_t* out, std::size_t capacity) {
+  if (capacity < kRecordSize) return 0;
+  Writer w(out);
+  for (std::uint8_t m : kMagic) w.u8(m);
+  w.u16(kVersionMajor);
+  w.u16(kVersionMinor);
+  w.u16(static_cast<std::uint16_t>(kRecordSize));
+  w.u16(r.every);
+  w.u32(0);  // reserved
+  w.u64(r.sequence);
+  w.u64(r.tick);
+  w.i64(r.t_ns);
+  w.f64s(r.q_rad);
+  w.f64s(r.T_F_P);
+  w.f64s(r.wrench_F);
+  w.f64s(r.error);
+  for (double v : {r.depth_m, r.canal_length_m, r.desired_force_N, r.spin_command_rpm, r.handpiece_speed_rpm,
+                   r.handpiece_torque_Nm, r.force_limit_N, r.torque_limit_Nm}) {
+    w.f64(v);
+  }
+  for (std::int64_t v : {r.arm_age_ns, r.pots_age_ns, r.wrench_age_ns, r.wake_latency_ns, r.tick_work_ns}) w.i64(v);
+  for (std::uint8_t v : {r.state, r.transition, r.verdict, r.reason, r.ptm_status, r.ptm_iterations, r.flags}) w.u8(v);
+  w.u8(0);  // reserved
+  w.u32(r.dropped);
+  w.u32(0);  // reserved
+  return kRecordSize;
+}
+
+const char* toString(DecodeStatus s) {
+  switch (s) {
+    case DecodeStatus::kOk: return "ok";
+    case DecodeStatus::kTooShort: return "shorter than a version 1.0 record";
+    case DecodeStatus::kBadMagic: return "not a telemetry record (magic)";
+    case DecodeStatus::kOtherMajor: return "another major version";
+    case DecodeStatus::kSizeMismatch: return "size field differs from the datagram's size";
+  }
+  return "unknown";
+}
+
+DecodeStatus decode(const std::uint8_t* data, std::size_t size, Record& out) {
+  if (size < kHeaderSize) return DecodeStatus::kTooShort;
+  if (std::memcmp(data, kMagic, sizeof kMagic) != 0) return DecodeStatus::kBadMagic;
+  Reader h(data + 4);
+  Record r;
+  r.version_major = h.u16();
+  r.version_minor = h.u16();
+  const std::uint16_t declared = h.u16();
+  r.every = h.u16();
+  if (r.version_major != kVersionMajor) return DecodeStatus::kOtherMajor;
+  if (declared != size) return DecodeStatus::kSizeMismatch;
+  if (size < kRecordSize) return DecodeStatus::kTooShort;
+  Reader b(data + kHeaderSize);  // the 1.0 fields; a later minor's appended ones are ignored
+  r.sequence = b.u64();
+  r.tick = b.u64();
+  r.t_ns = b.i64();
+  b.f64s(r.q_rad);
+  b.f64s(r.T_F_P);
+  b.f64s(r.wrench_F);
+  b.f64s(r.error);
+  for (double* v : {&r.depth_m, &r.canal_length_m, &r.desired_force_N, &r.spin_command_rpm, &r.handpiece_speed_rpm,
+                    &r.handpiece_torque_Nm, &r.force_limit_N, &r.torque_limit_Nm}) {
+    *v = b.f64();
+  }
+  for (std::int64_t* v : {&r.arm_age_ns, &r.pots_age_ns, &r.wrench_age_ns, &r.wake_latency_ns, &r.tick_work_ns}) {
+    *v = b.i64();
+  }
+  for (std::uint8_t* v : {&r.state, &r.transition, &r.verdict, &r.reason, &r.ptm_status, &r.ptm_iterations, &r.flags}) {
+    *v = b.u8();
+  }
+  (void)b.u8();
+  r.dropped = b.u32();
+  out = r;
+  return DecodeStatus::kOk;
+}
+
+}  // namespace dentibot::firmware::telemetry
