@@ -38,6 +38,7 @@ const char* toString(ParseError e) {
     case ParseError::kBadData: return "bad data bytes (pairs of hex digits)";
     case ParseError::kTooLong: return "more than 8 data bytes";
     case ParseError::kBadRemoteLength: return "bad remote-frame length (R, or R and one digit 0-8)";
+    case ParseError::kRemoteErrorFrame: return "an error frame (id with 0x20000000) cannot be a remote frame (R)";
     case ParseError::kLongDlc: return "a DLC code above 8 (_X): not supported";
     case ParseError::kTrailing: return "unexpected characters after the frame";
   }
@@ -117,6 +118,7 @@ ParseResult parseLine(const char* line, std::size_t length, LogRecord& out) {
   // data, or R[len]
   if (i < length && line[i] == '#') return fail(ParseError::kCanFd, i);
   if (i < length && (line[i] == 'R' || line[i] == 'r')) {
+    if ((out.frame.id & CanFrame::kErrFlag) != 0) return fail(ParseError::kRemoteErrorFrame, i);
     out.frame.id |= CanFrame::kRtrFlag;
     ++i;
     if (i < length && line[i] >= '0' && line[i] <= '9') {

@@ -102,6 +102,7 @@ TEST(CandumpLog, NamesWhatIsWrongAndWhere) {
       {"(1.0) can0 123#001122334455667788", cd::ParseError::kTooLong, 32},
       {"(1.0) can0 123#R9", cd::ParseError::kBadRemoteLength, 17},
       {"(1.0) can0 123#R12", cd::ParseError::kBadRemoteLength, 18},
+      {"(1.0) can0 20000040#R5", cd::ParseError::kRemoteErrorFrame, 21},  // found by fuzz_candump_log
       {"(1.0) can0 123#0011223344556677_9", cd::ParseError::kLongDlc, 32},
       {"(1.0) can0 123#00 T", cd::ParseError::kTrailing, 19},
       {"(1.0) can0 123#00..11", cd::ParseError::kBadData, 18},

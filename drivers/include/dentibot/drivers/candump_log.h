@@ -40,6 +40,7 @@ enum class ParseError : std::uint8_t {
   kBadData,           // an odd number of hex digits or a non-hex character
   kTooLong,           // more than 8 data bytes
   kBadRemoteLength,   // "R" followed by something other than one digit 0-8
+  kRemoteErrorFrame,  // "R" on an error frame's id (0x20000000 set): no such frame
   kLongDlc,           // "_X": a DLC code above 8
   kTrailing,          // characters after the frame
 };
