@@ -178,6 +178,8 @@ bool IioAdc::open(const IioAdcConfig& config, char* error, std::size_t capacity)
   close();
   cfg_ = config;
   have_scan_ = false;
+  have_scan_delivered_ = false;
+  full_buffers_ = 0;
   const char* root = cfg_.sysfs_root[0] != '\0' ? cfg_.sysfs_root.data() : kDefaultSysfs;
   const char* dev = cfg_.device.data();
   char attr[320], text[128];
@@ -373,6 +375,7 @@ bool IioAdc::readPolled(hal::AdcSample& s) {
 
 bool IioAdc::readBuffered(hal::AdcSample& s) {
   bool fresh = false;
+  std::size_t scans = 0;  // whole scans taken by this read
   for (;;) {
     const ssize_t n = ::read(buffer_fd_, scan_buf_.data() + scan_fill_, scan_buf_.size() - scan_fill_);
     if (n < 0) {
@@ -388,6 +391,7 @@ bool IioAdc::readBuffered(hal::AdcSample& s) {
     if (n == 0) break;  // a FIFO with no writer (tests): nothing more
     scan_fill_ += static_cast<std::size_t>(n);
     std::size_t whole = scan_fill_ / scan_bytes_;
+    scans += whole;
     if (whole > 0) {
       const std::uint8_t* last = scan_buf_.data() + (whole - 1) * scan_bytes_;
       for (std::size_t i = 0; i < last_counts_.size(); ++i) {
@@ -400,9 +404,17 @@ bool IioAdc::readBuffered(hal::AdcSample& s) {
       have_scan_ = true;
     }
   }
+  if (fresh && cfg_.buffer_length > 0 && scans >= static_cast<std::size_t>(cfg_.buffer_length)) {
+    // A full buffer: new scans were dropped while nobody read, so what is
+    // left is of unknown age. Discarded; the next read has fresh scans.
+    ++full_buffers_;
+    fresh = false;
+    if (!have_scan_delivered_) have_scan_ = false;
+  }
   if (fresh) {
     last_stamp_ = clock_.now();
     ++sequence_;
+    have_scan_delivered_ = true;
   }
   s.counts = last_counts_;
   s.health.stamp_ns = last_stamp_;

@@ -191,6 +191,22 @@ TEST(IioAdc, BufferedScansAreEnabledLaidOutAndDecoded) {
   ASSERT_EQ(write(wfd, next.data() + 7, 9), 9);
   ASSERT_TRUE(adc.read(s));
   EXPECT_EQ(s.counts[5], 9);
+  // A full buffer (32 scans waiting: the kernel dropped what came after):
+  // the newest of them may be seconds old; nothing is delivered, and the
+  // next read takes fresh scans.
+  std::string full;
+  for (int k = 0; k < 32; ++k) full += scan(100 + k, 1000);
+  ASSERT_EQ(write(wfd, full.data(), full.size()), static_cast<ssize_t>(full.size()));
+  clock.t = 77;
+  EXPECT_FALSE(adc.read(s));
+  EXPECT_EQ(s.health.status, hal::DeviceStatus::kNoData);
+  EXPECT_EQ(s.health.stamp_ns, 55);  // the last delivered sample's
+  EXPECT_EQ(adc.fullBuffers(), 1u);
+  const std::string fresh = scan(42, 1500);
+  ASSERT_EQ(write(wfd, fresh.data(), fresh.size()), 16);
+  ASSERT_TRUE(adc.read(s));
+  EXPECT_EQ(s.counts[5], 42);
+  EXPECT_EQ(s.health.stamp_ns, 77);
   adc.close();
   EXPECT_EQ(tree.get("sys/iio:device3/buffer/enable"), "0");
   close(wfd);

@@ -9,6 +9,12 @@
 //   buffered  the scan elements are enabled, the buffer switched on, and
 //             read() takes the latest whole scan from /dev/iio:deviceN
 //             (non-blocking), laid out by scan_elements/*_index and _type.
+//             A read that finds the buffer full (buffer_length scans or
+//             more waiting) delivers nothing: the kernel drops new scans
+//             into a full buffer, so the newest one waiting may be as old
+//             as the last read (seconds, after a pause); the scans are
+//             discarded, counted, and the next read takes fresh ones. Size
+//             buffer_length above the scans one controller tick brings.
 // Every sample is stamped on the executive's clock when read. No heap after
 // open(); no exceptions.
 #pragma once
@@ -60,6 +66,8 @@ class IioAdc final : public hal::AdcChannels {
   const char* devicePath() const { return device_dir_.data(); }
   double voltsPerCount() const { return volts_per_count_; }
   std::int32_t offset() const { return offset_; }
+  // Buffered: reads that found the buffer full and discarded it.
+  std::uint32_t fullBuffers() const { return full_buffers_; }
 
  private:
   bool readPolled(hal::AdcSample& sample);
@@ -80,6 +88,8 @@ class IioAdc final : public hal::AdcChannels {
   std::size_t scan_fill_ = 0;
   std::array<std::int32_t, hal::kAdcChannels> last_counts_{};
   bool have_scan_ = false;
+  std::uint32_t full_buffers_ = 0;
+  bool have_scan_delivered_ = false;
   hal::TimeNs last_stamp_ = 0;
   std::uint32_t sequence_ = 0, errors_ = 0;
 };
