@@ -15,6 +15,12 @@ add_library(dentibot_sim STATIC
   src/meca500_emulator.cpp
   src/sim_operators.cpp
   src/cia402_drive_emulator.cpp
+  # The wire-level bench's transports (dentibot-plant): the plant's side of
+  # the robot's real interfaces, on sockets, files and FIFOs.
+  src/wire/robot_control_port.cpp
+  src/wire/virtual_can_server.cpp
+  src/wire/iio_tree.cpp
+  src/wire/foot_switch_fifo.cpp
 )
 add_library(dentibot::sim ALIAS dentibot_sim)
 target_include_directories(dentibot_sim PUBLIC include)

@@ -80,6 +80,16 @@ if(DENTIBOT_BUILD_TOOLS)
   set_tests_properties(dentibot_canmon_program PROPERTIES LABELS spawns)
 endif()
 
+# The wire-level bench: dentibot-plant and the robot program against it.
+if(DENTIBOT_BUILD_TOOLS)
+  add_test(NAME dentibot_plant_program COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/programs/dentibot_plant_program_test.sh
+    $<TARGET_FILE:dentibot-plant> ${PROJECT_SOURCE_DIR} ${PROJECT_BINARY_DIR})
+  # A minute on the wall clock with the robot program meeting its task
+  # budgets: alone (with other tests beside it on two cores it overran and
+  # froze), and not in the sanitizer or emulated-target runs ("long").
+  set_tests_properties(dentibot_plant_program PROPERTIES LABELS "spawns;long" RUN_SERIAL TRUE)
+endif()
+
 # Telemetry: the record's codec, the publisher and the sender thread over
 # loopback UDP, the receiver's accounting; and dentibot-telemetry watching a
 # running dentibot sim.

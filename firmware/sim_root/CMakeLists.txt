@@ -16,3 +16,12 @@ add_executable(dentibot-sim src/sim_main.cpp)
 target_link_libraries(dentibot-sim PRIVATE dentibot::sim_root dentibot_cli)
 dentibot_host_target(dentibot-sim)
 install(TARGETS dentibot-sim RUNTIME DESTINATION bin)
+
+# The wire-level bench: the plant as its own process serving the robot's
+# interfaces where the robot's configuration names them (config/plant.toml).
+find_path(PLANT_TOMLPP_INCLUDE_DIR toml++/toml.h REQUIRED)
+add_executable(dentibot-plant src/plant_main.cpp)
+target_include_directories(dentibot-plant SYSTEM PRIVATE ${PLANT_TOMLPP_INCLUDE_DIR})
+target_link_libraries(dentibot-plant PRIVATE dentibot::sim_root dentibot_cli)
+dentibot_host_target(dentibot-plant)
+install(TARGETS dentibot-plant RUNTIME DESTINATION bin)

@@ -67,7 +67,7 @@ Transform Plant::patientDisplacement(double t) const {
 }
 
 Transform Plant::anchorInBase(const Transform& T_G_R) const {
-  Transform D = patientDisplacement(time());
+  Transform D = patientDisplacement(std::fmax(0.0, time() - motion_start_));
   if (jerk_t0_ >= 0 && time() > jerk_t0_) {
     const double s = std::fmin(time() - jerk_t0_, jerk_duration_);
     D = D * Transform::fromParts(Mat3::Identity(), D.R.transpose() * (jerk_v_A_ * s));

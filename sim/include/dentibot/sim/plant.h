@@ -112,6 +112,10 @@ class Plant final : public Steppable {
   // which the force sensor measures with everything else on the handpiece.
   void setHandWrench(const control::Wrench& w_F) { hand_F_ = w_F; }
   const control::Wrench& handWrench() const { return hand_F_; }
+  // The patient's scenario motion starts at t_s (plant time; before it the
+  // jaw rests at its start pose): the wire-level bench starts it when the
+  // controller's loop runs, as a run in-process starts both at 0.
+  void setPatientMotionStart(double t_s) { motion_start_ = t_s; }
   // The dentist puts another file into the handpiece.
   void changeFile(const FileSize& size);
   const FileSize& fileSize() const { return size_; }
@@ -142,6 +146,7 @@ class Plant final : public Steppable {
   control::Transform T_G_A0_;
   StringPotAdc adc_;
   hal::TimeNs t_ns_ = 0;
+  double motion_start_ = 0.0;  // s
   PlantTime time_{t_ns_};
   SimCanLink can_{time_};
   AtiBoard board_;

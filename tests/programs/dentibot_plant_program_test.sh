@@ -1,0 +1,66 @@
+#!/usr/bin/env bash
+# The wire-level bench as its users run it: dentibot-plant serving the
+# robot's interfaces where a robot configuration names them, the Meca500's
+# control port refusing a second client as the robot does, `dentibot run
+# --bring-up-only` across it, and one treatment round (file S1) of
+# `dentibot run`, unchanged, against it through scripts/run-bench-sim.sh.
+# The round takes about a minute: the gravity identification moves the
+# wrist for half of it (with the weight given instead, the sensor's bias
+# is not identified and the round presses the file 6.8 N into the canal
+# before the supervisor freezes it: measured, that is why).
+#   dentibot_plant_program_test.sh DENTIBOT_PLANT SOURCE_DIR BUILD_DIR
+set -uo pipefail
+. "$(dirname "$0")/check.sh"
+build=$3
+robot=$build/firmware/robot_root/dentibot
+
+for opt in --config --dentist-telemetry --file --scenario --speed --seed --sensors --duration --quiet "Exit status"; do
+  check "help: $opt" 0 "$opt" "$bin" --help
+done
+check "a configuration is required" 2 "--config is required" "$bin"
+sed 's|unix:/tmp/dentibot-plant/can.sock|can0|' config/plant.toml > "$tmp/kernel-can.toml"
+check "the plant serves a virtual bus only" 2 "must be \"unix:PATH\"" "$bin" --config "$tmp/kernel-can.toml"
+check "an absent configuration" 2 "plant.tom" "$bin" --config "$tmp/plant.tom"
+
+# The robot's configuration of this bench, in a folder and on ports of its own.
+port=$((20000 + RANDOM % 20000))
+sed -e "s|/tmp/dentibot-plant|$tmp/p|g" -e "s|^port = 10000|port = $port|" \
+    -e "s|127.0.0.1:7600|127.0.0.1:$((port + 1))|" -e "s|127.0.0.1:7610|127.0.0.1:$((port + 2))|" \
+    config/plant.toml > "$tmp/plant.toml"
+mkdir -p "$tmp/p"
+check "the bench's configuration is valid" 0 "valid" "$robot" check-config "$tmp/plant.toml"
+
+"$bin" --config "$tmp/plant.toml" --dentist-telemetry 127.0.0.1:$((port + 2)) --duration 20 > "$tmp/plant.log" 2>&1 &
+plant=$!
+for _ in $(seq 50); do grep -q "control port" "$tmp/plant.log" && break; sleep 0.1; done
+# Two clients: the first is greeted, the second refused and closed.
+first() {
+  exec 3<>"/dev/tcp/127.0.0.1/$port" || return 1
+  IFS= read -r -d '' -t 3 greeting <&3
+  exec 4<>"/dev/tcp/127.0.0.1/$port" || return 1
+  IFS= read -r -d '' -t 3 refusal <&4
+  echo "first: $greeting"; echo "second: $refusal"
+  # The refused connection is closed by the robot: end of file next.
+  if IFS= read -r -d '' -t 3 more <&4; then echo "second still open"; else echo "second closed"; fi
+  exec 3<&- 4<&-
+}
+check "a first client is greeted" 0 "first: \[3000\]\[Connected to Meca500" first
+sleep 0.3
+check "a second client is refused as the robot refuses it" 0 "second: \[3001\].*" first
+sleep 0.3
+check "and closed" 0 "second closed" first
+sleep 0.3
+check "dentibot run --bring-up-only across the plant" 0 "bring-up complete" "$robot" run --config "$tmp/plant.toml" --bring-up-only
+kill -INT $plant; wait $plant
+check "the plant counted the clients" 0 "clients [0-9]+ served, 3 refused" cat "$tmp/plant.log"
+
+# One round through the robot program, unchanged.
+check "a treatment round through dentibot run and dentibot-plant" 0 "plant truth: .*file intact" \
+  scripts/run-bench-sim.sh --no-build --bin "$build" --config "$tmp/plant.toml" --file S1 \
+  --timeout 90 --out "$tmp/out"
+check "the controller went through the round" 0 "idle +-> insertion.*" cat "$tmp/out/plant.log"
+check "to the apex" 0 "cleaning-shaping -> disengage +\(apex-reached" cat "$tmp/out/plant.log"
+check "and the robot program stopped cleanly" 0 "devices at the stop: arm run, handpiece drive run, F/T sensor run; 0 commands refused" \
+  cat "$tmp/out/robot.log"
+check "the viewer saw every record" 0 "stream 1/1: [0-9]+ received, 0 lost" cat "$tmp/out/telemetry.log"
+report
