@@ -26,7 +26,7 @@
 
 #include "bus_monitor.h"
 #include "line_file_writer.h"
-#include "stop_signals.h"
+#include "dentibot/cli/stop_signals.h"
 #include "dentibot/cli/options.h"
 #include "dentibot/drivers/candump_log.h"
 #include "dentibot/drivers/socketcan_bus.h"
@@ -217,7 +217,7 @@ int live(const Options& o, canmon::BusMonitor& monitor, tools::LineFileWriter& w
     std::fprintf(stderr, "dentibot-canmon: %s\n", why);
     return kExitDevice;
   }
-  tools::onStopSignals(onSignal);
+  cli::onStopSignals(onSignal);
 
   const bool screen = !o.lines && isatty(STDOUT_FILENO) == 1;
   const hal::TimeNs start = clock.now();

@@ -23,7 +23,7 @@
 #include "dentibot/cli/options.h"
 #include "dentibot/drivers/udp_sender.h"
 #include "line_file_writer.h"
-#include "stop_signals.h"
+#include "dentibot/cli/stop_signals.h"
 #include "telemetry_feed.h"
 
 namespace {
@@ -76,7 +76,7 @@ int receive(const Options& o, const drivers::UdpEndpoint& at) {
       return kExitDevice;
     }
   }
-  tools::onStopSignals(onSignal);
+  cli::onStopSignals(onSignal);
 
   const bool screen = !o.quiet && isatty(STDOUT_FILENO) == 1;
   if (!screen) std::fprintf(stderr, "dentibot-telemetry: listening on %s (Ctrl-C for the summary)\n", o.listen.c_str());

@@ -357,16 +357,8 @@ void parseDevices(Section& root, RobotConfig& c) {
     if (f.string("path", path, f.present()) && !copyText(c.operator_input.path.data(), c.operator_input.path.size(), path)) {
       f.problem("path", "too long");
     }
-    const struct {
-      const char* key;
-      hal::OperatorEvent event;
-    } bindings[] = {{"start", hal::OperatorEvent::kStart},         {"apex_reached", hal::OperatorEvent::kApexReached},
-                    {"flush", hal::OperatorEvent::kFlushNeeded},   {"stop", hal::OperatorEvent::kStop},
-                    {"resume", hal::OperatorEvent::kResume},       {"file_change", hal::OperatorEvent::kFileChange},
-                    {"end_treatment", hal::OperatorEvent::kEndTreatment},
-                    {"acknowledge", hal::OperatorEvent::kAcknowledge}};
     c.operator_input.key_count = 0;
-    for (const auto& b : bindings) {
+    for (const hal::OperatorEventKey& b : hal::kOperatorEventKeys) {
       std::string name;
       if (!f.string(b.key, name, f.present() && b.event == hal::OperatorEvent::kStop)) continue;
       std::uint16_t code = 0;

@@ -37,6 +37,7 @@
 #include <toml++/toml.h>
 
 #include "dentibot/cli/options.h"
+#include "dentibot/cli/stop_signals.h"
 #include "dentibot/control/canal_path.h"
 #include "dentibot/firmware/canal_file.h"
 #include "dentibot/firmware/sim_rig.h"
@@ -145,15 +146,7 @@ bool readServed(const std::string& path, Served& s, std::string& why) {
     why = path + ": devices.pots.sysfs_root and devices.foot_switch.path are needed (where the plant serves them)";
     return false;
   }
-  const struct {
-    const char* key;
-    hal::OperatorEvent event;
-  } bindings[] = {{"start", hal::OperatorEvent::kStart},         {"apex_reached", hal::OperatorEvent::kApexReached},
-                  {"flush", hal::OperatorEvent::kFlushNeeded},   {"stop", hal::OperatorEvent::kStop},
-                  {"resume", hal::OperatorEvent::kResume},       {"file_change", hal::OperatorEvent::kFileChange},
-                  {"end_treatment", hal::OperatorEvent::kEndTreatment},
-                  {"acknowledge", hal::OperatorEvent::kAcknowledge}};
-  for (const auto& b : bindings) {
+  for (const hal::OperatorEventKey& b : hal::kOperatorEventKeys) {
     const std::string name = t["devices"]["foot_switch"][b.key].value_or(std::string());
     if (name.empty()) continue;
     std::uint16_t code = 0;
@@ -270,10 +263,7 @@ int serve(const Options& o, const Served& s, firmware::SimRunConfig& cfg) {
               static_cast<unsigned>(s.ati_base), static_cast<unsigned>(s.drive_node), iio.deviceDir(),
               s.foot_switch.c_str(), o.dentist_telemetry.c_str());
   std::fflush(stdout);
-  struct sigaction sa {};
-  sa.sa_handler = onSignal;
-  sigaction(SIGINT, &sa, nullptr);
-  sigaction(SIGTERM, &sa, nullptr);
+  cli::onStopSignals(onSignal);
 
   timespec t0{};
   clock_gettime(CLOCK_MONOTONIC, &t0);

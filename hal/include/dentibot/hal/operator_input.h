@@ -29,6 +29,20 @@ enum class OperatorEvent : std::uint8_t {
 };
 const char* toString(OperatorEvent event);
 
+// The key of each event in a configuration's foot-switch bindings
+// ([devices.foot_switch] start = "KEY_A", ...): the robot's parser and the
+// wire-level bench read the same names.
+struct OperatorEventKey {
+  const char* key;
+  OperatorEvent event;
+};
+inline constexpr OperatorEventKey kOperatorEventKeys[] = {
+    {"start", OperatorEvent::kStart},          {"apex_reached", OperatorEvent::kApexReached},
+    {"flush", OperatorEvent::kFlushNeeded},    {"stop", OperatorEvent::kStop},
+    {"resume", OperatorEvent::kResume},        {"file_change", OperatorEvent::kFileChange},
+    {"end_treatment", OperatorEvent::kEndTreatment}, {"acknowledge", OperatorEvent::kAcknowledge},
+};
+
 struct OperatorInputSample {
   OperatorEvent event = OperatorEvent::kNone;
   std::uint8_t file_size = 0;   // ISO size of the new file with kFileChange

@@ -1,10 +1,10 @@
-// The live tools' Ctrl-C: SIGINT and SIGTERM call `handler` (which sets a
+// The live programs' Ctrl-C: SIGINT and SIGTERM call `handler` (which sets a
 // flag the loop checks), so the tool ends its loop and prints its summary.
 #pragma once
 
 #include <signal.h>
 
-namespace dentibot::tools {
+namespace dentibot::cli {
 
 inline void onStopSignals(void (*handler)(int)) {
   struct sigaction sa {};
@@ -13,4 +13,4 @@ inline void onStopSignals(void (*handler)(int)) {
   sigaction(SIGTERM, &sa, nullptr);
 }
 
-}  // namespace dentibot::tools
+}  // namespace dentibot::cli
