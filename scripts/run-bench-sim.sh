@@ -8,23 +8,26 @@
 # the robot program (a controlled stop) and then the plant, and prints both
 # summaries and the state timeline. docs/wire-bench.md.
 #   scripts/run-bench-sim.sh [--file S1,S2,F1,F2] [--seed N] [--sensors ideal|realistic] [--config FILE]
-#                            [--timeout S] [--bin BUILD_DIR] [--out DIR] [--no-build]
+#                            [--timeout S] [--bin BUILD_DIR] [--out DIR] [--plant-priority N] [--no-build]
+# --plant-priority N runs the plant SCHED_FIFO N where that is permitted (the
+# robot program's own priority is its configuration's [rt] priority).
 # Everything is written to out/bench-sim/ (robot.log, plant.log, telemetry.csv).
 set -euo pipefail
 cd "$(dirname "$0")/.."
 files=S1,S2,F1,F2 seed=1 sensors=realistic config=config/plant.toml timeout=300 build=1 bin=build/host-release
-out=out/bench-sim
+out=out/bench-sim plant_priority=0
 while [ $# -gt 0 ]; do
   case $1 in
     --file) files=$2; shift 2 ;;
     --seed) seed=$2; shift 2 ;;
     --sensors) sensors=$2; shift 2 ;;
     --out) out=$2; shift 2 ;;
+    --plant-priority) plant_priority=$2; shift 2 ;;
     --config) config=$2; shift 2 ;;
     --timeout) timeout=$2; shift 2 ;;
     --bin) bin=$2; shift 2 ;;
     --no-build) build=0; shift ;;
-    *) echo "run-bench-sim.sh: unknown option $1 (--file --seed --sensors --config --timeout --bin --out --no-build)" >&2
+    *) echo "run-bench-sim.sh: unknown option $1 (--file --seed --sensors --config --timeout --bin --out --plant-priority --no-build)" >&2
        exit 2 ;;
   esac
 done
@@ -52,7 +55,9 @@ done
 pids=()
 cleanup() { for p in "${pids[@]}"; do kill -INT "$p" 2>/dev/null || true; done; }
 trap cleanup EXIT
-"$plant" --config "$config" --file "$files" --seed "$seed" --sensors "$sensors" --dentist-telemetry "$dentist_at" \
+rt=()
+if [ "$plant_priority" -gt 0 ] && chrt -f "$plant_priority" true 2>/dev/null; then rt=(chrt -f "$plant_priority"); fi
+"${rt[@]}" "$plant" --config "$config" --file "$files" --seed "$seed" --sensors "$sensors" --dentist-telemetry "$dentist_at" \
   > "$out/plant.log" 2>&1 &
 plant_pid=$!; pids+=("$plant_pid")
 if [ -x "$viewer" ]; then

@@ -26,7 +26,10 @@ check "an absent configuration" 2 "plant.tom" "$bin" --config "$tmp/plant.tom"
 port=$((20000 + RANDOM % 20000))
 sed -e "s|/tmp/dentibot-plant|$tmp/p|g" -e "s|^port = 10000|port = $port|" \
     -e "s|127.0.0.1:7600|127.0.0.1:$((port + 1))|" -e "s|127.0.0.1:7610|127.0.0.1:$((port + 2))|" \
-    config/plant.toml > "$tmp/plant.toml"
+    -e "s|^priority = 0|priority = 60|" config/plant.toml > "$tmp/plant.toml"
+# The control loop SCHED_FIFO where that is permitted (as root in CI; else
+# it runs degraded): a task budget overrun on this non-real-time machine is
+# a timing fault that freezes the round, whatever else the machine does.
 mkdir -p "$tmp/p"
 check "the bench's configuration is valid" 0 "valid" "$robot" check-config "$tmp/plant.toml"
 
@@ -57,7 +60,7 @@ check "the plant counted the clients" 0 "clients [0-9]+ served, 3 refused" cat "
 # One round through the robot program, unchanged.
 check "a treatment round through dentibot run and dentibot-plant" 0 "plant truth: .*file intact" \
   scripts/run-bench-sim.sh --no-build --bin "$build" --config "$tmp/plant.toml" --file S1 \
-  --timeout 90 --out "$tmp/out"
+  --timeout 90 --out "$tmp/out" --plant-priority 40
 check "the controller went through the round" 0 "idle +-> insertion.*" cat "$tmp/out/plant.log"
 check "to the apex" 0 "cleaning-shaping -> disengage +\(apex-reached" cat "$tmp/out/plant.log"
 check "and the robot program stopped cleanly" 0 "devices at the stop: arm run, handpiece drive run, F/T sensor run; 0 commands refused" \

@@ -344,7 +344,8 @@ TEST(RobotRun, RunsTheProcedureAndStopsOnSigint) {
   // than a period late is a timing fault, a feed late by more than two ticks
   // is stale, and either freezes (exit 1), as it must. No device may fail.
   if (r.status == 1) {
-    EXPECT_TRUE(r.out.find("freeze timing-fault") != std::string::npos || r.out.find("freeze stale-") != std::string::npos)
+    EXPECT_TRUE(r.out.find("verdict at the stop: freeze (timing-fault)") != std::string::npos ||
+                r.out.find("verdict at the stop: freeze (stale-") != std::string::npos)
         << r.out;
   } else {
     EXPECT_EQ(r.status, 0) << r.out;

@@ -478,6 +478,7 @@ int runRobot(const RobotConfig& config, const RobotRunOptions& options) {
                static_cast<unsigned long long>(st.ticks), st.tick_overruns, st.slips,
                static_cast<double>(st.max_wake_latency_ns) * 1e-3,
                d.watchdog.tripped() ? d.watchdog.reason() : "not tripped");
+  std::fprintf(log, "verdict at the stop: %s (%s)\n", toString(g_app->verdict()), toString(g_app->freezeReason()));
   std::fprintf(log, "devices at the stop: arm %s, handpiece drive %s%s%s, F/T sensor %s; %u commands refused\n",
                drivers::toString(d.arm.state()), drivers::toString(d.handpiece.state()),
                d.handpiece.fault() != drivers::Cia402Fault::kNone ? ": " : "",
