@@ -81,13 +81,16 @@ if(DENTIBOT_BUILD_TOOLS)
 endif()
 
 # The wire-level bench: dentibot-plant and the robot program against it.
+# The interfaces (every build); one treatment round on the wall clock
+# ("wire": about a minute, alone, on optimised programs:
+# ctest --test-dir build/host-release -L wire).
 if(DENTIBOT_BUILD_TOOLS)
   add_test(NAME dentibot_plant_program COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/programs/dentibot_plant_program_test.sh
     $<TARGET_FILE:dentibot-plant> ${PROJECT_SOURCE_DIR} ${PROJECT_BINARY_DIR})
-  # A minute on the wall clock with the robot program meeting its task
-  # budgets: alone (with other tests beside it on two cores it overran and
-  # froze), and not in the sanitizer or emulated-target runs ("long").
-  set_tests_properties(dentibot_plant_program PROPERTIES LABELS "spawns;long" RUN_SERIAL TRUE)
+  set_tests_properties(dentibot_plant_program PROPERTIES LABELS spawns)
+  add_test(NAME dentibot_plant_round COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/programs/dentibot_plant_program_test.sh
+    $<TARGET_FILE:dentibot-plant> ${PROJECT_SOURCE_DIR} ${PROJECT_BINARY_DIR} round)
+  set_tests_properties(dentibot_plant_round PROPERTIES LABELS "spawns;long;wire" RUN_SERIAL TRUE)
 endif()
 
 # Telemetry: the record's codec, the publisher and the sender thread over

@@ -2,16 +2,21 @@
 # The wire-level bench as its users run it: dentibot-plant serving the
 # robot's interfaces where a robot configuration names them, the Meca500's
 # control port refusing a second client as the robot does, `dentibot run
-# --bring-up-only` across it, and one treatment round (file S1) of
-# `dentibot run`, unchanged, against it through scripts/run-bench-sim.sh.
+# --bring-up-only` across it; with "round", one treatment round (file S1)
+# of `dentibot run`, unchanged, against it through scripts/run-bench-sim.sh.
 # The round takes about a minute: the gravity identification moves the
 # wrist for half of it (with the weight given instead, the sensor's bias
 # is not identified and the round presses the file 6.8 N into the canal
 # before the supervisor freezes it: measured, that is why).
-#   dentibot_plant_program_test.sh DENTIBOT_PLANT SOURCE_DIR BUILD_DIR
+# The round needs the robot program to meet its task budgets on the wall
+# clock: run it on optimised programs (ctest --test-dir build/host-release
+# -L wire); the debug build's overran and froze it (timing fault) in about
+# one round in three here.
+#   dentibot_plant_program_test.sh DENTIBOT_PLANT SOURCE_DIR BUILD_DIR [round]
 set -uo pipefail
 . "$(dirname "$0")/check.sh"
 build=$3
+mode=${4:-interfaces}
 robot=$build/firmware/robot_root/dentibot
 
 for opt in --config --dentist-telemetry --file --scenario --speed --seed --sensors --duration --quiet "Exit status"; do
@@ -57,10 +62,30 @@ check "dentibot run --bring-up-only across the plant" 0 "bring-up complete" "$ro
 kill -INT $plant; wait $plant
 check "the plant counted the clients" 0 "clients [0-9]+ served, 3 refused" cat "$tmp/plant.log"
 
-# One round through the robot program, unchanged.
-check "a treatment round through dentibot run and dentibot-plant" 0 "plant truth: .*file intact" \
+if [ "$mode" != round ]; then
+  report
+  exit $?
+fi
+
+# One round through the robot program, unchanged. This machine is not
+# real-time: a task that overruns its budget (the first ticks, cold) is a
+# timing fault and freezes the round, as it must. Such a round is reported
+# and run once more; a second one, or a FREEZE for any other reason, fails.
+round() {
   scripts/run-bench-sim.sh --no-build --bin "$build" --config "$tmp/plant.toml" --file S1 \
-  --timeout 90 --out "$tmp/out" --plant-priority 40
+    --timeout 90 --out "$tmp/out" --plant-priority 40
+}
+round > "$tmp/round1.txt" 2>&1
+first=$?
+if [ "$first" -ne 0 ] && grep -q "first FREEZE: .* freeze timing-fault" "$tmp/round1.txt"; then
+  echo "note: the first round froze on a timing fault; its report:"
+  grep -E "first FREEZE|^stopped after" "$tmp/round1.txt" | sed 's/^/    /'
+  rm -rf "$tmp/out"
+  check "a treatment round through dentibot run and dentibot-plant (second try)" 0 "plant truth: .*file intact" round
+else
+  check "a treatment round through dentibot run and dentibot-plant" 0 "plant truth: .*file intact" \
+    bash -c 'cat "$1"; exit "$2"' _ "$tmp/round1.txt" "$first"
+fi
 check "the controller went through the round" 0 "idle +-> insertion.*" cat "$tmp/out/plant.log"
 check "to the apex" 0 "cleaning-shaping -> disengage +\(apex-reached" cat "$tmp/out/plant.log"
 check "and the robot program stopped cleanly" 0 "devices at the stop: arm run, handpiece drive run, F/T sensor run; 0 commands refused" \
