@@ -81,13 +81,16 @@ if(DENTIBOT_BUILD_TOOLS)
 endif()
 
 # The wire-level bench: dentibot-plant and the robot program against it.
-# The interfaces (every build); one treatment round on the wall clock
+# The interfaces (the debug build); one treatment round on the wall clock
 # ("wire": about a minute, alone, on optimised programs:
 # ctest --test-dir build/host-release -L wire).
 if(DENTIBOT_BUILD_TOOLS)
   add_test(NAME dentibot_plant_program COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/programs/dentibot_plant_program_test.sh
     $<TARGET_FILE:dentibot-plant> ${PROJECT_SOURCE_DIR} ${PROJECT_BINARY_DIR})
-  set_tests_properties(dentibot_plant_program PROPERTIES LABELS spawns)
+  # "long": the plant must answer within the robot's bring-up timeouts,
+  # which a sanitizer build with other tests beside it does not (the ATI
+  # board's answers came too late: "no answer in state set-calibration").
+  set_tests_properties(dentibot_plant_program PROPERTIES LABELS "spawns;long")
   add_test(NAME dentibot_plant_round COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/programs/dentibot_plant_program_test.sh
     $<TARGET_FILE:dentibot-plant> ${PROJECT_SOURCE_DIR} ${PROJECT_BINARY_DIR} round)
   set_tests_properties(dentibot_plant_round PROPERTIES LABELS "spawns;long;wire" RUN_SERIAL TRUE)

@@ -20,9 +20,11 @@ check "the sim names a bad destination" 2 "--telemetry: \"127.0.0.1\": expected 
 # A two-second procedure run paced to the wall clock, watched at every tick
 # and at every 10th (a second receiver).
 port=$((20000 + RANDOM % 20000))
-"$bin" --listen 127.0.0.1:$port --csv "$tmp/full.csv" --duration 5 -q > "$tmp/full.out" 2>&1 &
+# Each receiver stops at its last record (--count), or after 60 s at the
+# latest (a slow build: sanitizers, an emulated target).
+"$bin" --listen 127.0.0.1:$port --csv "$tmp/full.csv" --count 200 --duration 60 -q > "$tmp/full.out" 2>&1 &
 full=$!
-"$bin" --listen 127.0.0.1:$((port + 1)) --csv "$tmp/dec.csv" --duration 5 -q > "$tmp/dec.out" 2>&1 &
+"$bin" --listen 127.0.0.1:$((port + 1)) --csv "$tmp/dec.csv" --count 20 --duration 60 -q > "$tmp/dec.out" 2>&1 &
 dec=$!
 sleep 0.5
 check "the sim sends every record" 0 "telemetry to 127.0.0.1:$port: 200 sent, 0 dropped, 0 failed" \
