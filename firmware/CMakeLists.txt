@@ -16,10 +16,12 @@ add_library(dentibot_firmware STATIC
   src/gravity_identification.cpp
   src/canal_file.cpp
   src/telemetry_record.cpp
+  src/background_thread.cpp
 )
 add_library(dentibot::firmware ALIAS dentibot_firmware)
 target_include_directories(dentibot_firmware PUBLIC include)
-target_link_libraries(dentibot_firmware PUBLIC dentibot::fsm dentibot::control dentibot::hal)
+find_package(Threads REQUIRED)
+target_link_libraries(dentibot_firmware PUBLIC dentibot::fsm dentibot::control dentibot::hal Threads::Threads)
 dentibot_product_target(dentibot_firmware)
 
 # The programs' command lines (CLI11): host code, exceptions allowed.
@@ -30,6 +32,7 @@ target_include_directories(dentibot_cli SYSTEM PUBLIC ${CLI11_INCLUDE_DIR})
 dentibot_host_target(dentibot_cli)
 
 add_subdirectory(telemetry)
+add_subdirectory(blackbox)
 add_subdirectory(sim_root)
 add_subdirectory(robot_root)
 

@@ -9,7 +9,7 @@ set -euo pipefail
 cd "$(dirname "$0")/.."
 pkgs=(build-essential cmake ninja-build pkg-config
       libeigen3-dev libccd-dev libgtest-dev libgmock-dev libbenchmark-dev
-      liborocos-kdl-dev gnuplot-nox libcli11-dev libtomlplusplus-dev)
+      liborocos-kdl-dev gnuplot-nox libcli11-dev libtomlplusplus-dev zlib1g-dev)
 cross=0
 for arg in "$@"; do
   case "$arg" in
@@ -30,6 +30,7 @@ if [ ${#missing[@]} -gt 0 ]; then
 fi
 if [ $cross = 1 ]; then
   for arch in arm64 armhf; do
-    [ -f "build/target-root-$arch/usr/include/gtest/gtest.h" ] || toolchain/fetch-target-root.sh "$arch"
+    [ -f "build/target-root-$arch/usr/include/gtest/gtest.h" ] && [ -f "build/target-root-$arch/usr/include/zlib.h" ] ||
+      toolchain/fetch-target-root.sh "$arch"
   done
 fi

@@ -110,6 +110,12 @@ if(DENTIBOT_BUILD_TOOLS)
   set_tests_properties(dentibot_telemetry_program PROPERTIES LABELS spawns)
 endif()
 
+# The black box: codec, file, writer stalls, replay of simulated runs.
+add_executable(dentibot_blackbox_tests unit/test_blackbox.cpp)
+target_link_libraries(dentibot_blackbox_tests PRIVATE dentibot::blackbox dentibot::sim_root GTest::gtest_main)
+dentibot_host_target(dentibot_blackbox_tests)
+gtest_discover_tests(dentibot_blackbox_tests DISCOVERY_TIMEOUT 60)
+
 # The robot's program against emulated devices on real descriptors.
 add_executable(dentibot_robot_run_tests unit/test_robot_run.cpp)
 target_include_directories(dentibot_robot_run_tests PRIVATE support)
@@ -160,7 +166,7 @@ endif()
 # The product libraries carry no exception machinery and no operator new.
 add_test(NAME product_libraries_have_no_exceptions
   COMMAND ${CMAKE_COMMAND} -DNM=${CMAKE_NM}
-          "-DLIBS=$<TARGET_FILE:dentibot_robot_root>;$<TARGET_FILE:dentibot_control>;$<TARGET_FILE:dentibot_hal>;$<TARGET_FILE:dentibot_drivers>;$<TARGET_FILE:dentibot_sim>;$<TARGET_FILE:dentibot_firmware>;$<TARGET_FILE:dentibot_sim_root>;$<TARGET_FILE:dentibot_fsm>;$<TARGET_FILE:dentibot_telemetry>"
+          "-DLIBS=$<TARGET_FILE:dentibot_robot_root>;$<TARGET_FILE:dentibot_control>;$<TARGET_FILE:dentibot_hal>;$<TARGET_FILE:dentibot_drivers>;$<TARGET_FILE:dentibot_sim>;$<TARGET_FILE:dentibot_firmware>;$<TARGET_FILE:dentibot_sim_root>;$<TARGET_FILE:dentibot_fsm>;$<TARGET_FILE:dentibot_telemetry>;$<TARGET_FILE:dentibot_blackbox>"
           -P ${CMAKE_CURRENT_SOURCE_DIR}/check_no_exceptions.cmake)
 
 if(DENTIBOT_BUILD_BENCHMARKS)

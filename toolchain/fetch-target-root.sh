@@ -20,6 +20,12 @@ X=(-o APT::Architecture="$arch" -o APT::Architectures::="$arch"
    -o Dir::State::Lists="$work/lists" -o Dir::Cache="$work/cache" -o Dir::State::status="$work/status")
 apt-get "${X[@]}" update -qq
 (cd "$work/debs" && apt-get "${X[@]}" download -qq \
-   libccd-dev libccd2 libgtest-dev libgmock-dev libeigen3-dev libcli11-dev libtomlplusplus-dev)
+   libccd-dev libccd2 libgtest-dev libgmock-dev libeigen3-dev libcli11-dev libtomlplusplus-dev \
+   zlib1g zlib1g-dev)
 for d in "$work"/debs/*.deb; do dpkg-deb -x "$d" "$root"; done
+# Development links that point at an absolute path (zlib1g-dev's libz.so ->
+# /lib/...) would name the host's library: point them into the root.
+find "$root" -type l -lname '/*' | while read -r link; do
+  ln -sfn "$root$(readlink "$link")" "$link"
+done
 echo "target root ready ($arch): $root"

@@ -12,7 +12,7 @@ add_library(dentibot_robot_root STATIC
 add_library(dentibot::robot_root ALIAS dentibot_robot_root)
 target_include_directories(dentibot_robot_root PUBLIC include)
 target_include_directories(dentibot_robot_root SYSTEM PRIVATE ${TOMLPP_INCLUDE_DIR})
-target_link_libraries(dentibot_robot_root PUBLIC dentibot::firmware dentibot::telemetry dentibot::drivers Threads::Threads)
+target_link_libraries(dentibot_robot_root PUBLIC dentibot::firmware dentibot::telemetry dentibot::blackbox dentibot::drivers Threads::Threads)
 dentibot_product_target(dentibot_robot_root)
 
 # The program's front end parses its command line with CLI11 (exceptions,

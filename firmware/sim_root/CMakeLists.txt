@@ -7,7 +7,7 @@ add_library(dentibot_sim_root STATIC
 )
 add_library(dentibot::sim_root ALIAS dentibot_sim_root)
 target_include_directories(dentibot_sim_root PUBLIC include)
-target_link_libraries(dentibot_sim_root PUBLIC dentibot::firmware dentibot::telemetry dentibot::sim dentibot::drivers)
+target_link_libraries(dentibot_sim_root PUBLIC dentibot::firmware dentibot::telemetry dentibot::blackbox dentibot::sim dentibot::drivers)
 dentibot_product_target(dentibot_sim_root)
 
 # The program's front end parses its command line with CLI11 (exceptions,

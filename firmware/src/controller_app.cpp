@@ -114,6 +114,7 @@ ControllerApp::TickSamples ControllerApp::sample() {
   // The drive's own account of the file's speed and torque: shown to the
   // people watching, not used by the loop.
   s.handpiece_read = dev_.handpiece != nullptr && dev_.handpiece->read(feeds_.handpiece);
+  if (dev_.black_box != nullptr) s.recorder_dropped = dev_.black_box->dropped();
   hal::OperatorInputSample op;
   if (dev_.operator_input != nullptr) {
     if (dev_.operator_input->poll(op) && op.event != hal::OperatorEvent::kNone) {
@@ -202,6 +203,7 @@ fsm::SupervisorVerdict ControllerApp::supervise(const TickSamples& s, const Esti
   in.command_refused = safety_.command_failed;
   in.internal_error = safety_.internal_error;
   in.operator_input_lost = cfg_.run_procedure && s.operator_input_lost;
+  in.recorder_lost = s.recorder_dropped > 0;
   in.apical_force = -e.wrench_F.f.z();  // the tissue pushes the file back along -z of {F}
   in.axial_torque = std::fabs(e.wrench_F.tau.z());
   in.patient_speed_valid = usesPtm() && est_.speed.valid();

@@ -2,63 +2,16 @@
 
 #include <cstring>
 
+#include "dentibot/firmware/le_bytes.h"
+
 namespace dentibot::firmware::telemetry {
 
 namespace {
 
 constexpr std::uint8_t kMagic[4] = {'D', 'B', 'T', 'M'};
 
-// Little-endian, byte by byte: the same bytes on every host.
-class Writer {
- public:
-  explicit Writer(std::uint8_t* p) : p_(p) {}
-  void u8(std::uint8_t v) { *p_++ = v; }
-  void u16(std::uint16_t v) { bytes(v, 2); }
-  void u32(std::uint32_t v) { bytes(v, 4); }
-  void u64(std::uint64_t v) { bytes(v, 8); }
-  void i64(std::int64_t v) { bytes(static_cast<std::uint64_t>(v), 8); }
-  void f64(double v) {
-    std::uint64_t bits = 0;
-    std::memcpy(&bits, &v, sizeof bits);
-    bytes(bits, 8);
-  }
-  void f64s(const std::array<double, 6>& v) {
-    for (double x : v) f64(x);
-  }
-
- private:
-  void bytes(std::uint64_t v, int n) {
-    for (int i = 0; i < n; ++i) *p_++ = static_cast<std::uint8_t>(v >> (8 * i));
-  }
-  std::uint8_t* p_;
-};
-
-class Reader {
- public:
-  explicit Reader(const std::uint8_t* p) : p_(p) {}
-  std::uint8_t u8() { return *p_++; }
-  std::uint16_t u16() { return static_cast<std::uint16_t>(bytes(2)); }
-  std::uint32_t u32() { return static_cast<std::uint32_t>(bytes(4)); }
-  std::uint64_t u64() { return bytes(8); }
-  std::int64_t i64() { return static_cast<std::int64_t>(bytes(8)); }
-  double f64() {
-    const std::uint64_t bits = bytes(8);
-    double v = 0;
-    std::memcpy(&v, &bits, sizeof v);
-    return v;
-  }
-  void f64s(std::array<double, 6>& v) {
-    for (double& x : v) x = f64();
-  }
-
- private:
-  std::uint64_t bytes(int n) {
-    std::uint64_t v = 0;
-    for (int i = 0; i < n; ++i) v |= static_cast<std::uint64_t>(*p_++) << (8 * i);
-    return v;
-  }
-  const std::uint8_t* p_;
-};
+using Writer = LeWriter;
+using Reader = LeReader;
 
 }  // namespace
 

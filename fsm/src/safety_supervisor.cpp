@@ -29,6 +29,7 @@ const char* toString(SafetyReason r) {
     case SafetyReason::kInternalError: return "internal-error";
     case SafetyReason::kCommandRefused: return "command-refused";
     case SafetyReason::kOperatorInputLost: return "operator-input-lost";
+    case SafetyReason::kRecorderLoss: return "recorder-loss";
   }
   return "unknown";
 }
@@ -81,6 +82,7 @@ SupervisorVerdict supervise(const SupervisorConfig& c, const SupervisorInputs& i
   if (in.axial_torque >= c.axial_torque_limit - c.axial_torque_margin) return hrc(SafetyReason::kAxialTorqueNearLimit);
   if (in.ptm.required && in.ptm.started && in.stroke_margin < c.stroke_margin) return hrc(SafetyReason::kStringsNearLimit);
   if (in.operator_input_lost) return hrc(SafetyReason::kOperatorInputLost);
+  if (in.recorder_lost) return hrc(SafetyReason::kRecorderLoss);
   return {};
 }
 

@@ -114,6 +114,13 @@ struct FakeInput final : hal::OperatorInput {
   }
 };
 
+// The black box's loss counter, as the controller reads it.
+struct FakeRecorder final : hal::TelemetrySink {
+  std::uint64_t lost = 0;
+  bool push(const void*, std::size_t) override { return true; }
+  std::uint64_t dropped() const override { return lost; }
+};
+
 struct Bench {
   test_support::ManualClock clock;
   FakeArm arm{clock};
@@ -121,6 +128,7 @@ struct Bench {
   FakeWrench wrench{clock};
   FakeHandpiece handpiece;
   FakeInput input;
+  FakeRecorder recorder;
   firmware::SpscRing<firmware::ControllerRecord, 1024> ring;
   firmware::ControllerConfig cfg;
   firmware::ControllerApp* app = nullptr;
@@ -132,7 +140,7 @@ struct Bench {
   explicit Bench(bool procedure = true) {
     cfg.run_procedure = procedure;
     cfg.gravity.R_R_S_nominal = cfg.geometry.T_R_S.R;
-    firmware::ControllerDevices dev{arm, pots, wrench, ring, &handpiece, &input};
+    firmware::ControllerDevices dev{arm, pots, wrench, ring, &handpiece, &input, &recorder};
     app = new (app_storage) firmware::ControllerApp(dev, cfg);
   }
   ~Bench() { app->~ControllerApp(); }
@@ -243,6 +251,25 @@ TEST(ControllerApp, AnImplausibleJointRecordFreezes) {
   b.run(1);
   EXPECT_EQ(b.last.verdict, Verdict::kFreeze);
   EXPECT_EQ(b.last.reason, SafetyReason::kArmError);
+}
+
+TEST(ControllerApp, ARecordLostByTheBlackBoxEndsTheAutomation) {
+  Bench b;
+  b.run(30);
+  b.input.events.push_back(hal::OperatorEvent::kStart);
+  b.run(3);
+  ASSERT_EQ(b.last.state, ProcedureState::kInsertion);
+  ASSERT_EQ(b.last.verdict, Verdict::kOk);
+  b.recorder.lost = 1;  // the writer fell behind (or the disk refused) once
+  b.run(1);
+  EXPECT_EQ(b.last.verdict, Verdict::kHrc);
+  EXPECT_EQ(b.last.reason, SafetyReason::kRecorderLoss);
+  b.run(1);
+  EXPECT_EQ(b.last.state, ProcedureState::kHrcWait);
+  EXPECT_EQ(b.handpiece.last.direction, hal::SpinDirection::kStopped);
+  b.run(100);  // the loss is for the rest of the run: no automation that is not recorded
+  EXPECT_EQ(b.last.verdict, Verdict::kHrc);
+  EXPECT_EQ(b.last.reason, SafetyReason::kRecorderLoss);
 }
 
 TEST(ControllerApp, ALostFootSwitchStopsTheAutomation) {

@@ -77,6 +77,7 @@ TEST(SafetySupervisor, CausesBoundariesAndPriority) {
       {"margins from the configuration", [](auto& in, auto& c) { in.axial_torque = 9.9e-3; c.axial_torque_margin = 3e-3; }, V::kHrc, R::kAxialTorqueNearLimit},
       {"strings near their stroke end", [](auto& in, auto&) { in.stroke_margin = 1.9e-3; }, V::kHrc, R::kStringsNearLimit},
       {"the dentist's input lost", [](auto& in, auto&) { in.operator_input_lost = true; }, V::kHrc, R::kOperatorInputLost},
+      {"the black box lost a record", [](auto& in, auto&) { in.recorder_lost = true; }, V::kHrc, R::kRecorderLoss},
       {"internal error", [](auto& in, auto&) { in.internal_error = true; }, V::kFreeze, R::kInternalError},
       {"a command refused", [](auto& in, auto&) { in.command_refused = true; }, V::kFreeze, R::kCommandRefused},
       {"strings at the margin", [](auto& in, auto&) { in.stroke_margin = 2e-3; }, V::kOk, R::kNone},

@@ -4,6 +4,8 @@
 //   dentibot latency [--seconds S] [--hz 100|1000]
 //                                        the executive's wake-up latency histogram
 //   dentibot calibrate pots ...          the string pots' voltage -> length calibration
+//   dentibot replay FILE                 rerun the controller core on a black box's inputs,
+//                                        compare every output bit for bit
 //   dentibot sim [options]               the simulator (runs dentibot-sim, installed beside this
 //                                        program: the robot binary holds no simulator code)
 #include <unistd.h>
@@ -22,6 +24,8 @@
 #include "dentibot/cli/options.h"
 #include "dentibot/drivers/iio_adc.h"
 #include "dentibot/drivers/string_pot_calibration.h"
+#include "dentibot/firmware/blackbox/replay.h"
+#include "dentibot/firmware/build_identity.h"
 #include "dentibot/firmware/monotonic_clock.h"
 #include "dentibot/firmware/robot/latency.h"
 #include "dentibot/firmware/robot/robot_config.h"
@@ -58,6 +62,44 @@ int execSimulator(int argc, char** argv) {
     return 2;
   }
   std::fprintf(stderr, "dentibot: the simulator dentibot-sim is not installed beside %s\n", self);
+  return 2;
+}
+
+int replayBlackBox(const std::string& path) {
+  using namespace dentibot::firmware::blackbox;
+  ReplayResult r;
+  std::string why;
+  const auto progress = [](std::uint64_t ticks) {
+    std::fprintf(stderr, "  %llu ticks replayed\n", static_cast<unsigned long long>(ticks));
+  };
+  if (!replayFile(path, r, why, progress, 30000)) {
+    std::fprintf(stderr, "dentibot replay: %s\n", why.c_str());
+    return 2;
+  }
+  std::printf("black box %s\n  recorded by %s\n  build %s\n  this build %s\n", path.c_str(), r.header.producer.c_str(),
+              r.header.build.c_str(), firmware::buildIdentity());
+  std::printf("  %llu tick records (ticks %llu..%llu), %llu CRC failures, %llu gaps, %llu trailing bytes\n",
+              static_cast<unsigned long long>(r.read.records), static_cast<unsigned long long>(r.read.first_tick),
+              static_cast<unsigned long long>(r.read.last_tick), static_cast<unsigned long long>(r.read.crc_failures),
+              static_cast<unsigned long long>(r.read.gaps), static_cast<unsigned long long>(r.read.trailing_bytes));
+  switch (r.outcome) {
+    case ReplayOutcome::kMatched:
+      std::printf("replay: all %llu ticks reproduced bit for bit\n", static_cast<unsigned long long>(r.ticks));
+      return 0;
+    case ReplayOutcome::kDiffers:
+      std::printf("replay: tick %llu differs (the %llu ticks before it reproduced): %s\n",
+                  static_cast<unsigned long long>(r.differing_tick), static_cast<unsigned long long>(r.ticks - 1),
+                  r.first_difference.c_str());
+      if (r.header.build != firmware::buildIdentity()) {
+        std::printf("  (recorded by another build: a different compiler or source may round differently)\n");
+      }
+      return 1;
+    case ReplayOutcome::kIncomplete:
+      std::printf("replay: ticks 0..%llu reproduced bit for bit; the record is not continuous after tick %llu,\n"
+                  "  so the controller's state beyond it is unknown and the replay stops there\n",
+                  static_cast<unsigned long long>(r.stopped_after_tick), static_cast<unsigned long long>(r.stopped_after_tick));
+      return 3;
+  }
   return 2;
 }
 
@@ -212,9 +254,9 @@ int main(int argc, char** argv) {
   if (argc >= 2 && std::strcmp(argv[1], "sim") == 0) return execSimulator(argc, argv);
   if (argc >= 2 && argv[1][0] != '-') {
     bool known = false;
-    for (const char* s : {"run", "check-config", "latency", "calibrate"}) known = known || std::strcmp(argv[1], s) == 0;
+    for (const char* s : {"run", "check-config", "latency", "calibrate", "replay"}) known = known || std::strcmp(argv[1], s) == 0;
     if (!known) {
-      std::fprintf(stderr, "dentibot: unknown subcommand \"%s\" (run, check-config, latency, calibrate, sim; dentibot --help)\n",
+      std::fprintf(stderr, "dentibot: unknown subcommand \"%s\" (run, check-config, latency, calibrate, replay, sim; dentibot --help)\n",
                    argv[1]);
       return 2;
     }
@@ -224,7 +266,9 @@ int main(int argc, char** argv) {
   app.require_subcommand(1);
   app.footer(
       "Exit status: 0 done; 1 the run ended in a FREEZE or a watchdog trip; 2 bad usage or configuration;\n"
-      "3 a device absent or failing at bring-up; 4 the real-time set-up refused.");
+      "3 a device absent or failing at bring-up; 4 the real-time set-up refused.\n"
+      "replay: 0 every tick reproduced bit for bit, 1 a tick differs, 2 the file unreadable or not a black box,\n"
+      "3 reproduced up to a gap or a corrupt record, where the replay stopped.");
 
   std::string config_path;
   double duration = 0;
@@ -258,7 +302,13 @@ int main(int argc, char** argv) {
   pots->add_option("--config", cal_config, "live: read the configured ADC while the jig sets known lengths")
       ->excludes(samples_opt);
 
+  std::string replay_path;
+  CLI::App* replay = app.add_subcommand(
+      "replay", "rerun the controller core on a black box's recorded inputs and compare every output bit for bit");
+  replay->add_option("FILE", replay_path, "the black box (dentibot run, dentibot sim --blackbox)")->required();
+
   return cli::runProgram(app, argc, argv, [&]() -> int {
+    if (*replay) return replayBlackBox(replay_path);
     if (*check) {
       RobotConfig cfg;
       if (!loadOrReport(check_path, cfg)) return 2;

@@ -185,9 +185,16 @@ int main(int argc, char** argv) {
   app.add_option("--telemetry-every", telemetry_every, "one telemetry record every N ticks")
       ->check(cli::Number(1, 1000))
       ->capture_default_str();
+  firmware::SimBlackBox black_box;
+  app.add_option("--blackbox", black_box.path,
+                 "record every tick's inputs and outputs to FILE (docs/blackbox.md; never overwrites a file);\n"
+                 "`dentibot replay FILE` reruns the controller on them");
+  app.add_option("--blackbox-fsync", black_box.fsync_period_s, "seconds between the black box's syncs to disk")
+      ->check(CLI::Range(0.0, 60.0))
+      ->capture_default_str();
   app.add_flag("--real-time", cfg.real_time,
                "pace the run to the wall clock (one simulated second a second), for watching it live");
-  app.footer("Exit status: 0 the run ended without a FREEZE, 1 after a FREEZE, 2 bad usage, 3 an output could not be written.");
+  app.footer("Exit status: 0 the run ended without a FREEZE, 1 after a FREEZE, 2 bad usage, 3 an output could not be written\n(or the black box lost records).");
 
   static sim::CanalModel loaded;
   return cli::runProgram(app, static_cast<int>(args.size()), args.data(), [&]() -> int {
@@ -248,6 +255,15 @@ int main(int argc, char** argv) {
       return 3;
     }
     if (publisher.active()) cfg.telemetry = &publisher;
+    if (!black_box.path.empty()) {
+      struct stat st {};
+      if (stat(black_box.path.c_str(), &st) == 0) {
+        return usage("--blackbox: " + black_box.path + " exists already (a record is never overwritten)");
+      }
+      black_box.producer = "dentibot sim";
+      for (std::size_t i = 1; i < args.size(); ++i) black_box.producer += std::string(" ") + args[i];
+      cfg.black_box = &black_box;
+    }
     if (!out_dir.empty()) {
       if (!makeDirs(out_dir, why) || !trace.open(out_dir + "/trace.csv", why) || !csv.open(out_dir + "/summary.csv", why) ||
           !md.open(out_dir + "/summary.md", why)) {
@@ -260,6 +276,10 @@ int main(int argc, char** argv) {
                 firmware::toString(cfg.scenario), control::toString(cfg.scheme), cfg.patient_speed * 1e3, cfg.duration,
                 cfg.inner_rate_hz, cfg.sensors == firmware::SensorRealism::kIdeal ? "ideal" : "realistic", cfg.seed);
     const firmware::SimRunResult r = firmware::runSimulation(cfg);
+    if (cfg.black_box != nullptr && !black_box.opened) {
+      std::fprintf(stderr, "dentibot sim: --blackbox: %s\n", black_box.error.c_str());
+      return 3;
+    }
     if (r.ticks == 0) {
       std::fprintf(stderr, "dentibot sim: the run simulated no tick (--duration %g s at %.0f Hz)\n", cfg.duration,
                    cfg.inner_rate_hz);
@@ -301,6 +321,11 @@ int main(int argc, char** argv) {
       std::printf("telemetry to %s:%u: %llu sent, %llu dropped, %llu failed\n", publisher.endpoint(i).host,
                   static_cast<unsigned>(publisher.endpoint(i).port), static_cast<unsigned long long>(tc.sent),
                   static_cast<unsigned long long>(tc.dropped), static_cast<unsigned long long>(tc.failed));
+    }
+    if (cfg.black_box != nullptr) {
+      std::printf("black box %s: %llu ticks recorded, %llu lost\n", black_box.path.c_str(),
+                  static_cast<unsigned long long>(black_box.written), static_cast<unsigned long long>(black_box.dropped));
+      if (black_box.dropped > 0) written = false;
     }
     if (!written) return 3;
     if (!out_dir.empty()) std::printf("\nwrote %s/trace.csv, summary.csv, summary.md\n", out_dir.c_str());

@@ -4,6 +4,10 @@
 #include <cmath>
 #include <thread>
 
+#include "dentibot/firmware/blackbox/blackbox_file.h"
+#include "dentibot/firmware/blackbox/config_text.h"
+#include "dentibot/firmware/blackbox/recorder.h"
+#include "dentibot/firmware/build_identity.h"
 #include "dentibot/firmware/sim_fault_injector.h"
 #include "dentibot/firmware/sim_metrics.h"
 #include "dentibot/firmware/sim_rig.h"
@@ -48,9 +52,26 @@ SimRunResult runSimulation(const SimRunConfig& cfg) {
   const auto wall0 = std::chrono::steady_clock::now();
   const double period = 1.0 / cfg.inner_rate_hz;
   SimRig rig(cfg);
-  ControllerApp app(rig.devices(), rig.controller);
+  // The black box: opened once the rig's calibration has made the
+  // controller's configuration, which its header records.
+  blackbox::BlackBoxWriter writer;
+  if (cfg.black_box != nullptr) {
+    blackbox::FileHeader h;
+    h.period_ns = rig.executive.period_ns;
+    h.wall_start_ns = blackbox::wallClockNowNs();
+    h.build = buildIdentity();
+    h.producer = cfg.black_box->producer;
+    h.configuration = blackbox::configurationToText(rig.controller, rig.executive);
+    blackbox::WriterConfig wc;
+    wc.fsync_period_s = cfg.black_box->fsync_period_s;
+    cfg.black_box->opened = writer.open(cfg.black_box->path, h, wc, cfg.black_box->error);
+    if (!cfg.black_box->opened) return SimRunResult{};
+  }
+  blackbox::BlackBoxTap tap(rig.devices(), writer.isOpen() ? &writer : nullptr);
+  ControllerApp app(tap.devices(), rig.controller);
+  blackbox::RecordingApp<ControllerApp> recording{app, tap};
   CyclicExecutive exec(rig.clock, rig.executive);
-  StallingApp<ControllerApp> stalling{app, rig.clock, false, TaskId::kControl};
+  StallingApp<blackbox::RecordingApp<ControllerApp>> stalling{recording, rig.clock, false, TaskId::kControl};
   SimFaultInjector faults(cfg);
   SimMetrics metrics(cfg, rig.plant, period);
   SimProgress progress(cfg.progress);
@@ -97,6 +118,11 @@ SimRunResult runSimulation(const SimRunConfig& cfg) {
   res.telemetry_dropped = rig.ring.dropped();
   res.wrench_reinits = rig.wrench.reinits();
   res.fault_onset = rig.plant.obstructionOnset();
+  if (cfg.black_box != nullptr) {
+    writer.close();
+    cfg.black_box->written = writer.written();
+    cfg.black_box->dropped = writer.dropped();
+  }
   res.wall_seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - wall0).count();
   return res;
 }

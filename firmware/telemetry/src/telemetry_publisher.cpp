@@ -1,10 +1,8 @@
 #include "dentibot/firmware/telemetry_publisher.h"
 
-#include <pthread.h>
-#include <sched.h>
-#include <unistd.h>
-
 #include <chrono>
+
+#include "dentibot/firmware/background_thread.h"
 
 namespace dentibot::firmware {
 
@@ -55,21 +53,7 @@ void TelemetrySender::stop() {
 }
 
 void TelemetrySender::run(int rt_cpu) {
-  // A thread inherits the creator's policy and CPU: the sender must not
-  // compete with the control loop, so it runs SCHED_OTHER and off the
-  // loop's CPU (where there is another one).
-  sched_param sp{};
-  sp.sched_priority = 0;
-  (void)pthread_setschedparam(pthread_self(), SCHED_OTHER, &sp);
-  const long cpus = sysconf(_SC_NPROCESSORS_ONLN);
-  if (rt_cpu >= 0 && cpus > 1) {
-    cpu_set_t set;
-    CPU_ZERO(&set);
-    for (long c = 0; c < cpus && c < CPU_SETSIZE; ++c) {
-      if (c != rt_cpu) CPU_SET(static_cast<int>(c), &set);
-    }
-    (void)pthread_setaffinity_np(pthread_self(), sizeof set, &set);
-  }
+  leaveRealTime(rt_cpu);
   ControllerRecord r;
   for (;;) {
     const bool stopping = stop_.load();

@@ -59,6 +59,9 @@ struct ControllerDevices {
   hal::TelemetrySink& telemetry;
   hal::HandpieceMotor* handpiece = nullptr;     // the procedure turns the file through it
   hal::OperatorInput* operator_input = nullptr;  // the dentist's start, apex, stop, ...
+  // The black box (firmware/blackbox): its count of records lost, read
+  // every tick; any loss ends automatic motion (HRC, kRecorderLoss).
+  hal::TelemetrySink* black_box = nullptr;
 };
 
 struct ControllerConfig {
@@ -172,6 +175,7 @@ class ControllerApp {
     fsm::OperatorCommand command = fsm::OperatorCommand::kNone;
     bool operator_input_lost = false;  // the device reports a transport error
     bool handpiece_read = false;       // the drive reported its state (telemetry only)
+    std::uint64_t recorder_dropped = 0;  // the black box's records lost so far
   };
   struct Estimate {
     bool arm_valid = false;            // kinematics from usable joints

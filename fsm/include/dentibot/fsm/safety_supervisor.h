@@ -13,7 +13,8 @@
 // a command a device refused, the controller's internal-error latch.
 // HRC: the load within the configured margin below the S2 limits (3.9 N
 // apical, 12 mN·m axial), a PTM string within its margin of a stroke end,
-// the dentist's input device gone (no automation the dentist cannot stop).
+// the dentist's input device gone (no automation the dentist cannot stop),
+// the black box having lost a record (no automation that is not recorded).
 //
 // Units: N, N*m, m, m/s, rad/s, ns. No clock, no I/O, no heap.
 #pragma once
@@ -48,6 +49,7 @@ enum class SafetyReason : std::uint8_t {
   kInternalError,   // an impossible state in the controller: the safe state, always
   kCommandRefused,  // a device refused or failed a command (arm stream, handpiece)
   kOperatorInputLost,  // the foot switch is gone: no automation the dentist cannot stop
+  kRecorderLoss,       // the black box lost a record: no automation that is not recorded
 };
 const char* toString(SafetyReason r);
 
@@ -76,6 +78,7 @@ struct SupervisorInputs {
   bool internal_error = false;       // the controller's internal-error latch
   bool command_refused = false;      // a device refused the previous tick's command
   bool operator_input_lost = false;  // the dentist's input device reports a transport error
+  bool recorder_lost = false;        // the black box has lost a record (for the rest of the run)
 };
 
 struct SupervisorConfig {

@@ -6,6 +6,7 @@
 
 #include <cstdint>
 #include <cstdio>
+#include <string>
 
 #include "dentibot/control/hybrid_controller.h"
 #include "dentibot/firmware/executive.h"
@@ -19,6 +20,17 @@
 namespace dentibot::firmware {
 
 class TelemetryPublisher;
+
+// Where a run records its black box (docs/blackbox.md), and how it went.
+struct SimBlackBox {
+  std::string path;           // created; an existing file is never overwritten
+  std::string producer;       // the command line, for the header
+  double fsync_period_s = 1.0;
+  // Results.
+  bool opened = false;
+  std::string error;          // why it could not be opened (the run did not start)
+  std::uint64_t written = 0, dropped = 0;
+};
 
 // kAlignmentCircle: the slanted circle of SPEC 11.3 at patient_speed;
 // kLinearRamp: the 1-D platform of SPEC 11.1, a ramp at patient_speed along
@@ -96,6 +108,8 @@ struct SimRunConfig {
   std::FILE* progress = nullptr;   // a progress line at most every 0.3 s of wall time
   // Telemetry of every published record (docs/telemetry.md); none: not sent.
   TelemetryPublisher* telemetry = nullptr;
+  // The black box of every tick; none: not recorded.
+  SimBlackBox* black_box = nullptr;
   // Paced to the wall clock (one simulated second a second), for watching
   // it live; otherwise as fast as it computes.
   bool real_time = false;
