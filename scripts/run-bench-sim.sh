@@ -11,7 +11,9 @@
 #                            [--timeout S] [--bin BUILD_DIR] [--out DIR] [--plant-priority N] [--no-build]
 # --plant-priority N runs the plant SCHED_FIFO N where that is permitted (the
 # robot program's own priority is its configuration's [rt] priority).
-# Everything is written to out/bench-sim/ (robot.log, plant.log, telemetry.csv).
+# Everything is written to out/bench-sim/ (robot.log, plant.log, telemetry.csv, replay.log); the
+# robot records its black box where config/plant.toml says (out/bench-sim/blackbox/) and the
+# script replays it after the run.
 set -euo pipefail
 cd "$(dirname "$0")/.."
 files=S1,S2,F1,F2 seed=1 sensors=realistic config=config/plant.toml timeout=300 build=1 bin=build/host-release
@@ -87,4 +89,12 @@ grep -v "^  t " "$out/robot.log" | sed -n '/^running the procedure/,$p'
 grep -m1 -E "^  t .* freeze " "$out/robot.log" | sed 's/^/first FREEZE: /' || true
 echo "--- dentibot-plant:"
 grep -E "the dentist presses|treatment ended|^state timeline|^  +[0-9.]+ s  [a-z-]+ +-> |^plant truth|^dentibot-plant: stopped" "$out/plant.log"
-grep -q "treatment ended by the dentist" "$out/plant.log" && [ "$robot_status" -eq 0 ]
+# The run's black box, rerun through the controller core (docs/blackbox.md).
+replay_status=0
+bb=$(sed -n 's/^black box: \(.*\.dbbx\) (synced.*/\1/p' "$out/robot.log" | head -1)
+if [ -n "$bb" ]; then
+  echo "--- dentibot replay $bb:"
+  "$robot" replay "$bb" > "$out/replay.log" 2>&1 || replay_status=$?
+  grep -E "tick records|^replay:" "$out/replay.log"
+fi
+grep -q "treatment ended by the dentist" "$out/plant.log" && [ "$robot_status" -eq 0 ] && [ "$replay_status" -eq 0 ]

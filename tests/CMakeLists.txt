@@ -115,6 +115,11 @@ add_executable(dentibot_blackbox_tests unit/test_blackbox.cpp)
 target_link_libraries(dentibot_blackbox_tests PRIVATE dentibot::blackbox dentibot::sim_root GTest::gtest_main)
 dentibot_host_target(dentibot_blackbox_tests)
 gtest_discover_tests(dentibot_blackbox_tests DISCOVERY_TIMEOUT 60)
+if(DENTIBOT_BUILD_TOOLS)
+  add_test(NAME dentibot_blackbox_program COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/programs/dentibot_blackbox_program_test.sh
+    $<TARGET_FILE:dentibot-blackbox> ${PROJECT_SOURCE_DIR} $<TARGET_FILE:dentibot>)
+  set_tests_properties(dentibot_blackbox_program PROPERTIES LABELS spawns)
+endif()
 
 # The robot's program against emulated devices on real descriptors.
 add_executable(dentibot_robot_run_tests unit/test_robot_run.cpp)

@@ -74,3 +74,9 @@ add_executable(dentibot-telemetry telemetry/main.cpp)
 target_link_libraries(dentibot-telemetry PRIVATE dentibot_telemetry_feed dentibot_report_output dentibot::drivers dentibot_cli)
 dentibot_host_target(dentibot-telemetry)
 install(TARGETS dentibot-telemetry RUNTIME DESTINATION bin)
+
+# The reader of the controller's black box.
+add_executable(dentibot-blackbox blackbox/main.cpp)
+target_link_libraries(dentibot-blackbox PRIVATE dentibot::blackbox dentibot_report_output dentibot_cli)
+dentibot_host_target(dentibot-blackbox)
+install(TARGETS dentibot-blackbox RUNTIME DESTINATION bin)

@@ -31,7 +31,8 @@ check "an absent configuration" 2 "plant.tom" "$bin" --config "$tmp/plant.tom"
 port=$((20000 + RANDOM % 20000))
 sed -e "s|/tmp/dentibot-plant|$tmp/p|g" -e "s|^port = 10000|port = $port|" \
     -e "s|127.0.0.1:7600|127.0.0.1:$((port + 1))|" -e "s|127.0.0.1:7610|127.0.0.1:$((port + 2))|" \
-    -e "s|^priority = 0|priority = 60|" config/plant.toml > "$tmp/plant.toml"
+    -e "s|^priority = 0|priority = 60|" -e "s|^directory = \"out/bench-sim/blackbox\"|directory = \"$tmp/blackbox\"|" \
+    config/plant.toml > "$tmp/plant.toml"
 # The control loop SCHED_FIFO where that is permitted (as root in CI; else
 # it runs degraded): a task budget overrun on this non-real-time machine is
 # a timing fault that freezes the round, whatever else the machine does.
@@ -91,4 +92,7 @@ check "to the apex" 0 "cleaning-shaping -> disengage +\(apex-reached" cat "$tmp/
 check "and the robot program stopped cleanly" 0 "devices at the stop: arm run, handpiece drive run, F/T sensor run; 0 commands refused" \
   cat "$tmp/out/robot.log"
 check "the viewer saw every record" 0 "stream 1/1: [0-9]+ received, 0 lost" cat "$tmp/out/telemetry.log"
+check "the round's black box lost nothing" 0 "black box $tmp/blackbox/dentibot-[0-9-]+\.dbbx: [0-9]+ ticks recorded, 0 lost" \
+  cat "$tmp/out/robot.log"
+check "and dentibot replay reproduces it bit for bit" 0 "replay: all [0-9]+ ticks reproduced bit for bit" cat "$tmp/out/replay.log"
 report

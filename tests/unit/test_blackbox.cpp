@@ -120,7 +120,7 @@ TEST(BlackBoxRecord, RoundTripsEveryFieldAndItsCrcIsZlibs) {
   EXPECT_EQ(firstDifference(r, back), "");
   EXPECT_EQ(back.handpiece_command.direction, hal::SpinDirection::kReverse);
   EXPECT_EQ(back.wrench.gauges, r.wrench.gauges);
-  EXPECT_EQ(tickRecordSize(), 527u);  // docs/blackbox.md
+  EXPECT_EQ(tickRecordSize(), 599u);  // docs/blackbox.md
 }
 
 TEST(BlackBoxRecord, EveryFlippedBitIsCaught) {

@@ -357,6 +357,42 @@ TEST(RobotRun, RunsTheProcedureAndStopsOnSigint) {
   }
 }
 
+TEST(RobotRun, RecordsABlackBoxThatReplaysBitForBit) {
+  Bench b;
+  ASSERT_TRUE(b.ok());
+  const fs::path bb = b.dir / "records" / "blackbox";  // created by the run
+  std::ofstream(b.dir / "robot.toml", std::ios::app) << "[blackbox]\ndirectory = \"" << bb.string()
+                                                     << "\"\nfsync_period_s = 0.5\n";
+  const ProgramRun r = runDentibot("run --config " + (b.dir / "robot.toml").string(), 3.0);
+  ASSERT_NE(r.out.find("black box: " + bb.string() + "/dentibot-"), std::string::npos) << r.out;
+  EXPECT_NE(r.out.find(" lost\n"), std::string::npos) << r.out;
+  EXPECT_NE(r.out.find(", 0 lost"), std::string::npos) << r.out;
+  std::vector<fs::path> files;
+  for (const auto& e : fs::directory_iterator(bb)) files.push_back(e.path());
+  ASSERT_EQ(files.size(), 1u);
+  EXPECT_EQ(files[0].extension(), ".dbbx");
+  // The core rerun on what the drivers returned, on this machine's clock
+  // readings, gives every output again.
+  const ProgramRun replay = runDentibot("replay " + files[0].string());
+  EXPECT_EQ(replay.status, 0) << replay.out;
+  EXPECT_NE(replay.out.find("reproduced bit for bit"), std::string::npos) << replay.out;
+  EXPECT_NE(replay.out.find("recorded by dentibot run --config " + (b.dir / "robot.toml").string()), std::string::npos)
+      << replay.out;
+}
+
+TEST(RobotRun, ABlackBoxThatCannotBeCreatedStopsTheRunSafely) {
+  Bench b;
+  ASSERT_TRUE(b.ok());
+  std::ofstream(b.dir / "robot.toml", std::ios::app) << "[blackbox]\ndirectory = \"/proc/dentibot-blackbox\"\n";
+  // (Interrupted after 6 s should it run on: it must not.)
+  const ProgramRun r = runDentibot("run --config " + (b.dir / "robot.toml").string(), 6.0);
+  EXPECT_EQ(r.status, 3) << r.out;
+  EXPECT_NE(r.out.find("dentibot run: black box: cannot create the directory /proc/dentibot-blackbox"), std::string::npos)
+      << r.out;
+  EXPECT_NE(r.out.find("devices left safe"), std::string::npos) << r.out;
+  EXPECT_EQ(r.out.find("running the procedure"), std::string::npos) << r.out;
+}
+
 // The process's sockets as the kernel lists them: for each socket inode of
 // /proc/PID/fd, its table (tcp, tcp6, udp, udp6, unix) and state.
 struct ProcessSocket {

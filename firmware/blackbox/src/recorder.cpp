@@ -111,6 +111,10 @@ bool BlackBoxTap::Telemetry::push(const void* record, std::size_t size) {
     rec_.state = static_cast<std::uint8_t>(r.state);
     rec_.transition = static_cast<std::uint8_t>(r.transition);
     rec_.record_digest = digest(r);
+    for (int i = 0; i < 6; ++i) rec_.wrench_F[static_cast<std::size_t>(i)] = r.wrench_F[i];
+    rec_.depth_m = r.depth;
+    rec_.desired_force_N = r.desired_force;
+    rec_.spin_rpm = r.spin_rpm;
   }
   return real_.push(record, size);
 }

@@ -143,6 +143,12 @@ void printConfig(const RobotConfig& c) {
                 static_cast<unsigned>(t.every));
   }
   std::printf("\n");
+  if (c.blackbox_directory.empty()) {
+    std::printf("black box:      none (the run is not recorded)\n");
+  } else {
+    std::printf("black box:      %s/dentibot-<UTC time>.dbbx, synced every %.2f s\n", c.blackbox_directory.c_str(),
+                c.blackbox_fsync_period_s);
+  }
 }
 
 // Calibration points: "string,volts,length_mm" per line (# comments).
@@ -322,6 +328,7 @@ int main(int argc, char** argv) {
       RobotRunOptions opt;
       opt.duration_s = duration;
       opt.bring_up_only = bring_up_only;
+      opt.config_path = config_path;
       return runRobot(cfg, opt);
     }
     if (*latency) {

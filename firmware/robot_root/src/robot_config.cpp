@@ -456,6 +456,11 @@ void parseController(Section& root, RobotConfig& c) {
     endpoints("decimated", static_cast<std::uint16_t>(decimation));
   }
   {
+    Section b = root.child("blackbox");
+    b.string("directory", c.blackbox_directory);
+    b.number("fsync_period_s", c.blackbox_fsync_period_s, 0.0, 60.0);
+  }
+  {
     Section r = root.child("rates");
     std::int64_t hz = 100;
     if (r.integer("inner_hz", hz, 100, 1000) && hz != 100 && hz != 1000) r.problem("inner_hz", "must be 100 or 1000");

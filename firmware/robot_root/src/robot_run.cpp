@@ -1,11 +1,14 @@
 #include "dentibot/firmware/robot/robot_run.h"
 
 #include <signal.h>
+#include <sys/stat.h>
 #include <unistd.h>
 
 #include <atomic>
+#include <cerrno>
 #include <cmath>
 #include <cstring>
+#include <ctime>
 #include <optional>
 
 #include "dentibot/control/ptm.h"
@@ -24,6 +27,10 @@
 #include "dentibot/firmware/monotonic_clock.h"
 #include "dentibot/firmware/robot/rt_setup.h"
 #include "dentibot/firmware/robot/watchdog.h"
+#include "dentibot/firmware/blackbox/blackbox_file.h"
+#include "dentibot/firmware/blackbox/config_text.h"
+#include "dentibot/firmware/blackbox/recorder.h"
+#include "dentibot/firmware/build_identity.h"
 #include "dentibot/firmware/telemetry_publisher.h"
 #include "dentibot/firmware/telemetry_ring.h"
 #include "dentibot/firmware/tick_rates.h"
@@ -103,6 +110,8 @@ struct RobotDevices {
 
 std::optional<RobotDevices> g_devices;
 std::optional<ControllerApp> g_app;
+std::optional<blackbox::BlackBoxTap> g_tap;
+blackbox::BlackBoxWriter g_blackbox;
 
 class BringUp {
  public:
@@ -303,6 +312,50 @@ class BringUp {
   char detail_[512] = {};
 };
 
+// A new file in the configured directory, named by the UTC start time
+// (-2, -3, ... when a file of that second exists): a record is never
+// overwritten.
+bool openBlackBox(const RobotConfig& config, const RobotRunOptions& options, const ControllerConfig& cc,
+                  const ExecutiveConfig& ec, blackbox::BlackBoxWriter& writer, std::string& why) {
+  blackbox::FileHeader h;
+  h.period_ns = ec.period_ns;
+  h.wall_start_ns = blackbox::wallClockNowNs();
+  h.build = buildIdentity();
+  h.producer = "dentibot run --config " + options.config_path;
+  h.configuration = blackbox::configurationToText(cc, ec);
+  blackbox::WriterConfig wc;
+  wc.fsync_period_s = config.blackbox_fsync_period_s;
+  wc.rt_cpu = config.rt.cpu;
+  // The directory and its parents, where missing.
+  const std::string& dir = config.blackbox_directory;
+  for (std::size_t at = dir.find('/', 1);; at = dir.find('/', at + 1)) {
+    const std::string part = dir.substr(0, at);
+    if (mkdir(part.c_str(), 0750) != 0 && errno != EEXIST) {
+      why = "cannot create the directory " + part + ": " + std::strerror(errno);
+      return false;
+    }
+    if (at == std::string::npos) break;
+  }
+  const std::time_t s = static_cast<std::time_t>(h.wall_start_ns / 1'000'000'000);
+  std::tm tm{};
+  gmtime_r(&s, &tm);
+  char stamp[32];
+  std::strftime(stamp, sizeof stamp, "%Y%m%d-%H%M%S", &tm);
+  for (int n = 1; n < 100; ++n) {
+    char name[64];
+    if (n == 1) {
+      std::snprintf(name, sizeof name, "/dentibot-%s.dbbx", stamp);
+    } else {
+      std::snprintf(name, sizeof name, "/dentibot-%s-%d.dbbx", stamp, n);
+    }
+    std::string path = config.blackbox_directory;
+    path.append(name);
+    if (writer.open(path, h, wc, why)) return true;
+    if (why.find("exists already") == std::string::npos) return false;
+  }
+  return false;
+}
+
 // Everything to rest and released: the file stopped, the arm at zero
 // velocity, the connections closed.
 void safeRelease(RobotDevices& d, bool arm_up, bool handpiece_up, std::FILE* log) {
@@ -332,7 +385,7 @@ void safeRelease(RobotDevices& d, bool arm_up, bool handpiece_up, std::FILE* log
 
 // The executive's view: the controller, with the watchdog's heartbeat.
 struct WatchedApp {
-  ControllerApp& app;
+  blackbox::RecordingApp<ControllerApp>& app;
   Watchdog& watchdog;
   void runTask(TaskId id, std::uint64_t tick, std::int64_t now_ns) { app.runTask(id, tick, now_ns); }
   void onTimingFaults(const TimingFaults& f) {
@@ -419,14 +472,29 @@ int runRobot(const RobotConfig& config, const RobotRunOptions& options) {
   ControllerDevices devices{d.arm, d.pots, d.ati, d.ring, &d.handpiece, &d.input};
   ExecutiveConfig ec;
   applyRates(TickRates{config.inner_rate_hz, config.outer_divider}, cc, ec);
-  g_app.emplace(devices, cc);
+  // The black box: opened once the configuration is final (its header
+  // records it); a configured one that cannot be opened stops the run.
+  if (config.blackbox_directory.empty()) {
+    std::fprintf(log, "black box: none configured ([blackbox] directory); this run is not recorded\n");
+  } else {
+    std::string why;
+    if (!openBlackBox(config, options, cc, ec, g_blackbox, why)) {
+      std::fprintf(log, "dentibot run: black box: %s\n", why.c_str());
+      safeRelease(d, true, true, log);
+      return kExitDeviceFailed;
+    }
+    std::fprintf(log, "black box: %s (synced every %.2f s)\n", g_blackbox.name().c_str(), config.blackbox_fsync_period_s);
+  }
+  g_tap.emplace(devices, g_blackbox.isOpen() ? &g_blackbox : nullptr);
+  g_app.emplace(g_tap->devices(), cc);
+  blackbox::RecordingApp<ControllerApp> recording{*g_app, *g_tap};
   CyclicExecutive exec(d.clock, ec);
   std::string why;
   if (!d.watchdog.start(ec.period_ns, config.rt.watchdog_missed_ticks, config.rt.watchdog_priority, d.quick_stop, why)) {
     std::fprintf(log, "  warning: %s\n", why.c_str());
   }
   g_watchdog = &d.watchdog;
-  WatchedApp watched{*g_app, d.watchdog};
+  WatchedApp watched{recording, d.watchdog};
   // Telemetry: a thread of its own drains the ring (sending never delays a
   // tick); without destinations it drains it all the same.
   TelemetryPublisher publisher(telemetry::RunConstants{canal.length_mm * 1e-3, cc.supervisor.apical_force_limit,
@@ -472,6 +540,13 @@ int runRobot(const RobotConfig& config, const RobotRunOptions& options) {
   if (d.ring.dropped() > 0) {
     std::fprintf(log, "telemetry ring: %llu records dropped (the sender fell behind)\n",
                  static_cast<unsigned long long>(d.ring.dropped()));
+  }
+  if (g_blackbox.isOpen()) {
+    g_blackbox.close();
+    std::fprintf(log, "black box %s: %llu ticks recorded, %llu lost%s%s\n", g_blackbox.name().c_str(),
+                 static_cast<unsigned long long>(g_blackbox.written()), static_cast<unsigned long long>(g_blackbox.dropped()),
+                 g_blackbox.lastErrno() != 0 ? "; last error: " : "",
+                 g_blackbox.lastErrno() != 0 ? std::strerror(g_blackbox.lastErrno()) : "");
   }
   const ExecutiveStats& st = exec.stats();
   std::fprintf(log, "stopped after %llu ticks: %u tick overruns, %u slips, max wake-up latency %.1f us; watchdog %s\n",

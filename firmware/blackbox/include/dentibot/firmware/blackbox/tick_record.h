@@ -55,6 +55,12 @@ struct TickRecord {
   bool published = false;
   std::uint8_t verdict = 0, reason = 0, state = 0, transition = 0;
   std::uint32_t record_digest = 0;  // CRC-32 of every field of the published ControllerRecord
+  // Of the published record, for the people reading the black box
+  // (dentibot-blackbox plot); the digest covers them as well.
+  std::array<double, 6> wrench_F{};  // compensated contact wrench on the file (N, N*m)
+  double depth_m = 0.0;              // live insertion depth
+  double desired_force_N = 0.0;
+  double spin_rpm = 0.0;             // commanded, signed
 };
 
 // On disk (docs/blackbox.md): "DBTK", the fields of visitTick little-endian,
@@ -159,6 +165,10 @@ void visitTick(V& v, T& r) {
   v.u8("out", "state", r.state);
   v.u8("out", "transition", r.transition);
   v.u32("out", "record_digest", r.record_digest);
+  v.f64s6("out", "wrench_F", r.wrench_F);
+  v.f64("out", "depth_m", r.depth_m);
+  v.f64("out", "desired_force_N", r.desired_force_N);
+  v.f64("out", "spin_rpm", r.spin_rpm);
 }
 
 }  // namespace dentibot::firmware::blackbox

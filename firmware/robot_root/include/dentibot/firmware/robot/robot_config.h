@@ -69,6 +69,10 @@ struct RobotConfig {
   RtSettings rt;
   // [telemetry]: outbound UDP records for the people watching (docs/telemetry.md).
   std::vector<TelemetryDestination> telemetry;
+  // [blackbox]: every tick recorded (docs/blackbox.md), one file per run in
+  // `directory` (none: not recorded, and the run says so).
+  std::string blackbox_directory;
+  double blackbox_fsync_period_s = 1.0;
   double bring_up_timeout_s = 5.0;        // every device up within this, or a named failure
 };
 

@@ -9,6 +9,7 @@
 #pragma once
 
 #include <cstdio>
+#include <string>
 
 #include "dentibot/firmware/robot/robot_config.h"
 
@@ -24,6 +25,7 @@ struct RobotRunOptions {
   std::FILE* log = stdout;
   double duration_s = 0.0;       // > 0: stop after this long (bench checks); 0: until the treatment ends or a signal
   bool bring_up_only = false;    // stop after the bring-up (a device check)
+  std::string config_path;       // for the black box's header
 };
 
 int runRobot(const RobotConfig& config, const RobotRunOptions& options);
