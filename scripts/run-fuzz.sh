@@ -21,7 +21,7 @@ fi
 cmake --preset fuzz >/dev/null
 cmake --build --preset fuzz -j "$(nproc)"
 targets=(fuzz_meca500_codec fuzz_meca500_driver fuzz_can_drivers fuzz_canal_model fuzz_robot_config
-         fuzz_candump_log fuzz_tcp_framing fuzz_telemetry_record)
+         fuzz_candump_log fuzz_tcp_framing fuzz_telemetry_record fuzz_blackbox_file)
 failed=0
 for t in "${targets[@]}"; do
   work=build/fuzz/corpus-run/$t

@@ -185,6 +185,10 @@ if(DENTIBOT_BUILD_BENCHMARKS)
   add_executable(bench_sim bench/bench_sim.cpp)
   target_link_libraries(bench_sim PRIVATE dentibot_allocation_counter dentibot::sim_root benchmark::benchmark)
   target_compile_options(bench_sim PRIVATE -Wall -Wextra)
+
+  add_executable(bench_blackbox bench/bench_blackbox.cpp)
+  target_link_libraries(bench_blackbox PRIVATE dentibot::blackbox dentibot::sim_root benchmark::benchmark)
+  target_compile_options(bench_blackbox PRIVATE -Wall -Wextra)
 endif()
 
 if(DENTIBOT_BUILD_BENCHMARKS AND DENTIBOT_BUILD_TOOLS AND DENTIBOT_BUILD_ANALYSIS_TOOLS)

@@ -2,7 +2,7 @@
 # scripts/run-fuzz.sh builds and runs each for a bounded time on its corpus
 # under tests/fuzz/corpus/<target>/; docs/fuzzing.md says how to run them long.
 set(DENTIBOT_FUZZ_TARGETS fuzz_meca500_codec fuzz_meca500_driver fuzz_can_drivers fuzz_canal_model fuzz_robot_config
-    fuzz_candump_log fuzz_tcp_framing fuzz_telemetry_record)
+    fuzz_candump_log fuzz_tcp_framing fuzz_telemetry_record fuzz_blackbox_file)
 # The emulator's request codec is compiled in alone (not the whole simulator).
 add_executable(fuzz_meca500_codec fuzz_meca500_codec.cpp ${PROJECT_SOURCE_DIR}/sim/src/meca500_text.cpp)
 target_include_directories(fuzz_meca500_codec PRIVATE ${PROJECT_SOURCE_DIR}/sim/include)
@@ -25,6 +25,8 @@ target_link_libraries(fuzz_candump_log PRIVATE dentibot::drivers)
 add_executable(fuzz_telemetry_record fuzz_telemetry_record.cpp ${PROJECT_SOURCE_DIR}/tools/telemetry/telemetry_feed.cpp)
 target_include_directories(fuzz_telemetry_record PRIVATE ${PROJECT_SOURCE_DIR}/tools/telemetry)
 target_link_libraries(fuzz_telemetry_record PRIVATE dentibot::firmware)
+add_executable(fuzz_blackbox_file fuzz_blackbox_file.cpp)
+target_link_libraries(fuzz_blackbox_file PRIVATE dentibot::blackbox)
 add_executable(fuzz_tcp_framing fuzz_tcp_framing.cpp)
 target_link_libraries(fuzz_tcp_framing PRIVATE dentibot::drivers)
 foreach(t IN LISTS DENTIBOT_FUZZ_TARGETS)

@@ -10,7 +10,12 @@ dentibot=$3
 
 for cmd in info csv plot "Exit status"; do check "help: $cmd" 0 "$cmd" "$bin" --help; done
 check "help: replay" 0 "replay" "$dentibot" --help
-check "a subcommand is required" 2 "A subcommand is required|subcommand" "$bin" "$tmp/none.dbbx"
+check "a command is required" 2 "say what to do with it: info, csv or plot" "$bin" "$tmp/none.dbbx"
+check "a file is required" 2 "give the black box FILE" "$bin" info
+# docs/blackbox.md's table of the tick record is the layout of this build.
+"$bin" --layout > "$tmp/layout.md"
+check "docs/blackbox.md holds the record's layout" 0 "^$" \
+  diff <(sed -n '/^| offset | type | field |$/,/^$/p' docs/blackbox.md | sed '/^$/d') "$tmp/layout.md"
 
 bb=$tmp/run.dbbx
 check "dentibot sim records a black box" 0 "black box $bb: 500 ticks recorded, 0 lost" \

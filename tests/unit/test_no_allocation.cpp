@@ -7,6 +7,7 @@
 #include <atomic>
 #include <cstdlib>
 #include <new>
+#include <string>
 
 #include "dentibot/control/file_flexibility.h"
 #include "dentibot/control/gravity_compensation.h"
@@ -131,6 +132,34 @@ TEST(NoAllocation, WholeSimulatedRunThroughTheExecutive) {
   const auto r = dentibot::firmware::runSimulation(cfg);
   EXPECT_EQ(dentibot::test_support::heapAllocations() - before, 0);
   EXPECT_EQ(r.ticks, 1000u);
+}
+
+TEST(NoAllocation, RecordingTheBlackBoxAllocatesNothingPerTick) {
+  // The black box's ring, writer thread and header are made at start-up;
+  // a run twice as long must not allocate once more.
+  auto allocationsOf = [](double seconds, const char* name) {
+    dentibot::firmware::SimRunConfig cfg;
+    cfg.procedure = true;
+    cfg.duration = seconds;
+    cfg.canal = dentibot::sim::findCanalModel("A1");
+    cfg.insertion_depth = -1e-3;
+    char dir[] = "/tmp/dentibot-noalloc-XXXXXX";
+    EXPECT_NE(mkdtemp(dir), nullptr);
+    dentibot::firmware::SimBlackBox bb;
+    bb.path = std::string(dir) + "/" + name;
+    bb.producer = "test_no_allocation";
+    cfg.black_box = &bb;
+    const long before = dentibot::test_support::heapAllocations();
+    const auto r = dentibot::firmware::runSimulation(cfg);
+    const long n = dentibot::test_support::heapAllocations() - before;
+    EXPECT_TRUE(bb.opened) << bb.error;
+    EXPECT_EQ(bb.written, r.ticks);
+    return n;
+  };
+  const long short_run = allocationsOf(5.0, "short.dbbx");
+  const long long_run = allocationsOf(10.0, "long.dbbx");
+  EXPECT_GT(short_run, 0);  // the start-up's: counted, so the comparison means something
+  EXPECT_EQ(long_run, short_run);
 }
 
 TEST(NoAllocation, SimulatedProcedureWithTheStateMachine) {

@@ -7,6 +7,7 @@
 //   dentibot-blackbox FILE plot --out DIR    DIR/blackbox.csv and gnuplot PNGs: force and torque against
 //                                            the S2 limits, depth against the canal length, the state
 //                                            and verdict timeline
+//   dentibot-blackbox --layout               the tick record's layout (docs/blackbox.md's table)
 // Exit status: 0; 1 (info) the record is damaged: CRC failures, gaps or a cut record; 2 bad usage or
 // not a readable black box; 3 an output could not be written.
 #include <cerrno>
@@ -313,8 +314,10 @@ int main(int argc, char** argv) {
       "Exit status: 0; 1 (info) the record is damaged (CRC failures, gaps, a cut record, records lost); 2 bad usage\n"
       "or not a readable black box; 3 an output could not be written.");
   std::string path;
-  app.add_option("FILE", path, "the black box")->required();
-  app.require_subcommand(1);
+  app.add_option("FILE", path, "the black box");
+  bool layout = false;
+  app.add_flag("--layout", layout, "print the tick record's layout (offset, type, field) as a Markdown table and stop");
+  app.require_subcommand(0, 1);
   bool show_config = false;
   CLI::App* info_cmd = app.add_subcommand("info", "header, duration, gaps, CRC failures, the run's verdicts");
   info_cmd->add_flag("--config", show_config, "also print the controller's configuration as recorded");
@@ -332,6 +335,21 @@ int main(int argc, char** argv) {
   plot_cmd->add_option("--out", plot_dir, "the output folder")->required();
   plot_cmd->add_flag("--no-gnuplot", no_gnuplot, "write the CSV and the script without running gnuplot");
   return cli::runProgram(app, argc, argv, [&]() -> int {
+    if (layout) {
+      std::printf("| offset | type | field |\n|---:|---|---|\n");
+      std::printf("| 0 | char[4] | \"DBTK\" |\n");
+      for (const TickField& f : tickFieldLayout()) std::printf("| %zu | %s | %s |\n", f.offset, toString(f.type), f.name.c_str());
+      std::printf("| %zu | u32 | CRC-32 of bytes 0..%zu |\n", tickRecordSize() - 4, tickRecordSize() - 5);
+      return 0;
+    }
+    if (path.empty()) {
+      std::fprintf(stderr, "dentibot-blackbox: give the black box FILE and info, csv or plot (dentibot-blackbox --help)\n");
+      return kExitUsage;
+    }
+    if (!*info_cmd && !*csv_cmd && !*plot_cmd) {
+      std::fprintf(stderr, "dentibot-blackbox: %s: say what to do with it: info, csv or plot\n", path.c_str());
+      return kExitUsage;
+    }
     if (*info_cmd) return info(path, show_config);
     if (*csv_cmd) return csv(path, fields, every, csv_out, list);
     if (*plot_cmd) return plot(path, plot_dir, !no_gnuplot);

@@ -14,52 +14,19 @@ namespace dentibot::firmware::blackbox {
 
 namespace {
 
-// Each field's name, type and place in the encoded record.
-struct FieldMap {
-  enum class Type : std::uint8_t { kU8, kU16, kU32, kU64, kI16, kI32, kI64, kF64, kFlag };
-  struct Field {
-    std::string name;
-    Type type;
-    std::size_t offset, size;
-  };
-  std::vector<Field> fields;
-  std::size_t at = sizeof kTickMagic;
-
-  void add(const char* group, const char* name, Type t, std::size_t n) {
-    fields.push_back(Field{std::string(group).empty() ? name : std::string(group) + "." + name, t, at, n});
-    at += n;
-  }
-  void u8(const char* g, const char* n, const std::uint8_t&) { add(g, n, Type::kU8, 1); }
-  void u16(const char* g, const char* n, const std::uint16_t&) { add(g, n, Type::kU16, 2); }
-  void u32(const char* g, const char* n, const std::uint32_t&) { add(g, n, Type::kU32, 4); }
-  void u64(const char* g, const char* n, const std::uint64_t&) { add(g, n, Type::kU64, 8); }
-  void i16(const char* g, const char* n, const std::int16_t&) { add(g, n, Type::kI16, 2); }
-  void i32(const char* g, const char* n, const std::int32_t&) { add(g, n, Type::kI32, 4); }
-  void i64(const char* g, const char* n, const std::int64_t&) { add(g, n, Type::kI64, 8); }
-  void f64(const char* g, const char* n, const double&) { add(g, n, Type::kF64, 8); }
-  void f64s6(const char* g, const char* n, const std::array<double, 6>&) {
-    for (int i = 0; i < 6; ++i) add(g, (std::string(n) + "_" + std::to_string(i)).c_str(), Type::kF64, 8);
-  }
-  void flag(const char* g, const char* n, const bool&) { add(g, n, Type::kFlag, 1); }
-  template <typename E>
-  void enum8(const char* g, const char* n, const E&) {
-    add(g, n, Type::kU8, 1);
-  }
-};
-
-std::string valueAt(const std::uint8_t* p, FieldMap::Type t) {
+std::string valueAt(const std::uint8_t* p, TickField::Type t) {
   LeReader r(p);
   char b[48];
   switch (t) {
-    case FieldMap::Type::kU8: std::snprintf(b, sizeof b, "%u", static_cast<unsigned>(r.u8())); break;
-    case FieldMap::Type::kFlag: std::snprintf(b, sizeof b, "%s", r.u8() != 0 ? "true" : "false"); break;
-    case FieldMap::Type::kU16: std::snprintf(b, sizeof b, "%u", static_cast<unsigned>(r.u16())); break;
-    case FieldMap::Type::kU32: std::snprintf(b, sizeof b, "%" PRIu32, r.u32()); break;
-    case FieldMap::Type::kU64: std::snprintf(b, sizeof b, "%" PRIu64, r.u64()); break;
-    case FieldMap::Type::kI16: std::snprintf(b, sizeof b, "%d", static_cast<int>(r.i16())); break;
-    case FieldMap::Type::kI32: std::snprintf(b, sizeof b, "%" PRId32, r.i32()); break;
-    case FieldMap::Type::kI64: std::snprintf(b, sizeof b, "%" PRId64, r.i64()); break;
-    case FieldMap::Type::kF64: std::snprintf(b, sizeof b, "%.17g", r.f64()); break;
+    case TickField::Type::kU8: std::snprintf(b, sizeof b, "%u", static_cast<unsigned>(r.u8())); break;
+    case TickField::Type::kFlag: std::snprintf(b, sizeof b, "%s", r.u8() != 0 ? "true" : "false"); break;
+    case TickField::Type::kU16: std::snprintf(b, sizeof b, "%u", static_cast<unsigned>(r.u16())); break;
+    case TickField::Type::kU32: std::snprintf(b, sizeof b, "%" PRIu32, r.u32()); break;
+    case TickField::Type::kU64: std::snprintf(b, sizeof b, "%" PRIu64, r.u64()); break;
+    case TickField::Type::kI16: std::snprintf(b, sizeof b, "%d", static_cast<int>(r.i16())); break;
+    case TickField::Type::kI32: std::snprintf(b, sizeof b, "%" PRId32, r.i32()); break;
+    case TickField::Type::kI64: std::snprintf(b, sizeof b, "%" PRId64, r.i64()); break;
+    case TickField::Type::kF64: std::snprintf(b, sizeof b, "%.17g", r.f64()); break;
   }
   return b;
 }
@@ -113,9 +80,7 @@ std::string firstDifference(const TickRecord& recorded, const TickRecord& replay
   encodeTick(recorded, a.data());
   encodeTick(replayed, b.data());
   if (std::memcmp(a.data(), b.data(), a.size() - 4) == 0) return "";
-  FieldMap m;
-  visitTick(m, recorded);
-  for (const FieldMap::Field& f : m.fields) {
+  for (const TickField& f : tickFieldLayout()) {
     if (std::memcmp(a.data() + f.offset, b.data() + f.offset, f.size) != 0) {
       return f.name + ": recorded " + valueAt(a.data() + f.offset, f.type) + ", replayed " +
              valueAt(b.data() + f.offset, f.type);
@@ -203,6 +168,9 @@ bool replayFile(const std::string& path, ReplayResult& out, std::string& why,
       }
       break;
     }
+  }
+  // The rest of the file, read for its integrity report only.
+  while (reader.next(rec)) {
   }
   out.read = reader.report();
   return true;

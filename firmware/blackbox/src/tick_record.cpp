@@ -66,6 +66,34 @@ struct Reader {
   }
 };
 
+// The layout, field by field.
+struct Layout {
+  using Type = TickField::Type;
+  std::vector<TickField> fields;
+  std::size_t at = sizeof kTickMagic;
+
+  void add(const char* group, const char* name, Type t, std::size_t n) {
+    fields.push_back(TickField{*group == '\0' ? std::string(name) : std::string(group) + "." + name, t, at, n});
+    at += n;
+  }
+  void u8(const char* g, const char* n, const std::uint8_t&) { add(g, n, Type::kU8, 1); }
+  void u16(const char* g, const char* n, const std::uint16_t&) { add(g, n, Type::kU16, 2); }
+  void u32(const char* g, const char* n, const std::uint32_t&) { add(g, n, Type::kU32, 4); }
+  void u64(const char* g, const char* n, const std::uint64_t&) { add(g, n, Type::kU64, 8); }
+  void i16(const char* g, const char* n, const std::int16_t&) { add(g, n, Type::kI16, 2); }
+  void i32(const char* g, const char* n, const std::int32_t&) { add(g, n, Type::kI32, 4); }
+  void i64(const char* g, const char* n, const std::int64_t&) { add(g, n, Type::kI64, 8); }
+  void f64(const char* g, const char* n, const double&) { add(g, n, Type::kF64, 8); }
+  void f64s6(const char* g, const char* n, const std::array<double, 6>&) {
+    for (int i = 0; i < 6; ++i) add(g, (std::string(n) + "_" + std::to_string(i)).c_str(), Type::kF64, 8);
+  }
+  void flag(const char* g, const char* n, const bool&) { add(g, n, Type::kFlag, 1); }
+  template <typename E>
+  void enum8(const char* g, const char* n, const E&) {
+    add(g, n, Type::kU8, 1);
+  }
+};
+
 std::size_t payloadSize() {
   Counter c;
   const TickRecord r;
@@ -82,6 +110,28 @@ void vec(LeWriter& w, const control::Vec6& v) {
 }
 
 }  // namespace
+
+const char* toString(TickField::Type t) {
+  switch (t) {
+    case TickField::Type::kU8: return "u8";
+    case TickField::Type::kU16: return "u16";
+    case TickField::Type::kU32: return "u32";
+    case TickField::Type::kU64: return "u64";
+    case TickField::Type::kI16: return "i16";
+    case TickField::Type::kI32: return "i32";
+    case TickField::Type::kI64: return "i64";
+    case TickField::Type::kF64: return "f64";
+    case TickField::Type::kFlag: return "bool";
+  }
+  return "?";
+}
+
+std::vector<TickField> tickFieldLayout() {
+  Layout l;
+  const TickRecord r;
+  visitTick(l, r);
+  return l.fields;
+}
 
 std::size_t tickRecordSize() {
   static const std::size_t size = sizeof kTickMagic + payloadSize() + 4;

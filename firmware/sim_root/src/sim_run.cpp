@@ -2,6 +2,7 @@
 
 #include <chrono>
 #include <cmath>
+#include <optional>
 #include <thread>
 
 #include "dentibot/firmware/blackbox/blackbox_file.h"
@@ -54,8 +55,9 @@ SimRunResult runSimulation(const SimRunConfig& cfg) {
   SimRig rig(cfg);
   // The black box: opened once the rig's calibration has made the
   // controller's configuration, which its header records.
-  blackbox::BlackBoxWriter writer;
+  std::optional<blackbox::BlackBoxWriter> writer;  // its ring allocated only when recording
   if (cfg.black_box != nullptr) {
+    writer.emplace();
     blackbox::FileHeader h;
     h.period_ns = rig.executive.period_ns;
     h.wall_start_ns = blackbox::wallClockNowNs();
@@ -64,10 +66,10 @@ SimRunResult runSimulation(const SimRunConfig& cfg) {
     h.configuration = blackbox::configurationToText(rig.controller, rig.executive);
     blackbox::WriterConfig wc;
     wc.fsync_period_s = cfg.black_box->fsync_period_s;
-    cfg.black_box->opened = writer.open(cfg.black_box->path, h, wc, cfg.black_box->error);
+    cfg.black_box->opened = writer->open(cfg.black_box->path, h, wc, cfg.black_box->error);
     if (!cfg.black_box->opened) return SimRunResult{};
   }
-  blackbox::BlackBoxTap tap(rig.devices(), writer.isOpen() ? &writer : nullptr);
+  blackbox::BlackBoxTap tap(rig.devices(), writer ? &*writer : nullptr);
   ControllerApp app(tap.devices(), rig.controller);
   blackbox::RecordingApp<ControllerApp> recording{app, tap};
   CyclicExecutive exec(rig.clock, rig.executive);
@@ -119,9 +121,9 @@ SimRunResult runSimulation(const SimRunConfig& cfg) {
   res.wrench_reinits = rig.wrench.reinits();
   res.fault_onset = rig.plant.obstructionOnset();
   if (cfg.black_box != nullptr) {
-    writer.close();
-    cfg.black_box->written = writer.written();
-    cfg.black_box->dropped = writer.dropped();
+    writer->close();
+    cfg.black_box->written = writer->written();
+    cfg.black_box->dropped = writer->dropped();
   }
   res.wall_seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - wall0).count();
   return res;

@@ -14,6 +14,8 @@
 #include <array>
 #include <cstddef>
 #include <cstdint>
+#include <string>
+#include <vector>
 
 #include "dentibot/firmware/controller_app.h"
 #include "dentibot/firmware/executive.h"
@@ -73,6 +75,18 @@ enum class TickDecode : std::uint8_t { kOk = 0, kBadMagic, kBadCrc };
 const char* toString(TickDecode d);
 // Reads tickRecordSize() bytes.
 TickDecode decodeTick(const std::uint8_t* in, TickRecord& out);
+
+// Each field's name (the CSV column: group.name, arrays name_0..5), type
+// and place in the encoded record: docs/blackbox.md's table is this list
+// (dentibot-blackbox --layout prints it). Tools only (allocates).
+struct TickField {
+  enum class Type : std::uint8_t { kU8, kU16, kU32, kU64, kI16, kI32, kI64, kF64, kFlag };
+  std::string name;
+  Type type;
+  std::size_t offset, size;
+};
+const char* toString(TickField::Type t);
+std::vector<TickField> tickFieldLayout();
 
 inline constexpr const char* kChannelNames[6] = {"0", "1", "2", "3", "4", "5"};
 inline constexpr const char* kAxisNames[3] = {"x", "y", "z"};
