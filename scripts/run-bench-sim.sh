@@ -8,7 +8,12 @@
 # the robot program (a controlled stop) and then the plant, and prints both
 # summaries and the state timeline. docs/wire-bench.md.
 #   scripts/run-bench-sim.sh [--file S1,S2,F1,F2] [--seed N] [--sensors ideal|realistic] [--config FILE]
-#                            [--timeout S] [--bin BUILD_DIR] [--out DIR] [--plant-priority N] [--no-build]
+#                            [--timeout S] [--bin BUILD_DIR] [--out DIR] [--plant-priority N] [--fault KIND@T]
+#                            [--no-build]
+# --fault KIND@T: the plant injects a fault on the wire T s into the
+# controller's loop (dentibot-plant --help lists them) and the script ends
+# when the plant has reported the controller's reaction (scripts/run-wire-faults.sh
+# runs every kind).
 # --plant-priority N runs the plant SCHED_FIFO N where that is permitted (the
 # robot program's own priority is its configuration's [rt] priority).
 # Everything is written to out/bench-sim/ (robot.log, plant.log, telemetry.csv, replay.log); the
@@ -17,7 +22,7 @@
 set -euo pipefail
 cd "$(dirname "$0")/.."
 files=S1,S2,F1,F2 seed=1 sensors=realistic config=config/plant.toml timeout=300 build=1 bin=build/host-release
-out=out/bench-sim plant_priority=0
+out=out/bench-sim plant_priority=0 fault=""
 while [ $# -gt 0 ]; do
   case $1 in
     --file) files=$2; shift 2 ;;
@@ -29,7 +34,8 @@ while [ $# -gt 0 ]; do
     --timeout) timeout=$2; shift 2 ;;
     --bin) bin=$2; shift 2 ;;
     --no-build) build=0; shift ;;
-    *) echo "run-bench-sim.sh: unknown option $1 (--file --seed --sensors --config --timeout --bin --out --plant-priority --no-build)" >&2
+    --fault) fault=$2; shift 2 ;;
+    *) echo "run-bench-sim.sh: unknown option $1 (--file --seed --sensors --config --timeout --bin --out --plant-priority --fault --no-build)" >&2
        exit 2 ;;
   esac
 done
@@ -59,8 +65,10 @@ cleanup() { for p in "${pids[@]}"; do kill -INT "$p" 2>/dev/null || true; done; 
 trap cleanup EXIT
 rt=()
 if [ "$plant_priority" -gt 0 ] && chrt -f "$plant_priority" true 2>/dev/null; then rt=(chrt -f "$plant_priority"); fi
+fault_opt=()
+[ -n "$fault" ] && fault_opt=(--fault "$fault")
 "${rt[@]}" "$plant" --config "$config" --file "$files" --seed "$seed" --sensors "$sensors" --dentist-telemetry "$dentist_at" \
-  > "$out/plant.log" 2>&1 &
+  "${fault_opt[@]}" > "$out/plant.log" 2>&1 &
 plant_pid=$!; pids+=("$plant_pid")
 if [ -x "$viewer" ]; then
   "$viewer" --listen "$viewer_at" --csv "$out/telemetry.csv" -q > "$out/telemetry.log" 2>&1 &
@@ -72,7 +80,12 @@ kill -0 "$plant_pid" 2>/dev/null || { echo "run-bench-sim.sh: dentibot-plant did
 robot_pid=$!; pids+=("$robot_pid")
 echo "dentibot run (pid $robot_pid) against dentibot-plant (pid $plant_pid); files $files, seed $seed; logs in $out/"
 start=$SECONDS
-until grep -q "treatment ended by the dentist" "$out/plant.log"; do
+# The end: the dentist ends the treatment, or (--fault) the plant has
+# reported the controller's reaction to the fault.
+ended() {
+  if [ -n "$fault" ]; then grep -q "^fault: " "$out/plant.log"; else grep -q "treatment ended by the dentist" "$out/plant.log"; fi
+}
+until ended; do
   if ! kill -0 "$robot_pid" 2>/dev/null; then echo "run-bench-sim.sh: dentibot run ended before the treatment did"; break; fi
   if [ $((SECONDS - start)) -ge "$timeout" ]; then echo "run-bench-sim.sh: no end of treatment within $timeout s"; break; fi
   sleep 0.5
@@ -97,4 +110,9 @@ if [ -n "$bb" ]; then
   "$robot" replay "$bb" > "$out/replay.log" 2>&1 || replay_status=$?
   grep -E "tick records|^replay:" "$out/replay.log"
 fi
-grep -q "treatment ended by the dentist" "$out/plant.log" && [ "$robot_status" -eq 0 ] && [ "$replay_status" -eq 0 ]
+if [ -n "$fault" ]; then
+  grep "^fault: " "$out/plant.log" || { echo "run-bench-sim.sh: no report of the fault's reaction"; exit 1; }
+  [ "$replay_status" -eq 0 ]
+else
+  grep -q "treatment ended by the dentist" "$out/plant.log" && [ "$robot_status" -eq 0 ] && [ "$replay_status" -eq 0 ]
+fi

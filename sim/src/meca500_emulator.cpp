@@ -19,12 +19,16 @@ Meca500Emulator::Meca500Emulator(hal::MessageChannel& channel, ArmPlant& arm, co
   activated_ = homed_ = config.start_activated_and_homed;
 }
 
-void Meca500Emulator::reply(std::uint16_t code_value, const char* payload) {
+void Meca500Emulator::reply(std::uint16_t code_value, const char* payload) { replyTo(channel_, code_value, payload); }
+
+void Meca500Emulator::replyTo(hal::MessageChannel& to, std::uint16_t code_value, const char* payload) {
+  if (muted_) return;
   const std::size_t n = meca_text::writeResponse(tx_.data(), tx_.size(), code_value, payload);
-  if (n > 0) channel_.send(tx_.data(), n);
+  if (n > 0) to.send(tx_.data(), n);
 }
 
-void Meca500Emulator::sendJoints(std::uint16_t record, double t, bool with_stamp) {
+void Meca500Emulator::sendJoints(std::uint16_t record, double t, bool with_stamp, hal::MessageChannel& to) {
+  if (muted_) return;
   const control::JointVector q = arm_.encoders();
   double deg[6];
   for (int i = 0; i < 6; ++i) deg[i] = control::radToDeg(q[i]);
@@ -36,7 +40,7 @@ void Meca500Emulator::sendJoints(std::uint16_t record, double t, bool with_stamp
   } else {
     n = meca_text::writeValues(tx_.data(), tx_.size(), record, deg, 6);  // [2026][q1,...,q6]: no stamp
   }
-  if (n > 0) channel_.send(tx_.data(), n);
+  if (n > 0) to.send(tx_.data(), n);
 }
 
 void Meca500Emulator::injectError(double t) {
@@ -115,7 +119,7 @@ void Meca500Emulator::handle(const char* msg, std::size_t n, double t) {
                   paused_ ? 1 : 0, arm_.qdot().cwiseAbs().maxCoeff() < 1e-6 ? 1 : 0);
     reply(code::kStatusRobot, p);
   } else if (isNamed(c, "GetJoints")) {
-    sendJoints(code::kJoints, t, false);
+    sendJoints(code::kJoints, t, false, channel_);
   } else if (isNamed(c, "PauseMotion")) {
     paused_ = true;
     arm_.command(control::JointVector::Zero(), t);
@@ -192,14 +196,23 @@ void Meca500Emulator::step(double t) {
     homed_ = true;
     reply(code::kHomingDone, "Homing done.");
   }
-  if (ctrl_port_monitoring_ && monitor_joints_ && !monitoring_paused_ && t + 1e-9 >= next_record_) {
+  // One monitoring cycle: the joint record and the cycle's end, on the
+  // control connection (SetCtrlPortMonitoring) and on the monitoring port.
+  const bool to_control = ctrl_port_monitoring_, to_port = monitoring_port_ != nullptr;
+  if ((to_control || to_port) && monitor_joints_ && !monitoring_paused_ && t + 1e-9 >= next_record_) {
     next_record_ += monitoring_interval_;
     if (next_record_ < t) next_record_ = t + monitoring_interval_;
-    sendJoints(code::kRtJointPosition, t, true);
     char p[24];
     std::snprintf(p, sizeof p, "%lld",
                   static_cast<long long>(std::llround(t * 1e6)) + static_cast<long long>(cfg_.robot_clock_offset_us));
-    reply(code::kRtCycleEnd, p);
+    if (to_control) {
+      sendJoints(code::kRtJointPosition, t, true, channel_);
+      replyTo(channel_, code::kRtCycleEnd, p);
+    }
+    if (to_port) {
+      sendJoints(code::kRtJointPosition, t, true, *monitoring_port_);
+      replyTo(*monitoring_port_, code::kRtCycleEnd, p);
+    }
   }
 }
 

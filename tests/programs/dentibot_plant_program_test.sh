@@ -19,9 +19,14 @@ build=$3
 mode=${4:-interfaces}
 robot=$build/firmware/robot_root/dentibot
 
-for opt in --config --dentist-telemetry --file --scenario --speed --seed --sensors --duration --quiet "Exit status"; do
+for opt in --config --dentist-telemetry --file --scenario --speed --seed --sensors --duration --quiet --fault \
+           "tcp-half-open:" "can-reordered:" "foot-switch-gone:" "Exit status"; do
   check "help: $opt" 0 "$opt" "$bin" --help
 done
+check "a fault kind the plant does not know" 2 "--fault \"cable-cut@5\": expected KIND@SECONDS with KIND one of tcp-disconnect" \
+  "$bin" --config config/plant.toml --fault cable-cut@5
+check "a fault without its time" 2 "expected KIND@SECONDS" "$bin" --config config/plant.toml --fault can-lost
+check "a fault at a negative time" 2 "expected KIND@SECONDS" "$bin" --config config/plant.toml --fault can-lost@-1
 check "a configuration is required" 2 "--config is required" "$bin"
 sed 's|unix:/tmp/dentibot-plant/can.sock|can0|' config/plant.toml > "$tmp/kernel-can.toml"
 check "the plant serves a virtual bus only" 2 "must be \"unix:PATH\"" "$bin" --config "$tmp/kernel-can.toml"
@@ -59,9 +64,27 @@ check "a second client is refused as the robot refuses it" 0 "second: \[3001\].*
 sleep 0.3
 check "and closed" 0 "second closed" first
 sleep 0.3
+# The monitoring port: two clients at once, each sent the real-time
+# monitoring stream that the control connection asks for.
+monitor() {
+  exec 5<>"/dev/tcp/127.0.0.1/$((port + 1))" || return 1
+  exec 6<>"/dev/tcp/127.0.0.1/$((port + 1))" || return 1
+  exec 3<>"/dev/tcp/127.0.0.1/$port" || return 1
+  IFS= read -r -d '' -t 3 greeting <&3
+  printf 'SetMonitoringInterval(0.01)\0SetRealTimeMonitoring(2210)\0' >&3
+  local a b
+  for _ in 1 2 3 4 5 6; do IFS= read -r -d '' -t 3 a <&5; done
+  for _ in 1 2 3 4 5 6; do IFS= read -r -d '' -t 3 b <&6; done
+  echo "monitoring client 1: $a"; echo "monitoring client 2: $b"
+  exec 3<&- 5<&- 6<&-
+}
+check "the monitoring port serves two clients the stream" 0 \
+  "monitoring client 1: \[22(10|30)\]\[[0-9]+.*monitoring client 2: \[22(10|30)\]\[[0-9]+" \
+  bash -c "$(declare -f monitor); port=$port; monitor | tr '\n' ' '"
+sleep 0.3
 check "dentibot run --bring-up-only across the plant" 0 "bring-up complete" "$robot" run --config "$tmp/plant.toml" --bring-up-only
 kill -INT $plant; wait $plant
-check "the plant counted the clients" 0 "clients [0-9]+ served, 3 refused" cat "$tmp/plant.log"
+check "the plant counted the clients" 0 "clients [0-9]+ served, 3 refused, monitoring clients 2" cat "$tmp/plant.log"
 
 if [ "$mode" != round ]; then
   report

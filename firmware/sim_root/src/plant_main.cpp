@@ -2,7 +2,9 @@
 // serving the robot's real interfaces (the wire-level bench, after
 // ArduPilot's SITL), so that `dentibot run`, unchanged, runs against it:
 //   - the Meca500's control port over TCP (one client; a second one is
-//     refused with [3001] as the robot refuses it);
+//     refused with [3001] as the robot refuses it) and its monitoring port
+//     (the next port number; several clients, the real-time monitoring
+//     stream the control connection configured);
 //   - the CAN bus as a Unix SEQPACKET virtual bus ("unix:PATH" in the
 //     robot's configuration) with the ATI board and the handpiece's CiA 402
 //     drive on it;
@@ -13,7 +15,7 @@
 // Where to serve comes from the robot's own configuration file
 // (config/plant.toml), so that the two always agree. No driver code: every
 // protocol is spoken by the emulators' own code (sim/).
-//   dentibot-plant --config config/plant.toml [--duration S] [--file S1,S2]
+//   dentibot-plant --config config/plant.toml [--duration S] [--file S1,S2] [--fault KIND@T]
 // It serves until --duration or a signal; scripts/run-bench-sim.sh stops the
 // robot program and then the plant when the dentist has ended the treatment.
 // Exit status: 0; 2 bad option or configuration; 3 an interface could not
@@ -30,7 +32,9 @@
 #include <cerrno>
 #include <cmath>
 #include <cstdio>
+#include <cstdlib>
 #include <cstring>
+#include <iterator>
 #include <optional>
 #include <string>
 #include <vector>
@@ -206,8 +210,34 @@ class TelemetryEyes {
   firmware::telemetry::Record latest_;
 };
 
+// Faults on the wire (--fault KIND@T): what the in-process campaign cannot
+// reach, applied at T seconds of the controller's loop (its first telemetry
+// record is 0). The plant then watches the telemetry for the controller's
+// reaction and reports it with its latency.
+struct WireFault {
+  const char* name;
+  const char* what;
+};
+constexpr WireFault kWireFaults[] = {
+    {"tcp-disconnect", "the Meca500 closes the control connection"},
+    {"tcp-half-open", "the connection stays open but nothing more is read or written (a peer gone without FIN)"},
+    {"arm-stall", "the robot reads and obeys commands but sends nothing (no replies, no joint records)"},
+    {"arm-garbage", "one message of random bytes on the control port"},
+    {"arm-over-long", "one message of 8 KiB on the control port, longer than any the robot sends"},
+    {"can-lost", "every frame from the board and the drive to the controller is lost"},
+    {"can-duplicated", "every frame from the board and the drive arrives twice"},
+    {"can-reordered", "the frames from the board and the drive arrive swapped in pairs"},
+    {"can-truncated", "one frame to the controller arrives cut to half a record"},
+    {"ati-reset", "the ATI board resets: silent for 0.5 s, then back with calibration slot 0"},
+    {"pots-stale", "the pots' IIO data stops updating (files and buffer)"},
+    {"foot-switch-gone", "the foot switch's device vanishes"},
+};
+
 struct Options {
   std::string config_path;
+  std::string fault;   // KIND@T
+  int fault_kind = -1; // into kWireFaults
+  double fault_at = 0.0;
   std::string dentist_telemetry = "127.0.0.1:7610";
   std::string files;
   std::string scenario = "alignment";
@@ -233,12 +263,15 @@ int serve(const Options& o, const Served& s, firmware::SimRunConfig& cfg) {
 
   char why[256];
   sim::wire::RobotControlPort port;
+  sim::wire::MonitoringPort monitoring;  // the control port's number + 1, as on the robot
   sim::wire::VirtualCanServer can;
   sim::wire::IioTreeWriter iio;
   sim::wire::FootSwitchFifo foot;
   TelemetryEyes eyes;
   std::string err;
-  if (!port.listen(s.meca_address.c_str(), s.meca_port, why, sizeof why) || !can.listen(s.can_socket.c_str(), why, sizeof why) ||
+  if (!port.listen(s.meca_address.c_str(), s.meca_port, why, sizeof why) ||
+      !monitoring.listen(s.meca_address.c_str(), static_cast<std::uint16_t>(port.port() + 1), why, sizeof why) ||
+      !can.listen(s.can_socket.c_str(), why, sizeof why) ||
       !iio.create(s.iio_root.c_str(), s.iio_name.c_str(), plant.adc().voltsPerCount() * 1e3, why, sizeof why) ||
       (!s.iio_dev_root.empty() && !iio.createBuffer(s.iio_dev_root.c_str(), why, sizeof why)) ||
       !foot.open(s.foot_switch.c_str(), why, sizeof why)) {
@@ -257,9 +290,10 @@ int serve(const Options& o, const Served& s, firmware::SimRunConfig& cfg) {
   sim::Cia402DriveEmulator drive(can.addDevice(), dc);
   std::optional<sim::Meca500Emulator> meca;
 
-  std::printf("dentibot-plant: Meca500 control port %s:%u, CAN bus unix:%s (ATI board base 0x%02X, drive node %u),\n"
-              "  pots %s, foot switch %s; the dentist watches telemetry at %s\n",
-              s.meca_address.c_str(), static_cast<unsigned>(port.port()), s.can_socket.c_str(),
+  std::printf("dentibot-plant: Meca500 control port %s:%u (monitoring port %u), CAN bus unix:%s (ATI board base 0x%02X,\n"
+              "  drive node %u), pots %s, foot switch %s; the dentist watches telemetry at %s\n",
+              s.meca_address.c_str(), static_cast<unsigned>(port.port()), static_cast<unsigned>(monitoring.port()),
+              s.can_socket.c_str(),
               static_cast<unsigned>(s.ati_base), static_cast<unsigned>(s.drive_node), iio.deviceDir(),
               s.foot_switch.c_str(), o.dentist_telemetry.c_str());
   std::fflush(stdout);
@@ -286,6 +320,10 @@ int serve(const Options& o, const Served& s, firmware::SimRunConfig& cfg) {
   };
   std::vector<Change> timeline;
   timeline.reserve(256);
+  // The fault and the reaction the telemetry shows.
+  bool fault_applied = false, half_open = false, reaction_reported = false;
+  double fault_t = 0.0, ati_silent_until = -1.0;
+  std::uint8_t verdict_at_fault = 0;
   fsm::ProcedureState last_state = seen;
   while (g_stop == 0) {
     next += kStep;
@@ -294,14 +332,20 @@ int serve(const Options& o, const Served& s, firmware::SimRunConfig& cfg) {
     clock_nanosleep(CLOCK_MONOTONIC, TIMER_ABSTIME, &wake, nullptr);
     const hal::TimeNs now = wallNs();
     if (now - next > 100 * kStep) next = now;  // far behind (suspended): catch up, do not race
+    if (monitoring.poll() > 0 && !o.quiet) {
+      std::printf("  %8.2f s  Meca500 monitoring port: %zu client(s)\n", plant.time(), monitoring.clientCount());
+    }
     if (port.poll()) {
       meca.emplace(port.client(), plant.arm(), pc.meca);
+      meca->setMonitoringPort(&monitoring);
       if (!o.quiet) std::printf("  %8.2f s  Meca500: client %u connected\n", plant.time(), port.clientsServed());
     }
     can.poll();  // requests reach the board and the drive before this step
     clock.sleepUntil(now);  // the plant to the wall clock, in its own 1 ms steps
     const double t = plant.time();
-    if (meca && port.hasClient()) {
+    if (meca && port.hasClient() && half_open) {
+      // Nothing read or written on the connection any more.
+    } else if (meca && port.hasClient()) {
       meca->step(t);
     } else if (meca) {
       meca.reset();  // the client went away: the robot stops
@@ -349,6 +393,81 @@ int serve(const Options& o, const Served& s, firmware::SimRunConfig& cfg) {
         }
       }
     }
+    if (started && o.fault_kind >= 0 && !fault_applied && t - loop_start >= o.fault_at) {
+      fault_applied = true;
+      fault_t = t;
+      verdict_at_fault = eyes.latest().verdict;
+      const std::string kind = kWireFaults[o.fault_kind].name;
+      bool sent = true;
+      if (kind == "tcp-disconnect") {
+        port.dropClient();
+      } else if (kind == "tcp-half-open") {
+        half_open = true;
+        // The robot, cut off from its client, stops at its velocity timeout;
+        // it is stopped here at once (nothing of it reaches the controller).
+        plant.arm().command(control::JointVector::Zero(), t);
+      } else if (kind == "arm-stall" && meca) {
+        meca->setMuted(true);
+        meca->setMonitoringPaused(true);
+      } else if (kind == "arm-garbage") {
+        std::uint8_t junk[48];
+        std::uint64_t x = 0x9E3779B97F4A7C15ull ^ o.seed;
+        for (std::uint8_t& b : junk) {
+          x ^= x << 13;
+          x ^= x >> 7;
+          x ^= x << 17;
+          b = static_cast<std::uint8_t>(x | 1u);  // no NUL inside
+        }
+        junk[sizeof junk - 1] = 0;  // one message
+        sent = port.client().sendRaw(junk, sizeof junk);
+      } else if (kind == "arm-over-long") {
+        std::vector<char> big(8192, 'A');
+        big.back() = '\0';
+        sent = port.client().sendRaw(big.data(), big.size());
+      } else if (kind == "can-lost") {
+        can.setToClients(sim::wire::VirtualCanServer::ToClients::kLost);
+      } else if (kind == "can-duplicated") {
+        can.setToClients(sim::wire::VirtualCanServer::ToClients::kDuplicated);
+      } else if (kind == "can-reordered") {
+        can.setToClients(sim::wire::VirtualCanServer::ToClients::kReordered);
+      } else if (kind == "can-truncated") {
+        can.setToClients(sim::wire::VirtualCanServer::ToClients::kTruncatedOnce);
+      } else if (kind == "ati-reset") {
+        plant.atiBoard().restart();
+        plant.setCanDropToHost(true);
+        ati_silent_until = t + 0.5;
+      } else if (kind == "pots-stale") {
+        iio.setFrozen(true);
+      } else if (kind == "foot-switch-gone") {
+        foot.unplug();
+      }
+      std::printf("  %8.2f s  fault %s (%s)%s\n", t - loop_start, kind.c_str(), kWireFaults[o.fault_kind].what,
+                  sent ? "" : ": the bytes could not all be sent");
+      std::fflush(stdout);
+    }
+    if (ati_silent_until >= 0 && t >= ati_silent_until) {
+      plant.setCanDropToHost(false);  // the board has booted
+      ati_silent_until = -1.0;
+    }
+    if (fault_applied && !reaction_reported) {
+      const firmware::telemetry::Record& r = eyes.latest();
+      const bool reacted = r.verdict != 0 && r.t_ns > 0 && t > fault_t;
+      if (reacted && r.verdict != verdict_at_fault) {
+        reaction_reported = true;
+        std::printf("fault: %s at %.2f s: %s (%s) after %.1f ms; the controller's state %s\n",
+                    kWireFaults[o.fault_kind].name, fault_t - loop_start,
+                    fsm::toString(static_cast<fsm::SafetyVerdict>(r.verdict)),
+                    fsm::toString(static_cast<fsm::SafetyReason>(r.reason)), (t - fault_t) * 1e3,
+                    fsm::toString(static_cast<fsm::ProcedureState>(r.state)));
+        std::fflush(stdout);
+      } else if (t - fault_t >= 3.0) {
+        reaction_reported = true;
+        std::printf("fault: %s at %.2f s: no reaction within 3 s (verdict %s, state %s)\n", kWireFaults[o.fault_kind].name,
+                    fault_t - loop_start, fsm::toString(static_cast<fsm::SafetyVerdict>(r.verdict)),
+                    fsm::toString(static_cast<fsm::ProcedureState>(r.state)));
+        std::fflush(stdout);
+      }
+    }
     if (started && seen != last_state) {
       if (!o.quiet) std::printf("  %8.2f s  the controller shows %s\n", t, fsm::toString(seen));
       if (timeline.size() < 256) {
@@ -385,9 +504,9 @@ int serve(const Options& o, const Served& s, firmware::SimRunConfig& cfg) {
   }
   std::printf("plant truth: max apical force %.2f N; deepest tip %.2f mm; file %s\n", max_apical, deepest * 1e3,
               plant.shaping().fractured() ? "FRACTURED" : "intact");
-  std::printf("dentibot-plant: stopped at %.2f s; Meca500 clients %u served, %u refused; %llu CAN frames from the "
-              "clients; %u foot-switch presses; treatment %s\n",
-              plant.time(), port.clientsServed(), port.clientsRefused(),
+  std::printf("dentibot-plant: stopped at %.2f s; Meca500 clients %u served, %u refused, monitoring clients %u; %llu CAN "
+              "frames from the clients; %u foot-switch presses; treatment %s\n",
+              plant.time(), port.clientsServed(), port.clientsRefused(), monitoring.clientsServed(),
               static_cast<unsigned long long>(can.framesFromClients()), foot.presses(),
               dentist && dentist->endedAt() >= 0 ? "ended by the dentist" : "not ended");
   return status;
@@ -417,7 +536,28 @@ int main(int argc, char** argv) {
   app.add_option("--duration", o.duration_s, "stop after this many seconds (0: at Ctrl-C or SIGTERM)")
       ->check(cli::Number(0, 1e6));
   app.add_flag("-q,--quiet", o.quiet, "no event lines; the summary at the end stays");
+  std::string kinds;
+  for (const WireFault& f : kWireFaults) kinds += std::string("\n  ") + f.name + ": " + f.what;
+  app.add_option("--fault", o.fault,
+                 "KIND@T: a fault on the wire T seconds into the controller's loop; the plant reports the reaction the "
+                 "telemetry shows (\"fault: ...\") and its latency. KIND:" + kinds);
   return cli::runProgram(app, argc, argv, [&]() -> int {
+    if (!o.fault.empty()) {
+      const std::size_t at = o.fault.find('@');
+      const std::string kind = o.fault.substr(0, at);
+      for (int i = 0; i < static_cast<int>(std::size(kWireFaults)); ++i) {
+        if (kind == kWireFaults[i].name) o.fault_kind = i;
+      }
+      char* end = nullptr;
+      const std::string t = at == std::string::npos ? std::string() : o.fault.substr(at + 1);
+      o.fault_at = std::strtod(t.c_str(), &end);
+      if (o.fault_kind < 0 || t.empty() || *end != '\0' || !(o.fault_at >= 0.0) || o.fault_at > 1e5) {
+        std::fprintf(stderr, "dentibot-plant: --fault \"%s\": expected KIND@SECONDS with KIND one of", o.fault.c_str());
+        for (const WireFault& f : kWireFaults) std::fprintf(stderr, " %s", f.name);
+        std::fprintf(stderr, "\n");
+        return kExitUsage;
+      }
+    }
     Served s;
     std::string why;
     if (!readServed(o.config_path, s, why)) {

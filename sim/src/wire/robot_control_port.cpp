@@ -69,6 +69,23 @@ bool TextStreamChannel::fill() {
   return true;
 }
 
+bool TextStreamChannel::sendRaw(const void* bytes, std::size_t n) {
+  if (!connected()) return false;
+  const auto* p = static_cast<const std::uint8_t*>(bytes);
+  std::size_t done = 0;
+  while (done < n) {
+    const ssize_t k = ::send(fd_, p + done, n - done, MSG_NOSIGNAL | MSG_DONTWAIT);
+    if (k > 0) {
+      done += static_cast<std::size_t>(k);
+    } else if (k < 0 && errno == EINTR) {
+      continue;
+    } else {
+      return false;
+    }
+  }
+  return true;
+}
+
 hal::ChannelResult TextStreamChannel::receive(char* buffer, std::size_t capacity, std::size_t& length, hal::TimeNs) {
   length = 0;
   if (fd_ < 0) return hal::ChannelResult::kClosed;
@@ -105,7 +122,11 @@ RobotControlPort::~RobotControlPort() {
   if (listen_fd_ >= 0) ::close(listen_fd_);
 }
 
-bool RobotControlPort::listen(const char* address, std::uint16_t port, char* why, std::size_t why_size) {
+namespace {
+
+// A non-blocking TCP listener on address:port; its port in `bound`.
+int listenTcp(const char* what, const char* address, std::uint16_t port, std::uint16_t& bound, char* why,
+              std::size_t why_size) {
   sockaddr_in a{};
   a.sin_family = AF_INET;
   a.sin_port = htons(port);
@@ -113,17 +134,25 @@ bool RobotControlPort::listen(const char* address, std::uint16_t port, char* why
     std::snprintf(why, why_size, "%s: not a numeric IPv4 address", address);
     return false;
   }
-  listen_fd_ = ::socket(AF_INET, SOCK_STREAM | SOCK_NONBLOCK | SOCK_CLOEXEC, 0);
+  const int fd = ::socket(AF_INET, SOCK_STREAM | SOCK_NONBLOCK | SOCK_CLOEXEC, 0);
   const int one = 1;
-  if (listen_fd_ < 0 || ::setsockopt(listen_fd_, SOL_SOCKET, SO_REUSEADDR, &one, sizeof one) != 0 ||
-      ::bind(listen_fd_, reinterpret_cast<const sockaddr*>(&a), sizeof a) != 0 || ::listen(listen_fd_, 4) != 0) {
-    std::snprintf(why, why_size, "control port %s:%u: %s", address, static_cast<unsigned>(port), std::strerror(errno));
-    return false;
+  if (fd < 0 || ::setsockopt(fd, SOL_SOCKET, SO_REUSEADDR, &one, sizeof one) != 0 ||
+      ::bind(fd, reinterpret_cast<const sockaddr*>(&a), sizeof a) != 0 || ::listen(fd, 4) != 0) {
+    std::snprintf(why, why_size, "%s %s:%u: %s", what, address, static_cast<unsigned>(port), std::strerror(errno));
+    if (fd >= 0) ::close(fd);
+    return -1;
   }
   socklen_t len = sizeof a;
-  (void)::getsockname(listen_fd_, reinterpret_cast<sockaddr*>(&a), &len);
-  port_ = ntohs(a.sin_port);
-  return true;
+  (void)::getsockname(fd, reinterpret_cast<sockaddr*>(&a), &len);
+  bound = ntohs(a.sin_port);
+  return fd;
+}
+
+}  // namespace
+
+bool RobotControlPort::listen(const char* address, std::uint16_t port, char* why, std::size_t why_size) {
+  listen_fd_ = listenTcp("control port", address, port, port_, why, why_size);
+  return listen_fd_ >= 0;
 }
 
 bool RobotControlPort::poll() {
@@ -144,6 +173,70 @@ bool RobotControlPort::poll() {
       ++refused_;
     }
   }
+}
+
+MonitoringPort::~MonitoringPort() {
+  for (std::size_t i = 0; i < count_; ++i) ::close(clients_[i]);
+  if (listen_fd_ >= 0) ::close(listen_fd_);
+}
+
+bool MonitoringPort::listen(const char* address, std::uint16_t port, char* why, std::size_t why_size) {
+  listen_fd_ = listenTcp("monitoring port", address, port, port_, why, why_size);
+  return listen_fd_ >= 0;
+}
+
+void MonitoringPort::remove(std::size_t i) {
+  ::close(clients_[i]);
+  clients_[i] = clients_[--count_];
+}
+
+std::uint32_t MonitoringPort::poll() {
+  std::uint32_t added = 0;
+  for (;;) {
+    const int fd = ::accept4(listen_fd_, nullptr, nullptr, SOCK_NONBLOCK | SOCK_CLOEXEC);
+    if (fd < 0) break;
+    if (count_ == kMaxClients) {
+      ::close(fd);
+      continue;
+    }
+    const int one = 1;
+    (void)::setsockopt(fd, IPPROTO_TCP, TCP_NODELAY, &one, sizeof one);
+    clients_[count_++] = fd;
+    ++served_;
+    ++added;
+  }
+  for (std::size_t i = 0; i < count_;) {
+    char sink[256];
+    bool gone = false;
+    for (;;) {
+      const ssize_t n = ::recv(clients_[i], sink, sizeof sink, MSG_DONTWAIT);
+      if (n > 0) continue;  // the port is output only
+      gone = n == 0 || (errno != EAGAIN && errno != EWOULDBLOCK && errno != EINTR);
+      break;
+    }
+    if (gone) {
+      remove(i);
+    } else {
+      ++i;
+    }
+  }
+  return added;
+}
+
+hal::ChannelResult MonitoringPort::send(const char* text, std::size_t length) {
+  if (length > TextStreamChannel::kMaxMessage) return hal::ChannelResult::kOverflow;
+  char out[TextStreamChannel::kMaxMessage + 1];
+  std::memcpy(out, text, length);
+  out[length] = '\0';
+  for (std::size_t i = 0; i < count_;) {
+    const ssize_t n = ::send(clients_[i], out, length + 1, MSG_NOSIGNAL | MSG_DONTWAIT);
+    if (n == static_cast<ssize_t>(length + 1)) {
+      ++i;
+    } else {
+      remove(i);  // gone, or too slow to take the stream: a half-sent message cannot be taken back
+    }
+  }
+  return hal::ChannelResult::kOk;
 }
 
 }  // namespace dentibot::sim::wire

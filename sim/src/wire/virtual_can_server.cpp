@@ -102,11 +102,38 @@ void VirtualCanServer::broadcast(const hal::CanFrame& f, int from_client, const 
                                  bool from_bridge) {
   std::uint8_t r[kRecord];
   toRecord(f, r);
-  for (std::size_t i = 0; i < client_count_; ++i) {
-    if (clients_[i] == from_client) continue;
-    // A client that does not read loses frames, as a socket whose receive
-    // queue is full does; the bus goes on.
-    (void)::send(clients_[i], r, sizeof r, MSG_DONTWAIT | MSG_NOSIGNAL);
+  // A client that does not read loses frames, as a socket whose receive
+  // queue is full does; the bus goes on.
+  auto toClients = [&](const std::uint8_t* rec, std::size_t n) {
+    for (std::size_t i = 0; i < client_count_; ++i) {
+      if (clients_[i] != from_client) (void)::send(clients_[i], rec, n, MSG_DONTWAIT | MSG_NOSIGNAL);
+    }
+  };
+  const bool from_plant = from_client < 0;
+  switch (from_plant ? to_clients_ : ToClients::kAsSent) {
+    case ToClients::kAsSent: toClients(r, sizeof r); break;
+    case ToClients::kLost: ++faulted_; break;
+    case ToClients::kDuplicated:
+      toClients(r, sizeof r);
+      toClients(r, sizeof r);
+      ++faulted_;
+      break;
+    case ToClients::kReordered:
+      if (!held_) {
+        std::memcpy(held_record_, r, sizeof r);
+        held_ = true;
+      } else {
+        toClients(r, sizeof r);
+        toClients(held_record_, sizeof held_record_);
+        held_ = false;
+        faulted_ += 2;
+      }
+      break;
+    case ToClients::kTruncatedOnce:
+      toClients(r, sizeof r / 2);
+      to_clients_ = ToClients::kAsSent;
+      ++faulted_;
+      break;
   }
   for (std::size_t i = 0; i < device_count_; ++i) {
     if (&devices_[i] != from_device) devices_[i].deliver(f);

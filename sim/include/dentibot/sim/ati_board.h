@@ -55,6 +55,10 @@ class AtiBoard {
   void setReportedRow(int row, float value);           // every coefficient of the row
   void setReportedCountsPerUnit(std::uint32_t per_force, std::uint32_t per_torque);
   void setStatusWord(std::uint16_t s) { config_.status_word = s; }
+  // Power-on state after a reset (a brown-out, a watchdog): the active
+  // calibration is slot 0 again. Its silence while it boots is the bus's
+  // to model (the plant drops its frames meanwhile).
+  void restart() { active_calibration_ = 0; }
 
  private:
   void answer(const hal::CanFrame& request);

@@ -36,6 +36,13 @@ class Meca500Emulator {
 
   void injectError(double t);
   void setMonitoringPaused(bool paused) { monitoring_paused_ = paused; }
+  // A stalled robot: it goes on reading (and obeying) the commands but
+  // sends nothing at all, neither replies nor joint records.
+  void setMuted(bool muted) { muted_ = muted; }
+  // The monitoring port's clients (wire/robot_control_port.h): the
+  // real-time monitoring stream goes there too (nullptr: the control
+  // connection only, when SetCtrlPortMonitoring asked for it).
+  void setMonitoringPort(hal::MessageChannel* port) { monitoring_port_ = port; }
   // Joint records whose first value reads "nan" (a corrupted measurement).
   void setCorruptJointRecords(bool corrupt) { corrupt_records_ = corrupt; }
 
@@ -50,7 +57,8 @@ class Meca500Emulator {
  private:
   void handle(const char* msg, std::size_t n, double t);
   void reply(std::uint16_t code, const char* payload);
-  void sendJoints(std::uint16_t code, double t, bool with_stamp);
+  void replyTo(hal::MessageChannel& to, std::uint16_t code, const char* payload);
+  void sendJoints(std::uint16_t code, double t, bool with_stamp, hal::MessageChannel& to);
 
   hal::MessageChannel& channel_;
   ArmPlant& arm_;
@@ -62,6 +70,8 @@ class Meca500Emulator {
   bool monitor_joints_ = false;
   bool monitoring_paused_ = false;
   bool corrupt_records_ = false;
+  bool muted_ = false;
+  hal::MessageChannel* monitoring_port_ = nullptr;
   double monitoring_interval_ = 0.015;  // s
   double next_record_ = 0.0;
   std::uint32_t velocity_commands_ = 0, rejected_ = 0;

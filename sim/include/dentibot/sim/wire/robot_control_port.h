@@ -30,6 +30,9 @@ class TextStreamChannel final : public hal::MessageChannel {
   hal::ChannelResult send(const char* text, std::size_t length) override;
   hal::ChannelResult receive(char* buffer, std::size_t capacity, std::size_t& length, hal::TimeNs deadline_ns) override;
   bool connected() const override { return fd_ >= 0 && !peer_closed_; }
+  // Fault seam: bytes written as they are, no framing (garbage, a message
+  // longer than any the robot sends). False when not all could be sent.
+  bool sendRaw(const void* bytes, std::size_t n);
   int fd() const { return fd_; }
   std::uint64_t bytesReceived() const { return bytes_in_; }
 
@@ -68,6 +71,47 @@ class RobotControlPort {
   std::uint16_t port_ = 0;
   TextStreamChannel client_;
   std::uint32_t served_ = 0, refused_ = 0;
+};
+
+// The Meca500's monitoring port (10001 on the robot; INTERFACES.md 1.2):
+// several clients at once, each sent the real-time monitoring stream the
+// control connection configured (SetRealTimeMonitoring,
+// SetMonitoringInterval). Output only: what a client sends is read and
+// dropped. As a hal::MessageChannel it is what the emulator writes its
+// monitoring cycle to; a client that does not keep up, or has gone, is
+// closed and the others go on.
+class MonitoringPort final : public hal::MessageChannel {
+ public:
+  static constexpr std::size_t kMaxClients = 8;
+
+  MonitoringPort() = default;
+  MonitoringPort(const MonitoringPort&) = delete;
+  MonitoringPort& operator=(const MonitoringPort&) = delete;
+  ~MonitoringPort() override;
+
+  bool listen(const char* address, std::uint16_t port, char* why, std::size_t why_size);
+  std::uint16_t port() const { return port_; }
+  // Accepts waiting clients (beyond kMaxClients: closed), drains and drops
+  // what they sent, closes those that went away. New clients this call.
+  std::uint32_t poll();
+  std::size_t clientCount() const { return count_; }
+  std::uint32_t clientsServed() const { return served_; }
+
+  // To every client (NUL-terminated).
+  hal::ChannelResult send(const char* text, std::size_t length) override;
+  hal::ChannelResult receive(char*, std::size_t, std::size_t& length, hal::TimeNs) override {
+    length = 0;
+    return hal::ChannelResult::kTimeout;
+  }
+  bool connected() const override { return listen_fd_ >= 0; }
+
+ private:
+  void remove(std::size_t i);
+  int listen_fd_ = -1;
+  std::uint16_t port_ = 0;
+  std::array<int, kMaxClients> clients_{};
+  std::size_t count_ = 0;
+  std::uint32_t served_ = 0;
 };
 
 }  // namespace dentibot::sim::wire

@@ -51,8 +51,13 @@ class VirtualCanServer {
   // Accepts clients, moves every waiting frame to every other participant.
   void poll();
 
-  // Fault seam: frames from the clients are lost while set.
+  // Fault seams: frames from the clients are lost while set; the frames the
+  // plant's devices send to the clients are lost, sent twice, swapped in
+  // pairs, or (once) cut to half a record.
   void setDropFromClients(bool drop) { drop_ = drop; }
+  enum class ToClients : std::uint8_t { kAsSent = 0, kLost, kDuplicated, kReordered, kTruncatedOnce };
+  void setToClients(ToClients f) { to_clients_ = f; }
+  std::uint64_t framesFaulted() const { return faulted_; }
   std::size_t clientCount() const { return client_count_; }
   std::uint64_t framesFromClients() const { return from_clients_; }
 
@@ -68,6 +73,10 @@ class VirtualCanServer {
   hal::CanBus* bridge_ = nullptr;
   bool drop_ = false;
   std::uint64_t from_clients_ = 0;
+  ToClients to_clients_ = ToClients::kAsSent;
+  bool held_ = false;            // kReordered: a frame waiting to go after the next one
+  std::uint8_t held_record_[16] = {};
+  std::uint64_t faulted_ = 0;
 };
 
 }  // namespace dentibot::sim::wire
