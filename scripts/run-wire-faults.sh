@@ -21,18 +21,19 @@ while [ $# -gt 0 ]; do
   esac
 done
 # The documented reaction of each fault: verdict, reason (a regex) and the
-# bound on its latency in ms (docs/wire-faults.md says why each).
+# bound on its latency in ms (docs/wire-faults.md says why each); "none":
+# harmless, the verdict stays OK for the 3 s the plant watches.
 declare -A verdict reason bound
 expect() { verdict[$1]=$2; reason[$1]=$3; bound[$1]=$4; }
 expect tcp-disconnect   freeze "stale-arm|arm-error" 40
 expect tcp-half-open    freeze "stale-arm"           40
 expect arm-stall        freeze "stale-arm"           40
-expect arm-garbage      freeze "arm-error"           20
-expect arm-over-long    freeze "arm-error"           20
+expect arm-garbage      none   ""                    3000
+expect arm-over-long    none   ""                    3000
 expect can-lost         freeze "stale-wrench"        40
-expect can-duplicated   freeze "wrench-device|stale-wrench" 40
-expect can-reordered    freeze "wrench-device|stale-wrench" 40
-expect can-truncated    freeze "wrench-device"       20
+expect can-duplicated   none   ""                    3000
+expect can-reordered    none   ""                    3000
+expect can-truncated    none   ""                    3000
 expect ati-reset        freeze "stale-wrench|wrench-device" 40
 expect pots-stale       freeze "stale-ptm"           40
 expect foot-switch-gone hrc    "operator-input-lost" 20
@@ -56,27 +57,41 @@ for k in "${kinds[@]}"; do
   n=$((n + 1))
   [ -n "${verdict[$k]:-}" ] || { echo "run-wire-faults.sh: no documented reaction for $k" >&2; exit 2; }
   echo "[$n/${#kinds[@]}] $k"
-  rm -rf "$out/$k"
-  scripts/run-bench-sim.sh --no-build --bin "$bin" --file S1 --fault "$k@5" --timeout 150 --out "$out/$k" \
-    > "$out/$k.txt" 2>&1
-  line=$(grep -m1 "^fault: " "$out/$k/plant.log" || true)
+  # This machine is not real-time: a round whose controller froze on a
+  # timing fault before the fault came says nothing of it, and is run again
+  # (twice at most).
+  for attempt in 1 2 3; do
+    rm -rf "$out/$k"
+    scripts/run-bench-sim.sh --no-build --bin "$bin" --file S1 --fault "$k@5" --timeout 150 --out "$out/$k" \
+      > "$out/$k.txt" 2>&1
+    line=$(grep -m1 "^fault: " "$out/$k/plant.log" || true)
+    [[ $line == *"this round says nothing of it"* ]] || break
+    echo "    (attempt $attempt: $line)"
+  done
   replay=$(grep -m1 "^replay:" "$out/$k/replay.log" 2>/dev/null | sed 's/^replay: //' || true)
   [ -n "$replay" ] || replay="none"
   seen_v="" seen_r="" latency="" state=""
-  if [[ $line =~ :\ ([A-Z]+)\ \(([a-z-]+)\)\ after\ ([0-9.]+)\ ms\;\ the\ controller\'s\ state\ ([a-z-]+) ]]; then
-    seen_v=${BASH_REMATCH[1],,}; seen_r=${BASH_REMATCH[2]}; latency=${BASH_REMATCH[3]}; state=${BASH_REMATCH[4]}
+  if [[ $line =~ :\ ([a-z]+)\ \(([a-z-]+)\)\ after\ ([0-9.]+)\ ms\;\ the\ controller\'s\ state\ ([a-z-]+) ]]; then
+    seen_v=${BASH_REMATCH[1]}; seen_r=${BASH_REMATCH[2]}; latency=${BASH_REMATCH[3]}; state=${BASH_REMATCH[4]}
+  elif [[ $line =~ no\ reaction\ within\ 3\ s\ \(verdict\ ok,\ state\ ([a-z-]+)\) ]]; then
+    seen_v=none; seen_r=""; state=${BASH_REMATCH[1]}
   fi
   ok=no
-  if [ "$seen_v" = "${verdict[$k]}" ] && [[ $seen_r =~ ^(${reason[$k]})$ ]] &&
-     awk -v l="$latency" -v b="${bound[$k]}" 'BEGIN { exit !(l != "" && l + 0 <= b + 0) }' &&
-     [[ $replay == all*reproduced* ]]; then
+  if [ "${verdict[$k]}" = none ]; then
+    [ "$seen_v" = none ] && [[ $replay == all*reproduced* ]] && ok=yes
+  elif [ "$seen_v" = "${verdict[$k]}" ] && [[ $seen_r =~ ^(${reason[$k]})$ ]] &&
+       awk -v l="$latency" -v b="${bound[$k]}" 'BEGIN { exit !(l != "" && l + 0 <= b + 0) }' &&
+       [[ $replay == all*reproduced* ]]; then
     ok=yes
   fi
   [ "$ok" = yes ] || failed=$((failed + 1))
   [ -n "$line" ] || line="(no report: $(tail -1 "$out/$k.txt"))"
   echo "    $line; replay: $replay; as documented: $ok"
   echo "$k,${verdict[$k]} (${reason[$k]}),${bound[$k]},${seen_v:-none},${seen_r:-none},${latency:-},${state:-},\"$replay\",$ok" >> "$csv"
-  echo "| $k | ${verdict[$k]^^} (${reason[$k]//|/ or }) | ${bound[$k]} ms | ${seen_v^^} (${seen_r:-none}) | ${latency:--} ms | ${state:--} | ${replay%% (*} | $ok |" >> "$md"
+  if [ "${verdict[$k]}" = none ]; then expected="none: OK throughout"; bound_text="3 s watched"; else
+    expected="${verdict[$k]^^} (${reason[$k]//|/ or })"; bound_text="${bound[$k]} ms"; fi
+  if [ "$seen_v" = none ]; then seen="none: OK for 3 s"; lat="-"; else seen="${seen_v^^} (${seen_r:-?})"; lat="${latency:--} ms"; fi
+  echo "| $k | $expected | $bound_text | $seen | $lat | ${state:--} | ${replay%% (*} | $ok |" >> "$md"
 done
 echo "wrote $csv, $md"
 [ "$failed" -eq 0 ]

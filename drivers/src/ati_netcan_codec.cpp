@@ -60,10 +60,13 @@ bool GaugeAssembler::feed(const hal::CanFrame& frame, GaugeSample& out) {
     partial_.sg[2] = readI16(&frame.data[4]);
     partial_.sg[4] = readI16(&frame.data[6]);
     have_first_ = true;
+    first_stamp_ns_ = frame.stamp_ns;
     return false;
   }
   if (op == kGaugesSecond) {
-    if (!have_first_ || frame.len != 6) {
+    const bool apart = first_stamp_ns_ != 0 && frame.stamp_ns != 0 &&
+                       (frame.stamp_ns - first_stamp_ns_ > kMaxAnswerSpreadNs || frame.stamp_ns < first_stamp_ns_);
+    if (!have_first_ || frame.len != 6 || apart) {
       ++malformed_;
       have_first_ = false;
       return false;

@@ -49,6 +49,46 @@ TEST(AtiCodec, AssemblesTwoFramesBigEndian) {
   EXPECT_TRUE(s.saturated);
 }
 
+TEST(AtiCodec, HalvesOfTwoAnswersAreNeverOneSample) {
+  // The frames of each answer swapped (a reordering bus, a lost first
+  // frame): b1 a1 | b2 a2 would pair a1 with b2, the gauges 0, 2, 4 of one
+  // measurement with 1, 3, 5 of the next. By their receive stamps, a1 and
+  // b2 are an answer apart (10 ms), not back to back.
+  auto first = [](hal::TimeNs t, std::int16_t v) {
+    hal::CanFrame f;
+    f.id = 0x200;
+    f.len = 8;
+    f.data[3] = static_cast<std::uint8_t>(v);
+    f.stamp_ns = t;
+    return f;
+  };
+  auto second = [](hal::TimeNs t, std::int16_t v) {
+    hal::CanFrame f;
+    f.id = 0x201;
+    f.len = 6;
+    f.data[1] = static_cast<std::uint8_t>(v);
+    f.stamp_ns = t;
+    return f;
+  };
+  GaugeAssembler as;
+  GaugeSample s;
+  const hal::TimeNs t0 = 5'000'000'000;
+  for (int k = 0; k < 4; ++k) {
+    const hal::TimeNs t = t0 + k * 10'000'000;
+    EXPECT_FALSE(as.feed(second(t, static_cast<std::int16_t>(k)), s)) << k;
+    EXPECT_FALSE(as.feed(first(t + 20'000, static_cast<std::int16_t>(k)), s)) << k;
+  }
+  EXPECT_EQ(as.malformed(), 4u);  // every second frame refused: no first before it, or one an answer earlier
+  // Back to back (0.12 ms) they are one answer, as before.
+  as.feed(first(t0 + 100'000'000, 7), s);
+  ASSERT_TRUE(as.feed(second(t0 + 100'120'000, 9), s));
+  EXPECT_EQ(s.sg[0], 7);
+  EXPECT_EQ(s.sg[1], 9);
+  // Without receive stamps (a transport that gives none) nothing is judged by time.
+  as.feed(first(0, 1), s);
+  EXPECT_TRUE(as.feed(second(0, 2), s));
+}
+
 TEST(AtiCodec, FloatsAndUnits) {
   std::uint8_t p[4];
   writeF32(p, 1.5f);  // IEEE-754: 0x3FC00000

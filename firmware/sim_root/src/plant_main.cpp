@@ -449,6 +449,15 @@ int serve(const Options& o, const Served& s, firmware::SimRunConfig& cfg) {
       plant.setCanDropToHost(false);  // the board has booted
       ati_silent_until = -1.0;
     }
+    if (fault_applied && !reaction_reported && verdict_at_fault != 0) {
+      // The round says nothing of the fault: the controller had already left OK.
+      reaction_reported = true;
+      std::printf("fault: %s at %.2f s: the controller was not OK before it (%s, %s); this round says nothing of it\n",
+                  kWireFaults[o.fault_kind].name, fault_t - loop_start,
+                  fsm::toString(static_cast<fsm::SafetyVerdict>(verdict_at_fault)),
+                  fsm::toString(static_cast<fsm::SafetyReason>(eyes.latest().reason)));
+      std::fflush(stdout);
+    }
     if (fault_applied && !reaction_reported) {
       const firmware::telemetry::Record& r = eyes.latest();
       const bool reacted = r.verdict != 0 && r.t_ns > 0 && t > fault_t;

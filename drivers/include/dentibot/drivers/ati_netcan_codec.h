@@ -59,13 +59,20 @@ struct GaugeSample {
 // Assembles the two response frames of one gauge read. feed() returns true
 // when a complete sample is ready (the second frame after a first); a frame
 // out of order or of the wrong length is counted and discards the half sample.
+// The board sends the two frames of an answer back to back (about 0.1 ms
+// apart at 1 Mbit/s): halves received further apart than kMaxAnswerSpreadNs
+// (by their receive stamps, where both have one) are not one answer — a
+// first frame whose partner was lost, paired with the next answer's second
+// — and are discarded the same way.
 class GaugeAssembler {
  public:
+  static constexpr hal::TimeNs kMaxAnswerSpreadNs = 1'000'000;
   bool feed(const hal::CanFrame& frame, GaugeSample& out);
   std::uint32_t malformed() const { return malformed_; }
 
  private:
   bool have_first_ = false;
+  hal::TimeNs first_stamp_ns_ = 0;
   GaugeSample partial_;
   std::uint32_t malformed_ = 0;
 };
