@@ -121,6 +121,12 @@ TEST(BlackBoxRecord, RoundTripsEveryFieldAndItsCrcIsZlibs) {
   EXPECT_EQ(back.handpiece_command.direction, hal::SpinDirection::kReverse);
   EXPECT_EQ(back.wrench.gauges, r.wrench.gauges);
   EXPECT_EQ(tickRecordSize(), 599u);  // docs/blackbox.md
+  // The layout the tools read agrees with the size the codec writes.
+  const std::vector<TickField> layout = tickFieldLayout();
+  ASSERT_FALSE(layout.empty());
+  EXPECT_EQ(layout.front().offset, 4u);
+  EXPECT_EQ(layout.back().offset + layout.back().size + 4, tickRecordSize());
+  EXPECT_EQ(fieldValue(bytes.data(), layout.front()), "42");
 }
 
 TEST(BlackBoxRecord, EveryFlippedBitIsCaught) {

@@ -38,41 +38,11 @@ constexpr int kExitDamaged = 1;
 constexpr int kExitUsage = 2;
 constexpr int kExitOutput = 3;
 
-// Every field's CSV column name and its value as text, in file order.
-struct Columns {
+// Every field's CSV column name, in file order (the record's layout).
+std::vector<std::string> columnNames(const std::vector<TickField>& layout) {
   std::vector<std::string> names;
-  std::vector<std::string> values;
-  void add(const char* g, const char* n, std::string v) {
-    names.push_back(*g != '\0' ? std::string(g) + "." + n : std::string(n));
-    values.push_back(std::move(v));
-  }
-  static std::string num(double x) {
-    char b[40];
-    std::snprintf(b, sizeof b, "%.17g", x);
-    return b;
-  }
-  void u8(const char* g, const char* n, std::uint8_t v) { add(g, n, std::to_string(v)); }
-  void u16(const char* g, const char* n, std::uint16_t v) { add(g, n, std::to_string(v)); }
-  void u32(const char* g, const char* n, std::uint32_t v) { add(g, n, std::to_string(v)); }
-  void u64(const char* g, const char* n, std::uint64_t v) { add(g, n, std::to_string(v)); }
-  void i16(const char* g, const char* n, std::int16_t v) { add(g, n, std::to_string(v)); }
-  void i32(const char* g, const char* n, std::int32_t v) { add(g, n, std::to_string(v)); }
-  void i64(const char* g, const char* n, std::int64_t v) { add(g, n, std::to_string(v)); }
-  void f64(const char* g, const char* n, double v) { add(g, n, num(v)); }
-  void f64s6(const char* g, const char* n, const std::array<double, 6>& v) {
-    for (std::size_t i = 0; i < 6; ++i) add(g, (std::string(n) + "_" + std::to_string(i)).c_str(), num(v[i]));
-  }
-  void flag(const char* g, const char* n, bool v) { add(g, n, v ? "1" : "0"); }
-  template <typename E>
-  void enum8(const char* g, const char* n, E v) {
-    add(g, n, std::to_string(static_cast<int>(static_cast<std::underlying_type_t<E>>(v))));
-  }
-};
-
-Columns columnsOf(const TickRecord& r) {
-  Columns c;
-  visitTick(c, r);
-  return c;
+  for (const TickField& f : layout) names.push_back(f.name);
+  return names;
 }
 
 bool openOrReport(const std::string& path, BlackBoxReader& reader) {
@@ -195,8 +165,22 @@ std::string join(const std::vector<std::string>& v, const std::vector<std::size_
   return s;
 }
 
+// The chosen fields' values of one record, read from its encoding.
+std::string row(const TickRecord& r, const std::vector<TickField>& layout, const std::vector<std::size_t>& idx,
+                std::vector<std::uint8_t>& buf) {
+  encodeTick(r, buf.data());
+  std::string s;
+  for (std::size_t k = 0; k < idx.size(); ++k) {
+    if (k > 0) s += ',';
+    s += fieldValue(buf.data(), layout[idx[k]]);
+  }
+  return s;
+}
+
 int csv(const std::string& path, const std::string& fields, std::uint64_t every, const std::string& out, bool list) {
-  const std::vector<std::string> names = columnsOf(TickRecord{}).names;
+  const std::vector<TickField> layout = tickFieldLayout();
+  const std::vector<std::string> names = columnNames(layout);
+  std::vector<std::uint8_t> buf(tickRecordSize());
   if (list) {
     for (const std::string& n : names) std::printf("%s\n", n.c_str());
     return 0;
@@ -222,7 +206,7 @@ int csv(const std::string& path, const std::string& fields, std::uint64_t every,
   TickRecord r;
   while (reader.next(r)) {
     if (r.tick % every != 0) continue;
-    if (!emit(join(columnsOf(r).values, idx))) return kExitOutput;
+    if (!emit(row(r, layout, idx, buf))) return kExitOutput;
   }
   if (!out.empty() && !w.close()) return kExitOutput;
   if (out.empty() && std::fflush(stdout) != 0) {

@@ -3,7 +3,6 @@
 #include <fcntl.h>
 #include <sys/stat.h>
 #include <unistd.h>
-#include <zlib.h>
 
 #include <cerrno>
 #include <chrono>
@@ -20,10 +19,6 @@ namespace {
 constexpr std::uint8_t kFileMagic[4] = {'D', 'B', 'B', 'X'};
 // magic, major, minor, header size, record size, period, wall start
 constexpr std::size_t kFixedHeader = 4 + 2 + 2 + 4 + 4 + 8 + 8;
-
-std::uint32_t crc32Of(const std::uint8_t* p, std::size_t n) {
-  return static_cast<std::uint32_t>(crc32(crc32(0L, Z_NULL, 0), p, static_cast<uInt>(n)));
-}
 
 void putString(std::vector<std::uint8_t>& out, const std::string& s) {
   std::uint8_t len[4];

@@ -1,35 +1,15 @@
 #include "dentibot/firmware/blackbox/replay.h"
 
-#include <cinttypes>
-#include <cstdio>
 #include <cstring>
 #include <memory>
 #include <vector>
 
 #include "dentibot/firmware/blackbox/config_text.h"
 #include "dentibot/firmware/blackbox/recorder.h"
-#include "dentibot/firmware/le_bytes.h"
 
 namespace dentibot::firmware::blackbox {
 
 namespace {
-
-std::string valueAt(const std::uint8_t* p, TickField::Type t) {
-  LeReader r(p);
-  char b[48];
-  switch (t) {
-    case TickField::Type::kU8: std::snprintf(b, sizeof b, "%u", static_cast<unsigned>(r.u8())); break;
-    case TickField::Type::kFlag: std::snprintf(b, sizeof b, "%s", r.u8() != 0 ? "true" : "false"); break;
-    case TickField::Type::kU16: std::snprintf(b, sizeof b, "%u", static_cast<unsigned>(r.u16())); break;
-    case TickField::Type::kU32: std::snprintf(b, sizeof b, "%" PRIu32, r.u32()); break;
-    case TickField::Type::kU64: std::snprintf(b, sizeof b, "%" PRIu64, r.u64()); break;
-    case TickField::Type::kI16: std::snprintf(b, sizeof b, "%d", static_cast<int>(r.i16())); break;
-    case TickField::Type::kI32: std::snprintf(b, sizeof b, "%" PRId32, r.i32()); break;
-    case TickField::Type::kI64: std::snprintf(b, sizeof b, "%" PRId64, r.i64()); break;
-    case TickField::Type::kF64: std::snprintf(b, sizeof b, "%.17g", r.f64()); break;
-  }
-  return b;
-}
 
 // Answers the core's device calls with one recorded tick's inputs.
 class Playback final : public hal::ArmPort,
@@ -82,8 +62,7 @@ std::string firstDifference(const TickRecord& recorded, const TickRecord& replay
   if (std::memcmp(a.data(), b.data(), a.size() - 4) == 0) return "";
   for (const TickField& f : tickFieldLayout()) {
     if (std::memcmp(a.data() + f.offset, b.data() + f.offset, f.size) != 0) {
-      return f.name + ": recorded " + valueAt(a.data() + f.offset, f.type) + ", replayed " +
-             valueAt(b.data() + f.offset, f.type);
+      return f.name + ": recorded " + fieldValue(a.data(), f) + ", replayed " + fieldValue(b.data(), f);
     }
   }
   return "the records differ outside their fields";  // not reachable: every byte is a field's

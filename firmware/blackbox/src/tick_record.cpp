@@ -2,6 +2,8 @@
 
 #include <zlib.h>
 
+#include <cinttypes>
+#include <cstdio>
 #include <type_traits>
 
 #include "dentibot/firmware/le_bytes.h"
@@ -10,7 +12,9 @@ namespace dentibot::firmware::blackbox {
 
 namespace {
 
-// The visitors of visitTick: count, write, read.
+// The visitors of visitTick: count (without allocating: the record's size
+// is asked for at start-up inside runs that must not allocate), write,
+// read; Layout below gives the names and places, for tools.
 struct Counter {
   std::size_t n = 0;
   void u8(const char*, const char*, const std::uint8_t&) { n += 1; }
@@ -94,16 +98,6 @@ struct Layout {
   }
 };
 
-std::size_t payloadSize() {
-  Counter c;
-  const TickRecord r;
-  visitTick(c, r);
-  return c.n;
-}
-
-std::uint32_t crc32Of(const std::uint8_t* p, std::size_t n) {
-  return static_cast<std::uint32_t>(crc32(crc32(0L, Z_NULL, 0), p, static_cast<uInt>(n)));
-}
 
 void vec(LeWriter& w, const control::Vec6& v) {
   for (int i = 0; i < 6; ++i) w.f64(v[i]);
@@ -133,9 +127,35 @@ std::vector<TickField> tickFieldLayout() {
   return l.fields;
 }
 
+std::uint32_t crc32Of(const std::uint8_t* p, std::size_t n) {
+  return static_cast<std::uint32_t>(crc32(crc32(0L, Z_NULL, 0), p, static_cast<uInt>(n)));
+}
+
 std::size_t tickRecordSize() {
-  static const std::size_t size = sizeof kTickMagic + payloadSize() + 4;
+  static const std::size_t size = [] {
+    Counter c;
+    const TickRecord r;
+    visitTick(c, r);
+    return sizeof kTickMagic + c.n + 4;
+  }();
   return size;
+}
+
+std::string fieldValue(const std::uint8_t* encoded, const TickField& f) {
+  LeReader r(encoded + f.offset);
+  char b[48];
+  switch (f.type) {
+    case TickField::Type::kU8: std::snprintf(b, sizeof b, "%u", static_cast<unsigned>(r.u8())); break;
+    case TickField::Type::kFlag: std::snprintf(b, sizeof b, "%u", r.u8() != 0 ? 1u : 0u); break;
+    case TickField::Type::kU16: std::snprintf(b, sizeof b, "%u", static_cast<unsigned>(r.u16())); break;
+    case TickField::Type::kU32: std::snprintf(b, sizeof b, "%" PRIu32, r.u32()); break;
+    case TickField::Type::kU64: std::snprintf(b, sizeof b, "%" PRIu64, r.u64()); break;
+    case TickField::Type::kI16: std::snprintf(b, sizeof b, "%d", static_cast<int>(r.i16())); break;
+    case TickField::Type::kI32: std::snprintf(b, sizeof b, "%" PRId32, r.i32()); break;
+    case TickField::Type::kI64: std::snprintf(b, sizeof b, "%" PRId64, r.i64()); break;
+    case TickField::Type::kF64: std::snprintf(b, sizeof b, "%.17g", r.f64()); break;
+  }
+  return b;
 }
 
 void encodeTick(const TickRecord& record, std::uint8_t* out) {

@@ -87,6 +87,11 @@ struct TickField {
 };
 const char* toString(TickField::Type t);
 std::vector<TickField> tickFieldLayout();
+// A field's value in an encoded record, as text (booleans 0/1, doubles
+// with 17 significant digits: the value exactly).
+std::string fieldValue(const std::uint8_t* encoded, const TickField& field);
+// CRC-32, zlib's (the records' and the header's).
+std::uint32_t crc32Of(const std::uint8_t* bytes, std::size_t n);
 
 inline constexpr const char* kChannelNames[6] = {"0", "1", "2", "3", "4", "5"};
 inline constexpr const char* kAxisNames[3] = {"x", "y", "z"};
