@@ -42,7 +42,8 @@ check "csv: an existing file is kept" 3 "never overwritten" "$bin" "$bb" csv --o
 check "plot: CSV, script and PNGs" 0 "wrote $tmp/plot/blackbox.csv, blackbox.gp, force_torque.png, depth.png, states.png" \
   "$bin" "$bb" plot --out "$tmp/plot"
 for png in force_torque depth states; do
-  check "plot: $png.png is a PNG" 0 "PNG image data" file "$tmp/plot/$png.png"
+  # The PNG signature (coreutils' od: no package beyond the essential ones).
+  check "plot: $png.png is a PNG" 0 "^ *89 50 4e 47 0d 0a 1a 0a$" od -An -tx1 -N8 "$tmp/plot/$png.png"
 done
 
 # A file cut by a power loss: read and replayed to its last whole record.
