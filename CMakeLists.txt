@@ -11,6 +11,14 @@ option(DENTIBOT_BUILD_TESTS "Build the unit and closed-loop tests" ON)
 option(DENTIBOT_BUILD_BENCHMARKS "Build the Google Benchmark programs" ON)
 option(DENTIBOT_BUILD_TOOLS "Build the tools (bench monitor and arm tool, calculator, analyses)" ON)
 option(DENTIBOT_BUILD_ANALYSIS_TOOLS "With the tools: the host analyses too (calculator, PTM analyses, experiments)" ON)
+# The preoperative CT pipeline (ITK, VTK): a host program, with the analyses,
+# never on a target.
+if(CMAKE_CROSSCOMPILING)
+  set(_dentibot_ct_default OFF)
+else()
+  set(_dentibot_ct_default ON)
+endif()
+option(DENTIBOT_BUILD_CT_TOOLS "With the analysis tools: dentibot-canal, the preoperative CT pipeline (ITK, VTK)" ${_dentibot_ct_default})
 
 include(DentibotOptions)
 

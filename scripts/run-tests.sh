@@ -7,10 +7,15 @@
 #   fuzz            each libFuzzer target for 12 s (scripts/run-fuzz.sh, docs/fuzzing.md)
 #   aarch64, armhf  the whole product cross-compiled, its unit tests under
 #                   qemu-user (without the labels long, spawns, qemu, benchmark)
-# Each stage prints its duration.
+# The cross stages run first, while the CT pipeline's ITK and VTK (host
+# stages only) install beside them. Each stage prints its duration.
 set -euo pipefail
 cd "$(dirname "$0")/.."
-scripts/install-deps.sh --vcan --cross
+scripts/install-deps.sh --vcan --cross --without-ct
+mkdir -p build
+ct_log=build/install-ct.log
+scripts/install-deps.sh --only-ct >"$ct_log" 2>&1 &
+ct_pid=$!
 jobs=$(nproc)
 stage_start=$SECONDS
 stage() { echo "=== $1 ($((SECONDS - stage_start)) s since the start)"; }
@@ -22,10 +27,16 @@ build_and_test() {
   stage "$1: $2"
   ctest --preset "$1" -j "${jobs}"
 }
+build_and_test aarch64-test "unit tests under qemu-user"
+build_and_test armhf-test "unit tests under qemu-user"
+stage "waiting for the CT pipeline's packages"
+if ! wait "$ct_pid"; then
+  cat "$ct_log" >&2
+  echo "run-tests: installing the CT pipeline's packages failed ($ct_log)" >&2
+  exit 1
+fi
 build_and_test host-debug "test"
 build_and_test host-asan "test"
 stage "fuzz: each libFuzzer target for 12 s"
 scripts/run-fuzz.sh 12
-build_and_test aarch64-test "unit tests under qemu-user"
-build_and_test armhf-test "unit tests under qemu-user"
 stage "all suites passed"

@@ -26,3 +26,13 @@ add_library(dentibot::sim ALIAS dentibot_sim)
 target_include_directories(dentibot_sim PUBLIC include)
 target_link_libraries(dentibot_sim PUBLIC dentibot::fsm dentibot::control dentibot::hal)
 dentibot_product_target(dentibot_sim)
+
+# The simulated micro-CT scanner (the preoperative pipeline's input, and the
+# simulator's scan of a canal before and after shaping): host programs only,
+# never the loop.
+find_package(PNG REQUIRED)
+add_library(dentibot_sim_ct STATIC src/micro_ct.cpp)
+add_library(dentibot::sim_ct ALIAS dentibot_sim_ct)
+target_include_directories(dentibot_sim_ct PUBLIC include)
+target_link_libraries(dentibot_sim_ct PUBLIC dentibot::control PRIVATE PNG::PNG)
+dentibot_host_target(dentibot_sim_ct)

@@ -153,6 +153,18 @@ if(DENTIBOT_BUILD_TOOLS AND DENTIBOT_BUILD_ANALYSIS_TOOLS)
   gtest_discover_tests(dentibot_tool_tests DISCOVERY_TIMEOUT 60 PROPERTIES LABELS long)
 endif()
 
+# The preoperative CT pipeline against simulated micro-CT scans, and the
+# program as its users call it.
+if(DENTIBOT_BUILD_TOOLS AND DENTIBOT_BUILD_ANALYSIS_TOOLS AND DENTIBOT_BUILD_CT_TOOLS)
+  add_executable(dentibot_canal_tests unit/test_canal_pipeline.cpp)
+  target_link_libraries(dentibot_canal_tests PRIVATE dentibot_canal_pipeline dentibot::sim GTest::gtest_main)
+  dentibot_host_target(dentibot_canal_tests)
+  gtest_discover_tests(dentibot_canal_tests DISCOVERY_TIMEOUT 60 PROPERTIES LABELS long)
+  add_test(NAME dentibot_canal_program COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/programs/dentibot_canal_program_test.sh
+    $<TARGET_FILE:dentibot-canal> ${PROJECT_SOURCE_DIR} $<TARGET_FILE:dentibot>)
+  set_tests_properties(dentibot_canal_program PROPERTIES LABELS "spawns;long")
+endif()
+
 # Allocation counting replaces the global operator new: its own binary.
 # Counts operator new for the zero-allocation tests and bench_sim.
 add_library(dentibot_allocation_counter OBJECT support/allocation_counter.cpp)

@@ -21,7 +21,7 @@ X=(-o APT::Architecture="$arch" -o APT::Architectures::="$arch"
 apt-get "${X[@]}" update -qq
 (cd "$work/debs" && apt-get "${X[@]}" download -qq \
    libccd-dev libccd2 libgtest-dev libgmock-dev libeigen3-dev libcli11-dev libtomlplusplus-dev \
-   zlib1g zlib1g-dev)
+   zlib1g zlib1g-dev libpng16-16 libpng-dev)
 for d in "$work"/debs/*.deb; do dpkg-deb -x "$d" "$root"; done
 # Development links that point at an absolute path (zlib1g-dev's libz.so ->
 # /lib/...) would name the host's library: point them into the root.

@@ -41,6 +41,44 @@ add_executable(dentibot-experiments experiments/main.cpp)
 target_link_libraries(dentibot-experiments PRIVATE dentibot_experiments dentibot_report_output dentibot_cli)
 dentibot_host_target(dentibot-experiments)
 install(TARGETS dentibot-experiments RUNTIME DESTINATION bin)
+
+if(DENTIBOT_BUILD_CT_TOOLS)
+# The preoperative CT pipeline (SPEC 9): ITK for reading, filtering and
+# Canny, VTK for the surface and its render. A library (tested in tests/)
+# and the program; nothing of ITK or VTK reaches the controller's libraries.
+find_package(ITK 5.2 REQUIRED COMPONENTS ITKGDCM ITKIOGDCM ITKIOPNG ITKIOTIFF ITKIOImageBase ITKImageGrid ITKImageFilterBase
+             ITKThresholding ITKLabelMap ITKConnectedComponents ITKImageFeature ITKImageLabel ITKBinaryMathematicalMorphology
+             ITKMathematicalMorphology ITKSmoothing ITKTransform)
+include(${ITK_USE_FILE})
+find_package(VTK 9.1 REQUIRED COMPONENTS CommonCore CommonDataModel FiltersCore FiltersGeneral IOGeometry IOLegacy IOXML
+             IOImage RenderingCore RenderingOpenGL2 InteractionStyle)
+add_library(dentibot_canal_pipeline STATIC
+  canal/canal_pipeline.cpp
+  canal/canal_report.cpp
+  canal/canal_outputs.cpp
+  canal/phantom.cpp
+  canal/dicom_series.cpp
+)
+target_include_directories(dentibot_canal_pipeline PUBLIC canal)
+target_link_libraries(dentibot_canal_pipeline PUBLIC ${ITK_LIBRARIES} ${VTK_LIBRARIES} dentibot::control dentibot::firmware
+                      dentibot::sim_ct dentibot_report_output)
+vtk_module_autoinit(TARGETS dentibot_canal_pipeline MODULES ${VTK_LIBRARIES})
+dentibot_host_target(dentibot_canal_pipeline)
+# The same GCC 12 -Wrestrict false positive as the experiments' reports;
+# and at -O3 GCC 12 reports -Warray-bounds inside ITK 5.2's own neighbourhood
+# operators (itk::Size<2> indexed by a loop it cannot bound), not in ours.
+if(CMAKE_CXX_COMPILER_ID STREQUAL "GNU" AND CMAKE_CXX_COMPILER_VERSION VERSION_LESS 13)
+  target_compile_options(dentibot_canal_pipeline PRIVATE -Wno-restrict -Wno-array-bounds)
+endif()
+
+add_executable(dentibot-canal canal/main.cpp)
+target_link_libraries(dentibot-canal PRIVATE dentibot_canal_pipeline dentibot::sim dentibot_cli)
+dentibot_host_target(dentibot-canal)
+if(CMAKE_CXX_COMPILER_ID STREQUAL "GNU" AND CMAKE_CXX_COMPILER_VERSION VERSION_LESS 13)
+  target_compile_options(dentibot-canal PRIVATE -Wno-restrict)
+endif()
+install(TARGETS dentibot-canal RUNTIME DESTINATION bin)
+endif()
 endif()
 
 # The bench tool for a real Meca500 (or its emulator).

@@ -13,7 +13,7 @@ dentibot_product_target(dentibot_sim_root)
 # The program's front end parses its command line with CLI11 (exceptions,
 # start-up only); the run itself is in the libraries.
 add_executable(dentibot-sim src/sim_main.cpp)
-target_link_libraries(dentibot-sim PRIVATE dentibot::sim_root dentibot_cli)
+target_link_libraries(dentibot-sim PRIVATE dentibot::sim_root dentibot::sim_ct dentibot_cli)
 dentibot_host_target(dentibot-sim)
 install(TARGETS dentibot-sim RUNTIME DESTINATION bin)
 

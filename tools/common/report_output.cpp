@@ -25,8 +25,10 @@ bool makeDirectories(const std::string& dir, std::string& why) {
   return true;
 }
 
-bool writeTextFile(const std::string& path, const std::string& text, std::string& why) {
-  std::FILE* f = std::fopen(path.c_str(), "w");
+namespace {
+
+bool writeText(const std::string& path, const std::string& text, const char* mode, std::string& why) {
+  std::FILE* f = std::fopen(path.c_str(), mode);
   if (f == nullptr) {
     why = path + ": " + std::strerror(errno);
     return false;
@@ -38,6 +40,20 @@ bool writeTextFile(const std::string& path, const std::string& text, std::string
   const bool closed = std::fclose(f) == 0;
   if (n != text.size() || !flushed || !closed) {
     why = path + ": " + std::strerror(n != text.size() ? write_errno : !flushed ? flush_errno : errno);
+    return false;
+  }
+  return true;
+}
+
+}  // namespace
+
+bool writeTextFile(const std::string& path, const std::string& text, std::string& why) {
+  return writeText(path, text, "w", why);
+}
+
+bool writeNewTextFile(const std::string& path, const std::string& text, std::string& why) {
+  if (!writeText(path, text, "wx", why)) {
+    if (errno == EEXIST) why = path + ": exists; it is never written over";
     return false;
   }
   return true;

@@ -14,6 +14,9 @@ bool makeDirectories(const std::string& dir, std::string& why);
 // and the close are checked: a full disk is an error, not a short file).
 bool writeTextFile(const std::string& path, const std::string& text, std::string& why);
 bool writeTextFile(const std::string& path, const std::string& text);
+// The same for a file that must not exist yet (never written over: EEXIST
+// is an error naming it).
+bool writeNewTextFile(const std::string& path, const std::string& text, std::string& why);
 
 // Writes dir/script_name; when `run`, runs gnuplot on it inside dir (an
 // argument vector, no shell). False when the script cannot be written; a

@@ -17,6 +17,7 @@
 #include "dentibot/firmware/sim_run.h"
 #include "dentibot/firmware/telemetry_publisher.h"
 #include "dentibot/sim/canal_model.h"
+#include "dentibot/sim/micro_ct.h"
 
 namespace {
 
@@ -177,6 +178,10 @@ int main(int argc, char** argv) {
   cli::addOnOff(app, "--speed-check", cfg.patient_speed_check,
                 "the supervisor's S3 patient-speed freeze (off by default: the SPEC 11 runs' 2.5 mm/s mean speed peaks above it)");
   app.add_option("--out", out_dir, "write DIR/trace.csv (per tick), DIR/summary.csv and DIR/summary.md");
+  std::string canal_scan;
+  app.add_option("--canal-scan", canal_scan,
+                 "scan the canal before and after the run with the simulated micro-CT (sim/micro_ct.h): DIR/before and\n"
+                 "DIR/after, 16-bit PNG stacks of 20 um voxels for `dentibot-canal compare` (docs/canal-pipeline.md)");
   std::vector<std::string> telemetry_to;
   int telemetry_every = 1;
   app.add_option("--telemetry", telemetry_to,
@@ -238,6 +243,15 @@ int main(int argc, char** argv) {
       }
       cfg.file_size = cfg.dentist.files[0];
       if (cfg.dentist.file_count == 1) cfg.dentist.file_count = 0;  // one round with the plant's file
+    }
+    if (!canal_scan.empty()) {
+      if (cfg.canal == nullptr) return usage("--canal-scan: needs a canal (--canal or --canal-file)");
+      for (const char* which : {"/before", "/after"}) {
+        struct stat st {};
+        if (stat((canal_scan + which).c_str(), &st) == 0) {
+          return usage("--canal-scan: " + canal_scan + which + " exists already (a scan is never overwritten)");
+        }
+      }
     }
     std::vector<firmware::TelemetryDestination> destinations;
     for (const std::string& t : telemetry_to) {
@@ -326,6 +340,29 @@ int main(int argc, char** argv) {
       std::printf("black box %s: %llu ticks recorded, %llu lost\n", black_box.path.c_str(),
                   static_cast<unsigned long long>(black_box.written), static_cast<unsigned long long>(black_box.dropped));
       if (black_box.dropped > 0) written = false;
+    }
+    if (!canal_scan.empty()) {
+      // The canal as the run found it and as it left it, scanned alike.
+      sim::ToothPhantom tooth;
+      tooth.canal = *cfg.canal;
+      sim::ScannerConfig scanner;
+      scanner.seed = cfg.seed;
+      std::string err;
+      if (!makeDirs(canal_scan, err) || !sim::writePngStack(tooth, scanner, canal_scan + "/before", err)) {
+        std::fprintf(stderr, "dentibot sim: --canal-scan: %s\n", err.c_str());
+        return 3;
+      }
+      tooth.radius_samples.assign(r.shaped_radius.begin(), r.shaped_radius.end());
+      scanner.seed = cfg.seed + 1;
+      if (!sim::writePngStack(tooth, scanner, canal_scan + "/after", err)) {
+        std::fprintf(stderr, "dentibot sim: --canal-scan: %s\n", err.c_str());
+        return 3;
+      }
+      std::printf("canal scanned before and after: %s/before, %s/after (plant: %.4f -> %.4f mm^3, ratio %.4f)\n"
+                  "  dentibot-canal compare %s/before %s/after --spacing %.3f %.3f %.3f\n",
+                  canal_scan.c_str(), canal_scan.c_str(), r.canal_volume_before * 1e9, r.canal_volume_after * 1e9,
+                  r.canal_volume_after / r.canal_volume_before, canal_scan.c_str(), canal_scan.c_str(), scanner.voxel * 1e3,
+                  scanner.voxel * 1e3, scanner.voxel * 1e3);
     }
     if (!written) return 3;
     if (!out_dir.empty()) std::printf("\nwrote %s/trace.csv, summary.csv, summary.md\n", out_dir.c_str());

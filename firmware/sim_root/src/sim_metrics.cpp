@@ -87,6 +87,9 @@ void SimMetrics::finish(const sim::Plant& plant) {
   }
   res_.canal_volume_before = plant.shaping().initialVolume();
   res_.canal_volume_after = plant.shaping().volume();
+  for (int i = 0; i < sim::CanalProfile::kSamples; ++i) {
+    res_.shaped_radius[static_cast<std::size_t>(i)] = plant.shaping().profile().radiusSample(i);
+  }
   res_.file_fractured = plant.shaping().fractured();
   res_.ledge = plant.shaping().ledge();
   res_.removed_volume = plant.shaping().volume() - plant.shaping().initialVolume();

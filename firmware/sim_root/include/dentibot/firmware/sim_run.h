@@ -145,6 +145,9 @@ struct SimRunResult {
   double treatment_ended_at = -1;  // s, the dentist's end of treatment (-1: not within the run)
   int rounds_started = 0, apex_signals = 0;
   double canal_volume_before = 0, canal_volume_after = 0;  // m^3, the plant's canal to the apex
+  // The plant's canal radius at the end (m), sample i at depth i / (n - 1)
+  // of the apex depth (sim::CanalProfile): the shaped canal.
+  std::array<double, sim::CanalProfile::kSamples> shaped_radius{};
   std::uint64_t ticks = 0;
   double rms_translation_error = 0, max_translation_error = 0;  // m, true tooth pose vs recorded
   double rms_rotation_error = 0, max_rotation_error = 0;        // rad
