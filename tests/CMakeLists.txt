@@ -162,7 +162,8 @@ if(DENTIBOT_BUILD_TOOLS AND DENTIBOT_BUILD_ANALYSIS_TOOLS AND DENTIBOT_BUILD_CT_
   gtest_discover_tests(dentibot_canal_tests DISCOVERY_TIMEOUT 60 PROPERTIES LABELS long)
   add_test(NAME dentibot_canal_program COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/programs/dentibot_canal_program_test.sh
     $<TARGET_FILE:dentibot-canal> ${PROJECT_SOURCE_DIR} $<TARGET_FILE:dentibot>)
-  set_tests_properties(dentibot_canal_program PROPERTIES LABELS "spawns;long")
+  # The longest host test: started first (a clean build has no cost data).
+  set_tests_properties(dentibot_canal_program PROPERTIES LABELS "spawns;long" COST 1000)
 endif()
 
 # Allocation counting replaces the global operator new: its own binary.

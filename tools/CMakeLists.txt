@@ -55,6 +55,7 @@ find_package(VTK 9.1 REQUIRED COMPONENTS CommonCore CommonDataModel FiltersCore 
 add_library(dentibot_canal_pipeline STATIC
   canal/canal_pipeline.cpp
   canal/canal_report.cpp
+  canal/canal_truth.cpp
   canal/canal_outputs.cpp
   canal/phantom.cpp
   canal/dicom_series.cpp

@@ -82,6 +82,12 @@ double ToothPhantom::radiusAtDepth(double z) const {
   return radius_samples[static_cast<std::size_t>(i)] * (1 - f) + radius_samples[static_cast<std::size_t>(i + 1)] * f;
 }
 
+void ToothPhantom::fitAccessCavity() {
+  double r = 0.0;
+  for (int i = 0; i <= 50; ++i) r = std::max(r, radiusAtDepth(std::min(1e-3, canal.apexDepth()) * i / 50.0));
+  access_radius = std::max(access_radius, 1.6 * r);
+}
+
 Vec3 ScanGeometry::voxelCentre(int i, int j, int k) const {
   return Vec3((i - 0.5 * (nx - 1)) * voxel, (j - 0.5 * (ny - 1)) * voxel, (k + 0.5) * voxel);
 }

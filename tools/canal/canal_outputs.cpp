@@ -232,6 +232,7 @@ vtkSmartPointer<vtkPolyData> canalSurface(const CanalExtraction& e) {
   smooth->BoundarySmoothingOff();
   vtkNew<vtkPolyDataNormals> normals;
   normals->SetInputConnection(smooth->GetOutputPort());
+  normals->AutoOrientNormalsOn();  // outwards: the closed surface lit from outside
   normals->Update();
   vtkSmartPointer<vtkPolyData> surface = normals->GetOutput();
   if (surface->GetNumberOfPolys() == 0) throw CanalError("the canal's surface is empty");
@@ -295,16 +296,19 @@ void renderSurfacePng(const CanalExtraction& e, const std::string& path, int wid
   vtkSmartPointer<vtkPolyData> surface = canalSurface(e);
   vtkNew<vtkPolyDataMapper> surface_mapper;
   surface_mapper->SetInputData(surface);
+  surface_mapper->ScalarVisibilityOff();  // the surface's own colour, not the mask's values
   vtkNew<vtkActor> surface_actor;
   surface_actor->SetMapper(surface_mapper);
   surface_actor->GetProperty()->SetColor(0.55, 0.7, 0.95);
-  surface_actor->GetProperty()->SetOpacity(0.45);
+  surface_actor->GetProperty()->SetOpacity(0.4);
+  surface_actor->GetProperty()->SetAmbient(0.25);
   vtkNew<vtkTubeFilter> tube;
   tube->SetInputData(centreLine(e));
   tube->SetRadius(0.02);
   tube->SetNumberOfSides(12);
   vtkNew<vtkPolyDataMapper> line_mapper;
   line_mapper->SetInputConnection(tube->GetOutputPort());
+  line_mapper->ScalarVisibilityOff();
   vtkNew<vtkActor> line_actor;
   line_actor->SetMapper(line_mapper);
   line_actor->GetProperty()->SetColor(0.85, 0.1, 0.1);
@@ -325,7 +329,7 @@ void renderSurfacePng(const CanalExtraction& e, const std::string& path, int wid
   else cam->SetPosition(40.0, 0.0, zc);
   cam->SetViewUp(0.0, 0.0, -1.0);
   renderer->ResetCamera();
-  cam->Zoom(1.3);
+  cam->Zoom(1.5);
   window->Render();
   vtkNew<vtkWindowToImageFilter> grab;
   grab->SetInput(window);

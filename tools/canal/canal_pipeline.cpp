@@ -731,10 +731,12 @@ CanalExtraction extractCanal(const ScanInput& scan, const ExtractOptions& o) {
       e.sections.push_back(std::move(s));
     }
     // The path: sixth-order polynomials through the centroids of the whole
-    // sections (the slanted end's partial ones left out).
+    // sections (the slanted end's partial ones, below k_ref, left out: their
+    // centroids lie off the path by up to the apex radius).
+    const auto whole = [&](const SliceSection& s) { return s.slice <= k_ref && s.area_mm2 >= 0.25 * a_ref * pixel_area; };
     std::vector<double> zs, xs, ys;
     for (const SliceSection& s : e.sections) {
-      if (s.area_mm2 < 0.25 * a_ref * pixel_area) continue;
+      if (!whole(s)) continue;
       zs.push_back(s.z_mm);
       xs.push_back(s.cx_mm);
       ys.push_back(s.cy_mm);
@@ -747,7 +749,7 @@ CanalExtraction extractCanal(const ScanInput& scan, const ExtractOptions& o) {
     for (SliceSection& s : e.sections) {
       s.fit_dx_um = (s.cx_mm - polyValue(gx, s.z_mm)) * 1e3;
       s.fit_dy_um = (s.cy_mm - polyValue(gy, s.z_mm)) * 1e3;
-      if (s.area_mm2 < 0.25 * a_ref * pixel_area) continue;
+      if (!whole(s)) continue;
       const double r2 = s.fit_dx_um * s.fit_dx_um + s.fit_dy_um * s.fit_dy_um;
       ss += r2;
       ++n_fit;
@@ -794,7 +796,7 @@ CanalExtraction extractCanal(const ScanInput& scan, const ExtractOptions& o) {
       const double slope2 = std::pow(polySlope(gx, s.z_mm), 2) + std::pow(polySlope(gy, s.z_mm), 2);
       const double cos_t = 1.0 / std::sqrt(1.0 + slope2);
       s.radius_mm = std::sqrt(s.area_mm2 * cos_t / kPi);
-      if (s.area_mm2 < 0.25 * a_ref * pixel_area) continue;
+      if (!whole(s)) continue;
       ss_arc.push_back(arc(std::max(0.0, s.z_mm)));
       rr.push_back(s.radius_mm);
       if (s.contour_points >= 8) {

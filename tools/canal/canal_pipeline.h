@@ -133,6 +133,14 @@ std::string reportText(const CanalExtraction& e, const std::string& command);
 // The centre of the fitted path at depth z (mm) in the scan's frame (mm).
 std::array<double, 3> pathPointInScan(const CanalExtraction& e, double z_mm);
 
+// An extraction against a phantom's truth (its scan.txt, sim/micro_ct.h).
+struct TruthComparison {
+  double true_length_mm = 0, true_volume_mm3 = 0;
+  double max_centre_deviation_um = 0;  // the extracted path's largest distance from the true one
+  double voxel_um = 0;
+};
+TruthComparison compareWithTruth(const CanalExtraction& e, const std::string& scan_txt);
+
 // Pictures and the surface (canal_outputs.cpp).
 void writeOverlayPng(const CanalExtraction& e, const std::string& path);
 void writeMesh(const CanalExtraction& e, const std::string& path);  // .stl, .vtp or .vtk by its name

@@ -67,6 +67,7 @@ void writeDicomSeries(const std::vector<std::uint16_t>& voxels, int nx, int ny, 
     files.emplace_back(buf);
     itk::MetaDataDictionary& d = storage[k];
     itk::EncapsulateMetaData<std::string>(d, "0008|0060", "CT");
+    itk::EncapsulateMetaData<std::string>(d, "0028|0004", "MONOCHROME2");
     itk::EncapsulateMetaData<std::string>(d, "0008|0008", "DERIVED\\SECONDARY");
     itk::EncapsulateMetaData<std::string>(d, "0008|103e", "dentibot-canal phantom (simulated micro-CT)");
     itk::EncapsulateMetaData<std::string>(d, "0010|0010", "PHANTOM^TOOTH");

@@ -6,6 +6,7 @@
 //   dentibot-canal extract DIR --out MODEL [--spacing SX SY SZ] [--flip] [--threshold V]
 //                          [--axis X Y Z | --volume-axis] [--entrance-mm D] [--max-residual-um U]
 //                          [--name NAME] [--mesh FILE]... [--report FILE] [--overlay PNG] [--render PNG]
+//                          [--truth SCAN_TXT]
 //       a DICOM series or a PNG/TIFF slice stack (then --spacing, mm) to the canal model
 //       `dentibot sim --canal-file` and the controller's [canal] file load
 //   dentibot-canal compare BEFORE AFTER [--spacing SX SY SZ] [--out FILE]
@@ -125,6 +126,8 @@ int main(int argc, char** argv) {
   extract->add_option("--mesh", ex_mesh, "the canal's surface in {P}, mm: FILE.stl, FILE.vtp or FILE.vtk (repeatable)");
   extract->add_option("--report", ex_report, "a Markdown report: every step's figures and the radius profile");
   extract->add_option("--overlay", ex_overlay, "PNG: the section along the canal and a slice, with the threshold, Canny's edges and the path");
+  std::string ex_truth;
+  extract->add_option("--truth", ex_truth, "a phantom's scan.txt: print the length, volume and centre-line errors against it");
   extract->add_option("--render", ex_render, "PNG: the canal's surface with its centre line (VTK, needs an X display: xvfb-run)");
 
   // compare
@@ -155,6 +158,7 @@ int main(int argc, char** argv) {
           tooth.canal = *m;
         }
         if (ph_no_void) tooth.void_radius = 0.0;
+        tooth.fitAccessCavity();
         sim::ScannerConfig scanner;
         scanner.voxel = ph_voxel_um * 1e-6;
         scanner.noise_sigma = ph_noise;
@@ -203,6 +207,13 @@ int main(int argc, char** argv) {
                      scan.spacing_mm[0], scan.spacing_mm[1], scan.spacing_mm[2]);
         const CanalExtraction e = extractCanal(scan, o);
         printSummary(e);
+        if (!ex_truth.empty()) {
+          const TruthComparison t = compareWithTruth(e, ex_truth);
+          std::printf("  against the truth: length %.3f mm (%+.2f %%), volume %.4f mm^3 (%+.2f %%), centre line within %.1f um (%.2f voxels)\n",
+                      t.true_length_mm, 100.0 * (e.length_mm / t.true_length_mm - 1.0), t.true_volume_mm3,
+                      100.0 * (e.volume_mm3 / t.true_volume_mm3 - 1.0), t.max_centre_deviation_um,
+                      t.max_centre_deviation_um / t.voxel_um);
+        }
         std::string why;
         if (!tools::writeNewTextFile(ex_out, modelFileText(e, command), why)) throw OutputError(why);
         std::printf("  model: %s\n", ex_out.c_str());
@@ -219,7 +230,7 @@ int main(int argc, char** argv) {
           std::printf("  overlay: %s\n", ex_overlay.c_str());
         }
         if (!ex_render.empty()) {
-          renderSurfacePng(e, ex_render, 900, 900);
+          renderSurfacePng(e, ex_render, 600, 1000);
           std::printf("  render: %s\n", ex_render.c_str());
         }
         return 0;

@@ -343,8 +343,12 @@ int main(int argc, char** argv) {
     }
     if (!canal_scan.empty()) {
       // The canal as the run found it and as it left it, scanned alike.
-      sim::ToothPhantom tooth;
+      sim::ToothPhantom tooth, shaped;
       tooth.canal = *cfg.canal;
+      shaped = tooth;
+      shaped.radius_samples.assign(r.shaped_radius.begin(), r.shaped_radius.end());
+      shaped.fitAccessCavity();  // one tooth, its cavity wider than the shaped canal's orifice
+      tooth.access_radius = shaped.access_radius;
       sim::ScannerConfig scanner;
       scanner.seed = cfg.seed;
       std::string err;
@@ -352,9 +356,8 @@ int main(int argc, char** argv) {
         std::fprintf(stderr, "dentibot sim: --canal-scan: %s\n", err.c_str());
         return 3;
       }
-      tooth.radius_samples.assign(r.shaped_radius.begin(), r.shaped_radius.end());
       scanner.seed = cfg.seed + 1;
-      if (!sim::writePngStack(tooth, scanner, canal_scan + "/after", err)) {
+      if (!sim::writePngStack(shaped, scanner, canal_scan + "/after", err)) {
         std::fprintf(stderr, "dentibot sim: --canal-scan: %s\n", err.c_str());
         return 3;
       }

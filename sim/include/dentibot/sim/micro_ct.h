@@ -54,6 +54,10 @@ struct ToothPhantom {
 
   // The radius at depth z (m).
   double radiusAtDepth(double z) const;
+  // Widens the access cavity to 1.6 times the canal's widest radius in its
+  // first millimetre (a cavity as a dentist cuts it, wider than the orifice:
+  // its floor is what the pipeline finds as the entrance).
+  void fitAccessCavity();
 };
 
 struct ScannerConfig {
