@@ -58,7 +58,7 @@ add_library(dentibot_canal_pipeline STATIC
   canal/canal_truth.cpp
   canal/canal_outputs.cpp
   canal/phantom.cpp
-  canal/dicom_series.cpp
+  canal/volume_writers.cpp
 )
 target_include_directories(dentibot_canal_pipeline PUBLIC canal)
 target_link_libraries(dentibot_canal_pipeline PUBLIC ${ITK_LIBRARIES} ${VTK_LIBRARIES} dentibot::control dentibot::firmware

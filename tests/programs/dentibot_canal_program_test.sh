@@ -5,12 +5,14 @@
 #   dentibot_canal_program_test.sh DENTIBOT_CANAL SOURCE_DIR DENTIBOT
 source "$(dirname "$0")/check.sh"
 dentibot=$3
+stl_header() { head -c 80 "$1" | tr -d '\000'; }
 png_sig() { [ "$(od -An -tx1 -N8 "$1" | tr -d ' \n')" = "89504e470d0a1a0a" ]; }
 # A short curved canal (4 mm) keeps the scans small.
 echo "T1 4.0 0.38 0.12 0 0 0 0.004 0.02 0 0 0 0 0 0 0.008 0 0" > "$tmp/t1.model"
 
 check "help lists the subcommands" 0 "phantom.*extract.*compare|extract" "$bin" --help
-check "phantom" 0 "phantom T1 in .*canal length 4.000 mm" "$bin" phantom --out "$tmp/ph" --canal-file "$tmp/t1.model"
+check "phantom" 0 "phantom T1 in .*canal length 4.000 mm" "$bin" phantom --out "$tmp/ph" --canal-file "$tmp/t1.model" --format dicom,png,tiff
+check "phantom: an unknown format is refused" 2 "\"jpeg\" is not dicom, png or tiff" "$bin" phantom --out "$tmp/ph2" --format png,jpeg
 check "phantom: an existing scan is never written over" 3 "exists" "$bin" phantom --out "$tmp/ph" --canal-file "$tmp/t1.model"
 check "extract from the DICOM series" 0 "canal CT1: length 3\.9[6-9][0-9] mm|canal CT1: length 4\.0[0-4][0-9] mm" \
   "$bin" extract "$tmp/ph" --out "$tmp/t1.ct" --report "$tmp/t1.md" --overlay "$tmp/t1-overlay.png" \
@@ -18,11 +20,13 @@ check "extract from the DICOM series" 0 "canal CT1: length 3\.9[6-9][0-9] mm|can
 check "the model is one loadable line after its comments" 0 "^CT1 " grep -v "^#" "$tmp/t1.ct"
 check "the report names the voids and the fit" 0 "other voids \| 1 \|" cat "$tmp/t1.md"
 check "the overlay is a PNG" 0 "" png_sig "$tmp/t1-overlay.png"
-check "the STL mesh is binary STL" 0 "canal surface" head -c 80 "$tmp/t1.stl"
+check "the STL mesh is binary STL" 0 "canal surface" stl_header "$tmp/t1.stl"
 check "the VTP mesh is VTK XML PolyData" 0 "PolyData" head -c 400 "$tmp/t1.vtp"
 check "an existing model is never written over" 3 "exists" "$bin" extract "$tmp/ph" --out "$tmp/t1.ct"
 check "the PNG stack needs --spacing" 2 "needs the voxel size: --spacing" "$bin" extract "$tmp/ph/png" --out "$tmp/x.ct"
 check "the PNG stack with --spacing" 0 "canal CT1: length" "$bin" extract "$tmp/ph/png" --spacing 0.02 0.02 0.02 --out "$tmp/png.ct"
+check "the TIFF stack with --spacing" 0 "TIFF slices, [0-9]+ files" "$bin" extract "$tmp/ph/tiff" --spacing 0.02 0.02 0.02 --out "$tmp/tiff.ct"
+check "the TIFF stack's model is the PNG stack's" 0 "" cmp <(grep -v "^#" "$tmp/tiff.ct") <(grep -v "^#" "$tmp/png.ct")
 check "a missing folder is named" 2 "/nonexistent: No such file" "$bin" extract /nonexistent --out "$tmp/x.ct"
 mkdir "$tmp/empty"
 check "a folder without a scan is named" 2 "no DICOM series and no PNG or TIFF slices" "$bin" extract "$tmp/empty" --out "$tmp/x.ct"

@@ -224,7 +224,7 @@ TEST(CanalPipelineScans, TheA1PhantomAsDicomWithinOnePercentAndTwoVoxels) {
   sim::ScannerConfig scanner;
   scanner.voxel = kVoxel;
   const std::string dir = tempDir("a1");
-  const canal::PhantomFiles files = canal::writePhantom(t, scanner, dir + "/scan", true, false, {});
+  const canal::PhantomFiles files = canal::writePhantom(t, scanner, dir + "/scan", canal::PhantomFormats{true, false, false}, {});
   const canal::ScanInput in = canal::readScan(dir + "/scan", {});
   EXPECT_EQ(in.format, "DICOM");
   EXPECT_NEAR(in.spacing_mm[2], kVoxel * 1e3, 1e-6);

@@ -1,8 +1,8 @@
 // dentibot-canal: the preoperative step of SPEC 9 (docs/canal-pipeline.md).
 //   dentibot-canal phantom --out DIR [--model A1 | --canal-file F] [--voxel-um U] [--noise S] [--tilt-deg T]
-//                          [--seed N] [--no-void] [--format dicom,png]
+//                          [--seed N] [--no-void] [--format dicom,png,tiff]
 //       a simulated micro-CT of a tooth with a known canal: DIR/slice_NNNN.dcm (DICOM),
-//       DIR/png/slice_NNNN.png (16-bit), DIR/scan.txt (the truth)
+//       DIR/png/slice_NNNN.png and DIR/tiff/slice_NNNN.tif (16-bit), DIR/scan.txt (the truth)
 //   dentibot-canal extract DIR --out MODEL [--spacing SX SY SZ] [--flip] [--threshold V]
 //                          [--axis X Y Z | --volume-axis] [--entrance-mm D] [--max-residual-um U]
 //                          [--name NAME] [--mesh FILE]... [--report FILE] [--overlay PNG] [--render PNG]
@@ -98,7 +98,16 @@ int main(int argc, char** argv) {
   phantom->add_option("--tilt-deg", ph_tilt_deg, "the tooth's axis leans this far from the slice normal")->check(cli::Number(0.0, 20.0));
   cli::addSeed(*phantom, ph_seed);
   phantom->add_flag("--no-void", ph_no_void, "without the unrelated void in the dentin");
-  phantom->add_option("--format", ph_format, "dicom, png or dicom,png")->check(CLI::IsMember({"dicom", "png", "dicom,png", "png,dicom"}));
+  phantom->add_option("--format", ph_format, "a comma list of dicom (DIR), png (DIR/png), tiff (DIR/tiff)")->check([](const std::string& v) {
+    std::size_t start = 0;
+    for (;;) {
+      const std::size_t comma = v.find(',', start);
+      const std::string f = v.substr(start, comma == std::string::npos ? std::string::npos : comma - start);
+      if (f != "dicom" && f != "png" && f != "tiff") return std::string("\"") + f + "\" is not dicom, png or tiff";
+      if (comma == std::string::npos) return std::string();
+      start = comma + 1;
+    }
+  });
 
   // extract
   std::string ex_dir, ex_out, ex_report, ex_overlay, ex_render, ex_name = "CT1";
@@ -164,11 +173,14 @@ int main(int argc, char** argv) {
         scanner.noise_sigma = ph_noise;
         scanner.tilt = ph_tilt_deg * 3.14159265358979323846 / 180.0;
         scanner.seed = ph_seed;
-        const bool dicom = ph_format.find("dicom") != std::string::npos, png = ph_format.find("png") != std::string::npos;
+        PhantomFormats formats;
+        formats.dicom = ph_format.find("dicom") != std::string::npos;
+        formats.png = ph_format.find("png") != std::string::npos;
+        formats.tiff = ph_format.find("tiff") != std::string::npos;
         const sim::ScanGeometry g = sim::scanGeometry(tooth, scanner);
         std::fprintf(stderr, "phantom %s: %d x %d x %d voxels of %.1f um\n", tooth.canal.name, g.nx, g.ny, g.nz, ph_voxel_um);
         int shown = 0;
-        writePhantom(tooth, scanner, ph_out, dicom, png, [&](int done, int total) {
+        writePhantom(tooth, scanner, ph_out, formats, [&](int done, int total) {
           const int tenth = done * 10 / total;
           if (tenth > shown) {
             shown = tenth;
@@ -177,7 +189,12 @@ int main(int argc, char** argv) {
         });
         std::printf("phantom %s in %s: canal length %.3f mm, volume %.4f mm^3 (truth in %s/scan.txt)\n", tooth.canal.name,
                     ph_out.c_str(), tooth.canal.length_mm, sim::trueCanalVolume(tooth) * 1e9, ph_out.c_str());
-        if (png) std::printf("  PNG stack: %s/png (--spacing %.4f %.4f %.4f)\n", ph_out.c_str(), ph_voxel_um * 1e-3, ph_voxel_um * 1e-3, ph_voxel_um * 1e-3);
+        for (const char* f : {"png", "tiff"}) {
+          if ((f[0] == 'p' && formats.png) || (f[0] == 't' && formats.tiff)) {
+            std::printf("  %s stack: %s/%s (--spacing %.4f %.4f %.4f)\n", f, ph_out.c_str(), f, ph_voxel_um * 1e-3, ph_voxel_um * 1e-3,
+                        ph_voxel_um * 1e-3);
+          }
+        }
         return 0;
       }
       if (extract->parsed()) {

@@ -10,7 +10,7 @@
 
 #include <vector>
 
-#include "dicom_series.h"
+#include "volume_writers.h"
 #include "report_output.h"
 
 namespace dentibot::canal {
@@ -27,7 +27,8 @@ void makeFreshDirectory(const std::string& dir) {
 }  // namespace
 
 PhantomFiles writePhantom(const sim::ToothPhantom& tooth, const sim::ScannerConfig& scanner, const std::string& dir,
-                          bool dicom, bool png, const std::function<void(int, int)>& progress) {
+                          const PhantomFormats& formats, const std::function<void(int, int)>& progress) {
+  const bool dicom = formats.dicom, png = formats.png, keep = formats.dicom || formats.tiff;
   makeFreshDirectory(dir);
   const sim::ScanGeometry g = sim::scanGeometry(tooth, scanner);
   PhantomFiles out;
@@ -40,11 +41,11 @@ PhantomFiles writePhantom(const sim::ToothPhantom& tooth, const sim::ScannerConf
   if (png) makeFreshDirectory(png_dir);
   std::string error;
   const std::size_t per = static_cast<std::size_t>(g.nx) * static_cast<std::size_t>(g.ny);
-  if (dicom) volume.resize(per * static_cast<std::size_t>(g.nz));
+  if (keep) volume.resize(per * static_cast<std::size_t>(g.nz));
   const bool ok = sim::scanTooth(
       tooth, scanner,
       [&](int k, const std::vector<std::uint16_t>& values, std::string& err) {
-        if (dicom) std::memcpy(volume.data() + static_cast<std::size_t>(k) * per, values.data(), per * sizeof(std::uint16_t));
+        if (keep) std::memcpy(volume.data() + static_cast<std::size_t>(k) * per, values.data(), per * sizeof(std::uint16_t));
         if (png) {
           char name[32];
           std::snprintf(name, sizeof name, "/slice_%04d.png", k);
@@ -56,6 +57,7 @@ PhantomFiles writePhantom(const sim::ToothPhantom& tooth, const sim::ScannerConf
       error);
   if (!ok) throw OutputError(error);
   if (dicom) writeDicomSeries(volume, g.nx, g.ny, g.nz, g.voxel * 1e3, dir, scanner.seed);
+  if (formats.tiff) writeTiffStack(volume, g.nx, g.ny, g.nz, dir + "/tiff");
   std::string why;
   if (!tools::writeTextFile(scan_txt, sim::scanDescription(tooth, scanner), why)) throw OutputError(scan_txt + ": " + why);
   if (png && !tools::writeTextFile(png_dir + "/scan.txt", sim::scanDescription(tooth, scanner), why)) {

@@ -1,7 +1,6 @@
-// The DICOM series writer of the phantom (ITK's GDCM writer): one file per
-// slice with the series' UIDs, positions and spacing. This file includes
-// ITK only: ITK's own copy of Eigen must not meet the controller's.
-#include "dicom_series.h"
+// The phantom's DICOM series (ITK's GDCM writer: one file per slice with the
+// series' UIDs, positions and spacing) and TIFF stack. ITK only here.
+#include "volume_writers.h"
 
 #include <sys/stat.h>
 
@@ -12,7 +11,9 @@
 #include <gdcmUIDGenerator.h>
 #include <itkGDCMImageIO.h>
 #include <itkImage.h>
+#include <itkImageFileWriter.h>
 #include <itkImageSeriesWriter.h>
+#include <itkTIFFImageIO.h>
 #include <itkMetaDataObject.h>
 
 #include "canal_errors.h"
@@ -99,6 +100,33 @@ void writeDicomSeries(const std::vector<std::uint16_t>& voxels, int nx, int ny, 
     writer->Update();
   } catch (const itk::ExceptionObject& e) {
     throw OutputError(dir + ": the DICOM series could not be written (" + std::string(e.GetDescription()) + ")");
+  }
+}
+
+void writeTiffStack(const std::vector<std::uint16_t>& voxels, int nx, int ny, int nz, const std::string& dir) {
+  makeFreshDirectory(dir);
+  const std::size_t per = static_cast<std::size_t>(nx) * static_cast<std::size_t>(ny);
+  if (voxels.size() != per * static_cast<std::size_t>(nz)) throw OutputError(dir + ": the scan's size does not match its voxels");
+  auto slice = Slice16::New();
+  Slice16::RegionType region;
+  region.SetSize(Slice16::SizeType{{static_cast<Slice16::SizeValueType>(nx), static_cast<Slice16::SizeValueType>(ny)}});
+  slice->SetRegions(region);
+  slice->Allocate();
+  char path[512];
+  for (int k = 0; k < nz; ++k) {
+    std::snprintf(path, sizeof path, "%s/slice_%04d.tif", dir.c_str(), k);
+    struct stat st{};
+    if (::lstat(path, &st) == 0) throw OutputError(std::string(path) + ": exists; a scan is never written over");
+    std::memcpy(slice->GetBufferPointer(), voxels.data() + static_cast<std::size_t>(k) * per, per * sizeof(std::uint16_t));
+    auto writer = itk::ImageFileWriter<Slice16>::New();
+    writer->SetImageIO(itk::TIFFImageIO::New());
+    writer->SetFileName(path);
+    writer->SetInput(slice);
+    try {
+      writer->Update();
+    } catch (const itk::ExceptionObject& e) {
+      throw OutputError(std::string(path) + ": could not be written (" + std::string(e.GetDescription()) + ")");
+    }
   }
 }
 
