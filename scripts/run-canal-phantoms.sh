@@ -7,7 +7,7 @@
 set -euo pipefail
 cd "$(dirname "$0")/.."
 scripts/install-deps.sh
-cmake --preset host-release >/dev/null
+cmake --preset host-release -DDENTIBOT_BUILD_CT_TOOLS=ON >/dev/null
 cmake --build --preset host-release --target dentibot-canal
 canal=build/host-release/tools/dentibot-canal
 out=out/canal-phantoms

@@ -10,8 +10,10 @@
 # `dentibot sim` (see --help).
 set -euo pipefail
 cd "$(dirname "$0")/.."
-scripts/install-deps.sh
-cmake --preset host-release >/dev/null
+# The main job needs no CT pipeline: without ITK and VTK it installs and
+# builds faster (scripts/run-canal-phantoms.sh turns them back on).
+scripts/install-deps.sh --without-ct
+cmake --preset host-release -DDENTIBOT_BUILD_CT_TOOLS=OFF >/dev/null
 cmake --build --preset host-release --target dentibot dentibot-sim
 dentibot=build/host-release/firmware/robot_root/dentibot
 mkdir -p out/sim

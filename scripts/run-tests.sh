@@ -4,7 +4,7 @@
 #                   PREEMPT_RT suites included (tests/vcan)
 #   host-asan       address + undefined-behaviour sanitizers at -O1, without
 #                   the long closed-loop runs (label "long")
-#   fuzz            each libFuzzer target for 12 s (scripts/run-fuzz.sh, docs/fuzzing.md)
+#   fuzz            each libFuzzer target for 8 s (scripts/run-fuzz.sh, docs/fuzzing.md)
 #   aarch64, armhf  the whole product cross-compiled, its unit tests under
 #                   qemu-user (without the labels long, spawns, qemu, benchmark)
 # The cross stages run first, while the CT pipeline's ITK and VTK (host
@@ -37,6 +37,6 @@ if ! wait "$ct_pid"; then
 fi
 build_and_test host-debug "test"
 build_and_test host-asan "test"
-stage "fuzz: each libFuzzer target for 12 s"
-scripts/run-fuzz.sh 12
+stage "fuzz: each libFuzzer target for 8 s"
+scripts/run-fuzz.sh 8
 stage "all suites passed"

@@ -159,7 +159,7 @@ if(DENTIBOT_BUILD_TOOLS AND DENTIBOT_BUILD_ANALYSIS_TOOLS AND DENTIBOT_BUILD_CT_
   add_executable(dentibot_canal_tests unit/test_canal_pipeline.cpp)
   target_link_libraries(dentibot_canal_tests PRIVATE dentibot_canal_pipeline dentibot::sim GTest::gtest_main)
   dentibot_host_target(dentibot_canal_tests)
-  gtest_discover_tests(dentibot_canal_tests DISCOVERY_TIMEOUT 60 PROPERTIES LABELS long)
+  gtest_discover_tests(dentibot_canal_tests DISCOVERY_TIMEOUT 60 PROPERTIES LABELS long COST 100)
   add_test(NAME dentibot_canal_program COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/programs/dentibot_canal_program_test.sh
     $<TARGET_FILE:dentibot-canal> ${PROJECT_SOURCE_DIR} $<TARGET_FILE:dentibot>)
   # The longest host test: started first (a clean build has no cost data).
@@ -236,5 +236,5 @@ if(DENTIBOT_BUILD_TOOLS AND NOT CMAKE_CROSSCOMPILING AND NOT DENTIBOT_SANITIZE)
             -- ${CMAKE_CURRENT_SOURCE_DIR}/vcan/guest-rt.sh
                $<TARGET_FILE:dentibot_robot_run_tests> $<TARGET_FILE:dentibot> ${PROJECT_SOURCE_DIR})
   set_tests_properties(socketcan_in_qemu_guest preempt_rt_in_qemu_guest PROPERTIES
-    SKIP_RETURN_CODE 77 LABELS qemu TIMEOUT 360 RESOURCE_LOCK qemu_guest)
+    SKIP_RETURN_CODE 77 LABELS qemu TIMEOUT 360 RESOURCE_LOCK qemu_guest COST 500)
 endif()
