@@ -12,16 +12,26 @@ using Vec7 = Eigen::Matrix<double, 7, 1>;
 
 // Smallest eigenvalue of a normal matrix after unit-diagonal (Jacobi) scaling:
 // a scale-free measure of how well the samples excite every parameter.
-template <int N>
-double scaledMinEigen(const Eigen::Matrix<double, N, N>& M) {
-  Eigen::Matrix<double, N, 1> d = M.diagonal();
-  for (int i = 0; i < N; ++i) {
+// One solver for both sizes: a 6x6 matrix is padded with a unit diagonal
+// entry, which adds the eigenvalue 1 and leaves the smallest one as it is
+// (a unit-diagonal matrix has trace N, so its smallest eigenvalue is <= 1).
+double scaledMinEigen7(const Mat7& M) {
+  Vec7 d = M.diagonal();
+  for (int i = 0; i < 7; ++i) {
     if (!(d[i] > 0.0)) return 0.0;
     d[i] = 1.0 / std::sqrt(d[i]);
   }
-  const Eigen::Matrix<double, N, N> S = d.asDiagonal() * M * d.asDiagonal();
-  const Eigen::SelfAdjointEigenSolver<Eigen::Matrix<double, N, N>> eig(S, Eigen::EigenvaluesOnly);
+  const Mat7 S = d.asDiagonal() * M * d.asDiagonal();
+  const Eigen::SelfAdjointEigenSolver<Mat7> eig(S, Eigen::EigenvaluesOnly);
   return eig.eigenvalues()[0];
+}
+
+double scaledMinEigen(const Mat7& M) { return scaledMinEigen7(M); }
+
+double scaledMinEigen(const Eigen::Matrix<double, 6, 6>& M) {
+  Mat7 padded = Mat7::Identity();
+  padded.topLeftCorner<6, 6>() = M;
+  return scaledMinEigen7(padded);
 }
 
 constexpr double kMinScaledEigen = 1e-6;
@@ -66,7 +76,7 @@ GravityIdentification identifyGravity(std::span<const GravitySample> samples, co
     N0 += A.transpose() * A;
     r0 += A.transpose() * s.raw_S.f;
   }
-  if (scaledMinEigen<6>(N0) < kMinScaledEigen) {
+  if (scaledMinEigen(N0) < kMinScaledEigen) {
     out.status = GravityIdStatus::kDegenerate;
     return out;
   }
@@ -97,7 +107,7 @@ GravityIdentification identifyGravity(std::span<const GravitySample> samples, co
     }
     rms = std::sqrt(sum2 / static_cast<double>(3 * samples.size()));
     out.iterations = iter;
-    if (scaledMinEigen<7>(N) < kMinScaledEigen) {
+    if (scaledMinEigen(N) < kMinScaledEigen) {
       out.status = GravityIdStatus::kDegenerate;
       return out;
     }
@@ -141,7 +151,7 @@ GravityIdentification identifyGravity(std::span<const GravitySample> samples, co
     Nt += A.transpose() * A;
     gt += A.transpose() * s.raw_S.tau;
   }
-  if (scaledMinEigen<6>(Nt) < kMinScaledEigen) {
+  if (scaledMinEigen(Nt) < kMinScaledEigen) {
     out.status = GravityIdStatus::kDegenerate;
     return out;
   }
