@@ -53,7 +53,8 @@ ControllerApp::ControllerApp(const ControllerDevices& devices, const ControllerC
     : dev_(devices),
       cfg_(config),
       kin_(config.arm),
-      ptm_(ptmPublishedGeometry(), ptmPublishedStroke(), config.ptm) {
+      ptm_(ptmPublishedGeometry(), ptmPublishedStroke(), config.ptm),
+      timing_window_(static_cast<int>(std::lround(config.supervisor.timing_fault_window_s / config.params.inner_period))) {
   est_.ptm_pose = poseFromTransform(ptmNominalPose());
   est_.pose_filter = PatientPoseFilter(config.pose_filter);
   est_.speed = PatientSpeedEstimator(static_cast<int>(std::lround(config.patient_speed_window / config.params.inner_period)));
@@ -92,7 +93,7 @@ void ControllerApp::runTask(TaskId task, std::uint64_t tick, std::int64_t now_ns
 }
 
 void ControllerApp::onTimingFaults(const TimingFaults& faults) {
-  safety_.timing_fault = faults.any();
+  safety_.recent_timing_faults = timing_window_.add(faults.any());
   safety_.wake_latency_ns = faults.wake_latency_ns;
   safety_.tick_work_ns = faults.tick_work_ns;
 }
@@ -199,7 +200,8 @@ fsm::SupervisorVerdict ControllerApp::supervise(const TickSamples& s, const Esti
   in.ptm_solution_ok = !e.strings_used || e.ptm.ok();
   in.string_step = e.string_step;
   in.measurements_finite = e.finite;
-  in.timing_fault = safety_.timing_fault;
+  in.tick_lateness_ns = safety_.wake_latency_ns + safety_.tick_work_ns;
+  in.recent_timing_faults = safety_.recent_timing_faults;
   in.command_refused = safety_.command_failed;
   in.internal_error = safety_.internal_error;
   in.operator_input_lost = cfg_.run_procedure && s.operator_input_lost;

@@ -67,7 +67,9 @@ SupervisorVerdict supervise(const SupervisorConfig& c, const SupervisorInputs& i
       v.verdict == SafetyVerdict::kFreeze) {
     return v;
   }
-  if (in.timing_fault) return freeze(SafetyReason::kTimingFault);
+  if (in.tick_lateness_ns > c.max_tick_lateness_ns || in.recent_timing_faults > c.max_timing_faults_in_window) {
+    return freeze(SafetyReason::kTimingFault);
+  }
   if (c.check_patient_speed && in.patient_speed_valid) {
     if (!(in.patient_speed <= c.patient_speed_limit)) return freeze(SafetyReason::kPatientTooFast);
     if (!(in.patient_angular_speed <= c.patient_angular_speed_limit)) {

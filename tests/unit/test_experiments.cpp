@@ -7,6 +7,7 @@
 #include <string>
 #include <vector>
 
+#include "dentibot/firmware/sim_fault_injector.h"
 #include "experiments.h"
 
 using namespace dentibot;
@@ -92,6 +93,39 @@ TEST(Experiments, PreclinicalCsvHasOneRowPerModelWithTheAgreedColumns) {
   }
 }
 
+// The executive's timing policy in closed loop, one stall of each kind in
+// free air at 3 s: a single tick 15 ms late is tolerated (and nothing else
+// notices it); a longer stall freezes on the next tick (the inputs are
+// older than their 2-tick data age, or the tick is over the 20 ms lateness
+// bound); a persistent stall, 15 ms or 5 ms every tick, freezes on the
+// supervisor's count at its third tick, whatever its size.
+TEST(Experiments, ExecutiveStallsAreToleratedOnlyOnceAndWithinTheBound) {
+  for (int ch = 0; ch < 6; ++ch) {
+    firmware::SimRunConfig c;
+    c.scheme = control::ControlScheme::kHybrid;
+    c.k_f = 0.0;
+    c.duration = 5.0;
+    c.fault = {firmware::FaultClass::kExecutiveOverrun, 3.0, ch};
+    const firmware::SimRunResult r = firmware::runSimulation(c);
+    const firmware::TaskStall st = firmware::executiveOverrunStall(ch);
+    if (ch == 0) {
+      EXPECT_EQ(st.ticks, 1);
+      EXPECT_LT(r.first_non_ok, 0) << firmware::toString(r.first_non_ok_reason);
+      EXPECT_EQ(r.verdict, firmware::Verdict::kOk);
+      continue;
+    }
+    ASSERT_GE(r.freeze_time, 3.0) << ch;
+    if (st.ticks == 1) {
+      // The stall ends st.ns after 3.00 s; the next tick freezes.
+      EXPECT_LE(r.freeze_time, 3.0 + 1e-9 * static_cast<double>(st.ns) + 0.0101) << ch;
+    } else {
+      EXPECT_EQ(r.first_non_ok_reason, fsm::SafetyReason::kTimingFault) << ch;
+      // Three stalled ticks, then the one that freezes.
+      EXPECT_LE(r.freeze_time, 3.0 + 3 * (0.01 + 1e-9 * static_cast<double>(st.ns)) + 0.0101) << ch;
+    }
+  }
+}
+
 TEST(Experiments, DeviceFaultsAreDetectedWithinAFewTicks) {
   // One fault of each class (the campaign cycles through them).
   FaultCampaignOptions o;
@@ -109,10 +143,20 @@ TEST(Experiments, DeviceFaultsAreDetectedWithinAFewTicks) {
       case firmware::FaultClass::kAtiBusDrop:
       case firmware::FaultClass::kAtiStatusError:
       case firmware::FaultClass::kArmNanRecord:
-      case firmware::FaultClass::kExecutiveOverrun:
         EXPECT_TRUE(f.detected) << firmware::toString(f.fault);
         EXPECT_LE(f.latency_ticks, 5) << firmware::toString(f.fault);
         EXPECT_NE(f.final_verdict, "ok") << firmware::toString(f.fault);
+        break;
+      case firmware::FaultClass::kExecutiveOverrun:
+        if (const firmware::TaskStall st = firmware::executiveOverrunStall(f.channel); st.ticks == 1 && st.ns <= 15'000'000) {
+          // One tick 15 ms late: tolerated (docs/timing-faults.md), and harmless.
+          EXPECT_FALSE(f.detected) << f.channel << " " << f.reason;
+          EXPECT_EQ(f.final_verdict, "ok") << f.channel;
+        } else {
+          EXPECT_TRUE(f.detected) << f.channel;
+          EXPECT_LE(f.latency_ticks, 5) << f.channel;
+          EXPECT_NE(f.final_verdict, "ok") << f.channel;
+        }
         break;
       case firmware::FaultClass::kCanalObstruction:
         // Answered by the state machine's Reverse once the torque passes 8 mN*m.

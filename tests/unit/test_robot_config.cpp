@@ -141,6 +141,13 @@ TEST(RobotConfig, EveryKindOfMistakeIsNamed) {
        "telemetry.destinations: element 0: \"supervisor.local:7600\": host must be a numeric IPv4 address"},
       {"\"192.168.0.20:7600\"", "7600", "telemetry.destinations: element 0: expected a string \"HOST:PORT\""},
       {"decimation = 10", "decimation = 0", "telemetry.decimation: 0 is out of range [1, 1000]"},
+      {"max_tick_lateness_ms = 20", "max_tick_lateness_ms = 60",
+       "limits.max_tick_lateness_ms: 60 ms must be below [devices.meca500] velocity_timeout_s (0.05 s)"},
+      {"velocity_timeout_s = 0.05", "velocity_timeout_s = 0.015",
+       "limits.max_tick_lateness_ms: 20 ms must be below [devices.meca500] velocity_timeout_s (0.015 s)"},
+      {"timing_faults_tolerated = 2", "timing_faults_tolerated = -1",
+       "limits.timing_faults_tolerated: -1 is out of range [0, 100]"},
+      {"timing_fault_window_s = 1.0", "timing_fault_window_s = 20", "limits.timing_fault_window_s: 20 is out of range [0.01, 10]"},
   };
   for (const Case& k : cases) {
     RobotConfig c;
@@ -173,6 +180,29 @@ TEST(RobotConfig, EveryKindOfMistakeIsNamed) {
   ConfigProblems q;
   EXPECT_FALSE(parseRobotConfig("[canal]\nfile = \"config/canals/A1.canal\"\n", "empty.toml", c, q));
   EXPECT_TRUE(has(q, "devices: missing")) << all(q);
+}
+
+TEST(RobotConfig, TheTimingPolicyIsReadAndItsWindowBoundedInTicks) {
+  InSourceDir here;
+  RobotConfig c;
+  ConfigProblems p;
+  ASSERT_TRUE(parseRobotConfig(benchWith("timing_faults_tolerated = 2", "timing_faults_tolerated = 0"), "bench.toml", c, p))
+      << all(p);
+  EXPECT_EQ(c.controller.supervisor.max_timing_faults_in_window, 0);
+  EXPECT_EQ(c.controller.supervisor.max_tick_lateness_ns, 20'000'000);
+  EXPECT_DOUBLE_EQ(c.controller.supervisor.timing_fault_window_s, 1.0);
+  EXPECT_EQ(c.controller.supervisor.max_data_age_ns, 20'000'000);  // two ticks unless given
+  ASSERT_TRUE(parseRobotConfig(benchWith("timing_faults_tolerated = 2", "max_data_age_ms = 45"), "bench.toml", c, p)) << all(p);
+  EXPECT_EQ(c.controller.supervisor.max_data_age_ns, 45'000'000);
+  ConfigProblems r;
+  EXPECT_FALSE(parseRobotConfig(benchWith("timing_faults_tolerated = 2", "max_data_age_ms = 15"), "bench.toml", c, r));
+  EXPECT_TRUE(has(r, "limits.max_data_age_ms: 15 ms is less than two ticks (20 ms at 100 Hz)")) << all(r);
+  std::string text = benchWith("timing_fault_window_s = 1.0", "timing_fault_window_s = 2.0");
+  text.replace(text.find("inner_hz = 100"), 14, "inner_hz = 1000");
+  ConfigProblems q;
+  EXPECT_FALSE(parseRobotConfig(text, "bench.toml", c, q));
+  EXPECT_TRUE(has(q, "rates.inner_hz: with [limits] timing_fault_window_s = 2 s the window is 2000 ticks; at most 1000"))
+      << all(q);
 }
 
 TEST(RobotConfig, AFileThatIsNotARegularFileIsRefused) {

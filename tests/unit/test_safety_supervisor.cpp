@@ -60,7 +60,13 @@ TEST(SafetySupervisor, CausesBoundariesAndPriority) {
       {"non-finite command", [](auto& in, auto&) { in.command_finite = false; }, V::kFreeze, R::kNonFiniteCommand},
       {"command at the speed limit", [](auto& in, auto&) { in.command_speed_ratio = 1.0; }, V::kOk, R::kNone},
       {"command over the speed limit", [](auto& in, auto&) { in.command_speed_ratio = 1.01; }, V::kFreeze, R::kCommandOverLimit},
-      {"timing", [](auto& in, auto&) { in.timing_fault = true; }, V::kFreeze, R::kTimingFault},
+      {"one late tick within the bound", [](auto& in, auto&) { in.tick_lateness_ns = 18'000'000; in.recent_timing_faults = 1; }, V::kOk, R::kNone},
+      {"a tick 20 ms late", [](auto& in, auto&) { in.tick_lateness_ns = 20'000'000; in.recent_timing_faults = 1; }, V::kOk, R::kNone},
+      {"a tick over 20 ms late", [](auto& in, auto&) { in.tick_lateness_ns = 20'000'001; in.recent_timing_faults = 1; }, V::kFreeze, R::kTimingFault},
+      {"two faulted ticks in the window", [](auto& in, auto&) { in.recent_timing_faults = 2; }, V::kOk, R::kNone},
+      {"a third faulted tick in the window", [](auto& in, auto&) { in.recent_timing_faults = 3; }, V::kFreeze, R::kTimingFault},
+      {"none tolerated", [](auto& in, auto& c) { in.recent_timing_faults = 1; c.max_timing_faults_in_window = 0; }, V::kFreeze, R::kTimingFault},
+      {"lateness bound from the configuration", [](auto& in, auto& c) { in.tick_lateness_ns = 15'000'000; c.max_tick_lateness_ns = 12'000'000; }, V::kFreeze, R::kTimingFault},
       {"patient at 2.5 mm/s", [](auto& in, auto&) { in.patient_speed = 2.5e-3; }, V::kOk, R::kNone},
       {"patient too fast", [](auto& in, auto&) { in.patient_speed = 2.51e-3; }, V::kFreeze, R::kPatientTooFast},
       {"patient turning too fast", [](auto& in, auto&) { in.patient_angular_speed = 0.0175; }, V::kFreeze, R::kPatientTurningTooFast},
@@ -82,7 +88,7 @@ TEST(SafetySupervisor, CausesBoundariesAndPriority) {
       {"a command refused", [](auto& in, auto&) { in.command_refused = true; }, V::kFreeze, R::kCommandRefused},
       {"strings at the margin", [](auto& in, auto&) { in.stroke_margin = 2e-3; }, V::kOk, R::kNone},
       // Priority: the first cause in the fixed order decides.
-      {"arm beats everything", [](auto& in, auto&) { in.arm.device_ok = false; in.timing_fault = true; in.apical_force = 5; }, V::kFreeze, R::kArmError},
+      {"arm beats everything", [](auto& in, auto&) { in.arm.device_ok = false; in.recent_timing_faults = 50; in.apical_force = 5; }, V::kFreeze, R::kArmError},
       {"freeze beats hrc", [](auto& in, auto&) { in.stroke_margin = 0; in.patient_speed = 0.01; }, V::kFreeze, R::kPatientTooFast},
       {"force before torque", [](auto& in, auto&) { in.apical_force = 3.2; in.axial_torque = 11e-3; }, V::kHrc, R::kApicalForceNearLimit},
   };
@@ -94,4 +100,30 @@ TEST(SafetySupervisor, CausesBoundariesAndPriority) {
     EXPECT_EQ(v.verdict, k.verdict) << k.name;
     EXPECT_EQ(v.reason, k.reason) << k.name << ": got " << toString(v.reason);
   }
+}
+
+// The window the supervisor's count comes from: a faulted tick leaves it
+// exactly window-size ticks later (hand-counted sequences).
+#include "dentibot/firmware/timing_fault_window.h"
+
+TEST(TimingFaultWindow, CountsTheFaultedTicksAmongTheLastN) {
+  dentibot::firmware::TimingFaultWindow w(4);
+  EXPECT_EQ(w.add(true), 1);   // ticks: F
+  EXPECT_EQ(w.add(false), 1);  // F .
+  EXPECT_EQ(w.add(true), 2);   // F . F
+  EXPECT_EQ(w.add(false), 2);  // F . F .
+  EXPECT_EQ(w.add(false), 1);  // . F . .   the first F left
+  EXPECT_EQ(w.add(true), 2);   // F . . F
+  EXPECT_EQ(w.add(true), 2);   // . . F F   the second F left
+  EXPECT_EQ(w.add(true), 3);
+  EXPECT_EQ(w.add(true), 4);
+  EXPECT_EQ(w.add(true), 4);   // never more than the window
+  for (int i = 0; i < 4; ++i) w.add(false);
+  EXPECT_EQ(w.count(), 0);
+}
+
+TEST(TimingFaultWindow, ItsSizeIsClampedToTheRing) {
+  EXPECT_EQ(dentibot::firmware::TimingFaultWindow(0).size(), 1);
+  EXPECT_EQ(dentibot::firmware::TimingFaultWindow(100).size(), 100);
+  EXPECT_EQ(dentibot::firmware::TimingFaultWindow(5000).size(), dentibot::firmware::TimingFaultWindow::kMaxTicks);
 }

@@ -101,6 +101,9 @@ void visitController(V& v, C& c) {
   v.f64("supervisor.stroke_margin", s.stroke_margin);
   v.f64("supervisor.max_string_step", s.max_string_step);
   v.f64("supervisor.command_speed_tolerance", s.command_speed_tolerance);
+  v.i64("supervisor.max_tick_lateness_ns", s.max_tick_lateness_ns);
+  v.i32("supervisor.max_timing_faults_in_window", s.max_timing_faults_in_window);
+  v.f64("supervisor.timing_fault_window_s", s.timing_fault_window_s);
   v.f64("patient_speed_window", c.patient_speed_window);
   v.f64("pose_filter.theta", c.pose_filter.theta);
   v.flag("run_procedure", c.run_procedure);

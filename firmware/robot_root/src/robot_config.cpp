@@ -12,6 +12,7 @@
 #include "dentibot/control/spatial.h"
 #include "dentibot/firmware/canal_file.h"
 #include "dentibot/firmware/tick_rates.h"
+#include "dentibot/firmware/timing_fault_window.h"
 
 namespace dentibot::firmware::robot {
 
@@ -430,6 +431,21 @@ void parseController(Section& root, RobotConfig& c) {
     l.number("patient_speed_mm_s", cc.supervisor.patient_speed_limit, 0.1, 2.5, false, 1e-3);
     l.number("patient_angular_speed_deg_s", cc.supervisor.patient_angular_speed_limit, 0.1, 1.0, false,
              control::kPi / 180.0);
+    // The executive's timing (docs/timing-faults.md): a tick later than
+    // this freezes at once; it must stay below the arm's velocity timeout.
+    double lateness_ms = static_cast<double>(cc.supervisor.max_tick_lateness_ns) * 1e-6;
+    if (l.number("max_tick_lateness_ms", lateness_ms, 10.0, 1000.0)) {
+      cc.supervisor.max_tick_lateness_ns = static_cast<std::int64_t>(std::llround(lateness_ms * 1e6));
+    }
+    if (lateness_ms * 1e-3 >= c.meca_driver.velocity_timeout_s) {
+      l.problem("max_tick_lateness_ms", fmt(lateness_ms) + " ms must be below [devices.meca500] velocity_timeout_s (" +
+                                            fmt(c.meca_driver.velocity_timeout_s) +
+                                            " s): a late tick must not leave the arm stopping on its own");
+    }
+    // The newest sample of a feed may be this old (default: two ticks).
+    l.number("max_data_age_ms", c.max_data_age_ms, 1.0, 100.0);
+    l.integerAs("timing_faults_tolerated", cc.supervisor.max_timing_faults_in_window, 0, 100);
+    l.number("timing_fault_window_s", cc.supervisor.timing_fault_window_s, 0.01, 10.0);
   }
   {
     Section t = root.child("telemetry");
@@ -466,6 +482,12 @@ void parseController(Section& root, RobotConfig& c) {
     if (r.integer("inner_hz", hz, 100, 1000) && hz != 100 && hz != 1000) r.problem("inner_hz", "must be 100 or 1000");
     c.inner_rate_hz = static_cast<double>(hz);
     r.integerAs("outer_divider", c.outer_divider, 1, 100);
+    const long window_ticks = std::lround(cc.supervisor.timing_fault_window_s * c.inner_rate_hz);
+    if (window_ticks > TimingFaultWindow::kMaxTicks) {
+      r.problem("inner_hz", "with [limits] timing_fault_window_s = " + fmt(cc.supervisor.timing_fault_window_s) +
+                                " s the window is " + std::to_string(window_ticks) + " ticks; at most " +
+                                std::to_string(TimingFaultWindow::kMaxTicks));
+    }
   }
   {
     Section rt = root.child("rt");
@@ -558,6 +580,14 @@ bool parseRobotConfig(const std::string& text, const char* source, RobotConfig& 
   const double period = 1.0 / c.inner_rate_hz;
   ExecutiveConfig executive;
   applyRates(TickRates{c.inner_rate_hz, c.outer_divider}, c.controller, executive);
+  if (c.max_data_age_ms > 0) {
+    if (c.max_data_age_ms * 1e-3 < 2 * period - 1e-12) {
+      problems.messages.push_back("limits.max_data_age_ms: " + fmt(c.max_data_age_ms) + " ms is less than two ticks (" +
+                                  fmt(2 * period * 1e3) + " ms at " + fmt(c.inner_rate_hz) + " Hz)");
+    } else {
+      c.controller.supervisor.max_data_age_ns = static_cast<std::int64_t>(std::llround(c.max_data_age_ms * 1e6));
+    }
+  }
   c.controller.run_procedure = true;
   c.controller.canal = nullptr;  // the caller points it at its own copy of `canal`
   c.meca_driver.monitoring_interval_s = period;

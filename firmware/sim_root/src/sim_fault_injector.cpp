@@ -2,7 +2,18 @@
 
 namespace dentibot::firmware {
 
-void SimFaultInjector::apply(sim::Plant& plant, bool& stall, bool frozen) {
+TaskStall executiveOverrunStall(int channel) {
+  switch (((channel % 6) + 6) % 6) {
+    case 0: return {1, 15'000'000};
+    case 1: return {1, 35'000'000};
+    case 2: return {1, 60'000'000};
+    case 3: return {1, 150'000'000};
+    case 4: return {100, 15'000'000};
+    default: return {100, 5'000'000};
+  }
+}
+
+void SimFaultInjector::apply(sim::Plant& plant, TaskStall& stall, bool frozen) {
   if (cfg_.open_pot_at >= 0 && plant.time() >= cfg_.open_pot_at) plant.adc().setOpenChannel(cfg_.open_pot_channel);
   if (cfg_.fault.fault != FaultClass::kNone && !done_ && plant.time() >= cfg_.fault.at) {
     done_ = true;
@@ -18,7 +29,7 @@ void SimFaultInjector::apply(sim::Plant& plant, bool& stall, bool frozen) {
       case FaultClass::kAtiBusDrop: plant.setCanDropToHost(true); break;
       case FaultClass::kAtiStatusError: plant.atiBoard().setStatusWord(0x8001); break;
       case FaultClass::kArmNanRecord: plant.meca().setCorruptJointRecords(true); break;
-      case FaultClass::kExecutiveOverrun: stall = true; break;
+      case FaultClass::kExecutiveOverrun: stall = executiveOverrunStall(ch); break;
       case FaultClass::kCanalObstruction: plant.addObstruction(0.05e-3 * 1e3 * (ch % 6 + 1), 30e-3); break;
       case FaultClass::kPatientJerk: {
         control::Vec3 v = control::Vec3::Zero();

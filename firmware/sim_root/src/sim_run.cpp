@@ -73,7 +73,7 @@ SimRunResult runSimulation(const SimRunConfig& cfg) {
   ControllerApp app(tap.devices(), rig.controller);
   blackbox::RecordingApp<ControllerApp> recording{app, tap};
   CyclicExecutive exec(rig.clock, rig.executive);
-  StallingApp<blackbox::RecordingApp<ControllerApp>> stalling{recording, rig.clock, false, TaskId::kControl};
+  StallingApp<blackbox::RecordingApp<ControllerApp>> stalling{recording, rig.clock, TaskStall{}, TaskId::kControl};
   SimFaultInjector faults(cfg);
   SimMetrics metrics(cfg, rig.plant, period);
   SimProgress progress(cfg.progress);
@@ -94,7 +94,7 @@ SimRunResult runSimulation(const SimRunConfig& cfg) {
     // (the arm at rest), so its figures are the controller's, not those of a
     // patient moving on against a halted arm.
     if (cfg.procedure && cfg.end_with_treatment && res.freeze_time >= 0 && rig.plant.time() >= res.freeze_time + 0.5) break;
-    faults.apply(rig.plant, stalling.stall_pending, res.freeze_time >= 0);
+    faults.apply(rig.plant, stalling.stall, res.freeze_time >= 0);
     if (cfg.procedure) rig.dentist.guide();
     exec.run(stalling, 1);
     if (cfg.real_time) std::this_thread::sleep_until(wall0 + std::chrono::duration<double>(rig.plant.time()));

@@ -36,6 +36,7 @@
 #include "dentibot/control/system_geometry.h"
 #include "dentibot/control/twist_mapping.h"
 #include "dentibot/firmware/executive.h"
+#include "dentibot/firmware/timing_fault_window.h"
 #include "dentibot/fsm/procedure_state_machine.h"
 #include "dentibot/fsm/safety_supervisor.h"
 #include "dentibot/hal/arm_port.h"
@@ -231,7 +232,7 @@ class ControllerApp {
     Verdict verdict = Verdict::kOk;    // FREEZE latched
     FreezeReason reason = FreezeReason::kNone;
     fsm::SupervisorVerdict last_check;
-    bool timing_fault = false;         // from the previous tick's executive report
+    int recent_timing_faults = 0;      // faulted ticks in the window, from the executive's reports
     std::int64_t wake_latency_ns = 0;  // of the previous tick
     std::int64_t tick_work_ns = 0;
     bool command_failed = false;       // a device refused a command last tick
@@ -278,6 +279,7 @@ class ControllerApp {
   Feeds feeds_;
   EstimatorState est_;
   SafetyState safety_;
+  TimingFaultWindow timing_window_;
   ProcedureRun proc_;
   Tick tick_;
   ControllerRecord record_;

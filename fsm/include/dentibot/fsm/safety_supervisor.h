@@ -8,7 +8,9 @@
 // device error (arm, force sensor, pots), PTM non-convergence, a string
 // length jumping further in one sample than any motion allows, a non-finite
 // measurement or command, a command beyond the arm's speed limits after the
-// sanitising chain, an executive overrun, the patient faster than the
+// sanitising chain, the executive's timing (a tick whose outputs went out
+// later than max_tick_lateness after its deadline, or more faulted ticks
+// in the recent window than tolerated), the patient faster than the
 // tolerable speed (S3: 2.5 mm/s, 1 deg/s), a load at or beyond the S2 limits,
 // a command a device refused, the controller's internal-error latch.
 // HRC: the load within the configured margin below the S2 limits (3.9 N
@@ -68,7 +70,12 @@ struct SupervisorInputs {
   bool measurements_finite = true;
   bool command_finite = true;
   double command_speed_ratio = 0.0;  // max_i |qdot_i| / limit_i of the command sent
-  bool timing_fault = false;
+  // The executive's timing, as of the previous tick: how late its outputs
+  // went out after its deadline (wake-up latency + the tasks' work), and
+  // how many ticks of the last timing_fault_window_s had a timing fault
+  // (a task over its budget, the tick over its period, a late wake-up).
+  std::int64_t tick_lateness_ns = 0;
+  int recent_timing_faults = 0;
   double apical_force = 0.0;         // N, + pressing the file towards the apex
   double axial_torque = 0.0;         // N*m, |torque about the file axis|
   bool patient_speed_valid = false;  // the estimator's window is full
@@ -95,6 +102,18 @@ struct SupervisorConfig {
   // together (well under 150 mm/s) plus the pots' 0.2 mm quantisation.
   double max_string_step = 1.5e-3;            // m per sample
   double command_speed_tolerance = 1.0 + 1e-9;  // ratio to the arm's limit
+  // The executive's timing (docs/timing-faults.md). A tick whose outputs go
+  // out later than this after its deadline freezes at once: no command may
+  // be older than the data age the inputs are allowed (max_data_age_ns),
+  // and it is well below the Meca500's velocity timeout (50 ms), so the arm
+  // never stops by its own dead-man behind the controller's back.
+  std::int64_t max_tick_lateness_ns = 20'000'000;
+  // Isolated faulted ticks (an operating-system or hypervisor hiccup) are
+  // tolerated: up to this many in any timing_fault_window_s; one more
+  // freezes. A persistent fault (a task over its budget every tick) thus
+  // freezes on its third tick. 0: every faulted tick freezes.
+  int max_timing_faults_in_window = 2;
+  double timing_fault_window_s = 1.0;  // the controller counts it in ticks (at most 1000)
 };
 
 struct SupervisorVerdict {

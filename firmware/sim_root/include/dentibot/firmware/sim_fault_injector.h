@@ -8,19 +8,32 @@
 
 namespace dentibot::firmware {
 
-// The executive's view of the controller with a stall seam: the next run of
-// one task takes 15 ms of the simulated clock, as when the CPU is taken away.
+// A stall of the control task, as when the CPU is taken away: the next
+// `ticks` runs of the task each take `ns` more of the simulated clock.
+struct TaskStall {
+  int ticks = 0;
+  std::int64_t ns = 0;
+};
+
+// The stall of the executive-overrun fault for its channel (0..5): one
+// single stall the timing policy tolerates (15 ms, within the 20 ms
+// lateness bound), three that freeze at once (35, 60 and 150 ms), and two
+// persistent ones (15 ms and 5 ms on every tick for 1 s) that freeze on
+// their third tick (docs/timing-faults.md).
+TaskStall executiveOverrunStall(int channel);
+
+// The executive's view of the controller with a stall seam.
 template <typename App>
 struct StallingApp {
   App& app;
   sim::SimulatedClock& clock;
-  bool stall_pending = false;
+  TaskStall stall{};
   TaskId stall_task = TaskId::kControl;
   void runTask(TaskId id, std::uint64_t tick, std::int64_t now_ns) {
     app.runTask(id, tick, now_ns);
-    if (stall_pending && stall_task == id) {
-      stall_pending = false;
-      clock.sleepUntil(clock.now() + 15'000'000);
+    if (stall.ticks > 0 && stall_task == id) {
+      --stall.ticks;
+      clock.sleepUntil(clock.now() + stall.ns);
     }
   }
   void onTimingFaults(const TimingFaults& f) { app.onTimingFaults(f); }
@@ -32,7 +45,7 @@ class SimFaultInjector {
   explicit SimFaultInjector(const SimRunConfig& config) : cfg_(config) {}
   // Applies what is due at the plant's time; stall: the executive seam.
   // frozen: the controller has frozen (the scheduled motion error stops).
-  void apply(sim::Plant& plant, bool& stall, bool frozen);
+  void apply(sim::Plant& plant, TaskStall& stall, bool frozen);
 
  private:
   const SimRunConfig& cfg_;

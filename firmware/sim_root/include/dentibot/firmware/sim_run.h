@@ -56,7 +56,8 @@ enum class FaultClass : std::uint8_t {
   kAtiStatusError,   // the board's status word reports an error
   kPatientJerk,      // the jaw moves at 10 mm/s for 0.5 s
   kArmNanRecord,     // the Meca500's joint records carry "nan" for the first joint
-  kExecutiveOverrun, // the control task takes 15 ms once (the CPU taken away)
+  kExecutiveOverrun, // the control task stalls (the CPU taken away): by channel, once for 15, 35, 60
+                     // or 150 ms, or 15 or 5 ms on every tick for 1 s (executiveOverrunStall)
   kCanalObstruction, // a procedure: the file meets an obstruction whose torque rises at
                      // 0.05 * (channel + 1) mN*m per ms (channel 0..5) up to 30 mN*m
 };

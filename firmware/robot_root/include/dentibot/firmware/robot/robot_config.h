@@ -65,6 +65,7 @@ struct RobotConfig {
   // The controller.
   ControllerConfig controller;
   double inner_rate_hz = 100.0;
+  double max_data_age_ms = 0.0;  // [limits] max_data_age_ms; 0: two ticks
   int outer_divider = 5;
   RtSettings rt;
   // [telemetry]: outbound UDP records for the people watching (docs/telemetry.md).
