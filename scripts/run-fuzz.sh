@@ -18,10 +18,11 @@ if [ -n "${missing:-}" ]; then
   $SUDO apt-get update -qq
   DEBIAN_FRONTEND=noninteractive $SUDO apt-get install -y -qq --no-install-recommends $missing
 fi
-cmake --preset fuzz >/dev/null
-cmake --build --preset fuzz -j "$(nproc)"
 targets=(fuzz_meca500_codec fuzz_meca500_driver fuzz_can_drivers fuzz_canal_model fuzz_robot_config
          fuzz_candump_log fuzz_tcp_framing fuzz_telemetry_record fuzz_blackbox_file)
+cmake --preset fuzz >/dev/null
+# The targets and what they link, not the programs.
+cmake --build --preset fuzz -j "$(nproc)" --target "${targets[@]}"
 failed=0
 for t in "${targets[@]}"; do
   work=build/fuzz/corpus-run/$t

@@ -114,7 +114,14 @@ endif()
 add_executable(dentibot_blackbox_tests unit/test_blackbox.cpp)
 target_link_libraries(dentibot_blackbox_tests PRIVATE dentibot::blackbox dentibot::sim_root GTest::gtest_main)
 dentibot_host_target(dentibot_blackbox_tests)
-gtest_discover_tests(dentibot_blackbox_tests DISCOVERY_TIMEOUT 60)
+# The 60 s procedure's replay takes 11 s at -Og and 112 s under the
+# sanitizers: "sanitizer-slow" keeps it out of host-asan, where the shorter
+# replays (a changed input, a changed output, a cut record) cover the same
+# code; host-debug and the targets under qemu-user run it.
+gtest_discover_tests(dentibot_blackbox_tests DISCOVERY_TIMEOUT 60
+  TEST_FILTER "-BlackBoxReplay.ASixtySecondProcedureIsReproducedBitForBit")
+gtest_discover_tests(dentibot_blackbox_tests DISCOVERY_TIMEOUT 60
+  TEST_FILTER "BlackBoxReplay.ASixtySecondProcedureIsReproducedBitForBit" PROPERTIES LABELS sanitizer-slow)
 if(DENTIBOT_BUILD_TOOLS)
   add_test(NAME dentibot_blackbox_program COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/programs/dentibot_blackbox_program_test.sh
     $<TARGET_FILE:dentibot-blackbox> ${PROJECT_SOURCE_DIR} $<TARGET_FILE:dentibot>)

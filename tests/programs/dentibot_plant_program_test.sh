@@ -10,8 +10,9 @@
 # before the supervisor freezes it: measured, that is why).
 # The round needs the robot program to meet its task budgets on the wall
 # clock: run it on optimised programs (ctest --test-dir build/host-release
-# -L wire); the debug build's overran and froze it (timing fault) in about
-# one round in three here.
+# -L wire; scripts/run-tests.sh builds the three programs for it); the
+# debug build's overran and froze it (timing fault) in about one round in
+# three here.
 #   dentibot_plant_program_test.sh DENTIBOT_PLANT SOURCE_DIR BUILD_DIR [round]
 set -uo pipefail
 . "$(dirname "$0")/check.sh"
@@ -92,17 +93,18 @@ if [ "$mode" != round ]; then
 fi
 
 # One round through the robot program, unchanged. This machine is not
-# real-time: a task that overruns its budget (the first ticks, cold) is a
-# timing fault and freezes the round, as it must. Such a round is reported
-# and run once more; a second one, or a FREEZE for any other reason, fails.
+# real-time: config/plant.toml allows its stalls 50 ms of data age and 40 ms
+# of lateness, and a stall beyond them is a stale feed or a timing fault
+# that freezes the round, as it must. Such a round is reported and run once
+# more; a second one, or a FREEZE for any other reason, fails.
 round() {
   scripts/run-bench-sim.sh --no-build --bin "$build" --config "$tmp/plant.toml" --file S1 \
     --timeout 90 --out "$tmp/out" --plant-priority 40
 }
 round > "$tmp/round1.txt" 2>&1
 first=$?
-if [ "$first" -ne 0 ] && grep -q "first FREEZE: .* freeze timing-fault" "$tmp/round1.txt"; then
-  echo "note: the first round froze on a timing fault; its report:"
+if [ "$first" -ne 0 ] && grep -qE "first FREEZE: .* freeze (timing-fault|stale-arm|stale-wrench|stale-ptm) " "$tmp/round1.txt"; then
+  echo "note: the first round froze on this machine's timing; its report:"
   grep -E "first FREEZE|^stopped after" "$tmp/round1.txt" | sed 's/^/    /'
   rm -rf "$tmp/out"
   check "a treatment round through dentibot run and dentibot-plant (second try)" 0 "plant truth: .*file intact" round
