@@ -80,10 +80,15 @@ kill -0 "$plant_pid" 2>/dev/null || { echo "run-bench-sim.sh: dentibot-plant did
 robot_pid=$!; pids+=("$robot_pid")
 echo "dentibot run (pid $robot_pid) against dentibot-plant (pid $plant_pid); files $files, seed $seed; logs in $out/"
 start=$SECONDS
-# The end: the dentist ends the treatment, or (--fault) the plant has
-# reported the controller's reaction to the fault.
+# The end: the dentist ends the treatment or takes over from a frozen
+# controller (0.5 s after the FREEZE, as in-process), or (--fault) the plant
+# has reported the controller's reaction to the fault.
 ended() {
-  if [ -n "$fault" ]; then grep -q "^fault: " "$out/plant.log"; else grep -q "treatment ended by the dentist" "$out/plant.log"; fi
+  if [ -n "$fault" ]; then
+    grep -q "^fault: " "$out/plant.log"
+  else
+    grep -qE "treatment ended by the dentist|the dentist takes over" "$out/plant.log"
+  fi
 }
 until ended; do
   if ! kill -0 "$robot_pid" 2>/dev/null; then echo "run-bench-sim.sh: dentibot run ended before the treatment did"; break; fi
@@ -101,7 +106,7 @@ echo "--- dentibot run (exit $robot_status):"
 grep -v "^  t " "$out/robot.log" | sed -n '/^running the procedure/,$p'
 grep -m1 -E "^  t .* freeze " "$out/robot.log" | sed 's/^/first FREEZE: /' || true
 echo "--- dentibot-plant:"
-grep -E "the dentist presses|treatment ended|^state timeline|^  +[0-9.]+ s  [a-z-]+ +-> |^plant truth|^dentibot-plant: stopped" "$out/plant.log"
+grep -E "the dentist presses|treatment ended|the dentist takes over|^state timeline|^  +[0-9.]+ s  [a-z-]+ +-> |^plant truth|^dentibot-plant: stopped" "$out/plant.log"
 # The run's black box, rerun through the controller core (docs/blackbox.md).
 replay_status=0
 bb=$(sed -n 's/^black box: \(.*\.dbbx\) (synced.*/\1/p' "$out/robot.log" | head -1)

@@ -312,6 +312,11 @@ int serve(const Options& o, const Served& s, firmware::SimRunConfig& cfg) {
   int status = 0;
   bool started = false, ended_reported = false;
   double loop_start = 0.0, max_apical = 0.0, deepest = 0.0;
+  // After a FREEZE the dentist takes over, 0.5 s later, as in a run in-process
+  // (firmware/sim_root/src/sim_run.cpp): the plant's truth is the
+  // controller's up to then, not that of a jaw moving on against a halted arm.
+  double frozen_at = -1.0;
+  bool taken_over = false, fractured_at_takeover = false;
   struct Change {
     double t;
     fsm::ProcedureState from, to;
@@ -493,11 +498,20 @@ int serve(const Options& o, const Served& s, firmware::SimRunConfig& cfg) {
       }
       std::fflush(stdout);
     }
+    if (started && seen == fsm::ProcedureState::kFrozen && frozen_at < 0) frozen_at = t;
+    if (frozen_at >= 0 && !taken_over && t >= frozen_at + 0.5) {
+      taken_over = true;
+      fractured_at_takeover = plant.shaping().fractured();
+      std::printf("  %8.2f s  the dentist takes over from the frozen controller (the plant's truth ends here)\n", t);
+      std::fflush(stdout);
+    }
     // Plant truth, as dentibot sim reports it.
-    max_apical = std::fmax(max_apical, -plant.contact().wrench_F.f.z());
-    if (cfg.canal != nullptr) {
-      const control::Transform T_P_F = plant.trueToothInFile().inverse();
-      deepest = std::fmax(deepest, control::insertionDepth(*cfg.canal, T_P_F.apply(control::Vec3(0, 0, plant.config().file.working_length))));
+    if (!taken_over) {
+      max_apical = std::fmax(max_apical, -plant.contact().wrench_F.f.z());
+      if (cfg.canal != nullptr) {
+        const control::Transform T_P_F = plant.trueToothInFile().inverse();
+        deepest = std::fmax(deepest, control::insertionDepth(*cfg.canal, T_P_F.apply(control::Vec3(0, 0, plant.config().file.working_length))));
+      }
     }
     if (dentist && dentist->endedAt() >= 0 && !ended_reported) {
       ended_reported = true;
@@ -511,8 +525,10 @@ int serve(const Options& o, const Served& s, firmware::SimRunConfig& cfg) {
     std::printf("  %8.2f s  %-16s -> %-16s  (%s, depth %.2f mm)\n", c.t - loop_start, fsm::toString(c.from),
                 fsm::toString(c.to), fsm::toString(c.transition), c.depth * 1e3);
   }
-  std::printf("plant truth: max apical force %.2f N; deepest tip %.2f mm; file %s\n", max_apical, deepest * 1e3,
-              plant.shaping().fractured() ? "FRACTURED" : "intact");
+  const bool fractured = taken_over ? fractured_at_takeover : plant.shaping().fractured();
+  std::printf("plant truth%s: max apical force %.2f N; deepest tip %.2f mm; file %s\n",
+              taken_over ? " (up to the dentist's takeover)" : "", max_apical, deepest * 1e3,
+              fractured ? "FRACTURED" : "intact");
   std::printf("dentibot-plant: stopped at %.2f s; Meca500 clients %u served, %u refused, monitoring clients %u; %llu CAN "
               "frames from the clients; %u foot-switch presses; treatment %s\n",
               plant.time(), port.clientsServed(), port.clientsRefused(), monitoring.clientsServed(),
