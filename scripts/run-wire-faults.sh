@@ -45,6 +45,12 @@ if [ "$build" = 1 ]; then
   cmake --build --preset host-release --target dentibot dentibot-plant dentibot-telemetry
 fi
 mkdir -p "$out"
+# The bounds are the robot's: its two-tick data age and 20 ms lateness,
+# not the bench profile that config/plant.toml adds for a non-real-time
+# host (docs/timing-faults.md). The rounds run on a copy without it.
+config=$out/plant-robot-timing.toml
+grep -vE '^(max_data_age_ms|max_tick_lateness_ms) *=' config/plant.toml > "$config" \
+  || { echo "run-wire-faults.sh: cannot write $config" >&2; exit 3; }
 csv=$out/faults.csv md=$out/faults.md
 echo "fault,expected,bound_ms,verdict,reason,latency_ms,state,replay,as_documented" > "$csv"
 {
@@ -62,7 +68,7 @@ for k in "${kinds[@]}"; do
   # (twice at most).
   for attempt in 1 2 3; do
     rm -rf "$out/$k"
-    scripts/run-bench-sim.sh --no-build --bin "$bin" --file S1 --fault "$k@5" --timeout 150 --out "$out/$k" \
+    scripts/run-bench-sim.sh --no-build --bin "$bin" --config "$config" --file S1 --fault "$k@5" --timeout 150 --out "$out/$k" \
       > "$out/$k.txt" 2>&1
     line=$(grep -m1 "^fault: " "$out/$k/plant.log" || true)
     [[ $line == *"this round says nothing of it"* ]] || break
