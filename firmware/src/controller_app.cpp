@@ -54,7 +54,7 @@ ControllerApp::ControllerApp(const ControllerDevices& devices, const ControllerC
       cfg_(config),
       kin_(config.arm),
       ptm_(ptmPublishedGeometry(), ptmPublishedStroke(), config.ptm),
-      timing_window_(static_cast<int>(std::lround(config.supervisor.timing_fault_window_s / config.params.inner_period))) {
+      timing_window_(TimingFaultWindow::ticksFor(config.supervisor.timing_fault_window_s, config.params.inner_period)) {
   est_.ptm_pose = poseFromTransform(ptmNominalPose());
   est_.pose_filter = PatientPoseFilter(config.pose_filter);
   est_.speed = PatientSpeedEstimator(static_cast<int>(std::lround(config.patient_speed_window / config.params.inner_period)));

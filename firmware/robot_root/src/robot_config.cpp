@@ -482,7 +482,7 @@ void parseController(Section& root, RobotConfig& c) {
     if (r.integer("inner_hz", hz, 100, 1000) && hz != 100 && hz != 1000) r.problem("inner_hz", "must be 100 or 1000");
     c.inner_rate_hz = static_cast<double>(hz);
     r.integerAs("outer_divider", c.outer_divider, 1, 100);
-    const long window_ticks = std::lround(cc.supervisor.timing_fault_window_s * c.inner_rate_hz);
+    const long window_ticks = TimingFaultWindow::ticksFor(cc.supervisor.timing_fault_window_s, 1.0 / c.inner_rate_hz);
     if (window_ticks > TimingFaultWindow::kMaxTicks) {
       r.problem("inner_hz", "with [limits] timing_fault_window_s = " + fmt(cc.supervisor.timing_fault_window_s) +
                                 " s the window is " + std::to_string(window_ticks) + " ticks; at most " +

@@ -4,6 +4,7 @@
 #pragma once
 
 #include <array>
+#include <cmath>
 #include <cstdint>
 
 namespace dentibot::firmware {
@@ -12,10 +13,14 @@ class TimingFaultWindow {
  public:
   static constexpr int kMaxTicks = 1000;
 
+  // The window of window_s seconds in ticks of period_s (before clamping):
+  // the configuration refuses more than kMaxTicks, the controller builds it.
+  static long ticksFor(double window_s, double period_s) { return std::lround(window_s / period_s); }
+
   // ticks outside [1, kMaxTicks] are clamped into it (the configuration
   // refuses them before this is built).
-  explicit TimingFaultWindow(int ticks = 100)
-      : size_(ticks < 1 ? 1 : (ticks > kMaxTicks ? kMaxTicks : ticks)) {}
+  explicit TimingFaultWindow(long ticks = 100)
+      : size_(ticks < 1 ? 1 : (ticks > kMaxTicks ? kMaxTicks : static_cast<int>(ticks))) {}
 
   // One tick: whether it had a fault. Returns the faulted ticks among the
   // last size() ticks, this one included.
