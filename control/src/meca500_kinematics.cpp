@@ -39,6 +39,18 @@ Transform ArmKinematics::forward(const JointVector& q) const {
   return T;
 }
 
+std::array<Transform, kArmJoints + 1> ArmKinematics::frames(const JointVector& q) const {
+  std::array<Transform, kArmJoints + 1> out;
+  Transform T;
+  for (int i = 0; i < kArmJoints; ++i) {
+    const auto k = static_cast<std::size_t>(i);
+    const DhRow& r = arm_.dh[k];
+    appendLink(T, q[i] + r.theta_offset, r.a, r.d, cos_alpha_[k], sin_alpha_[k]);
+    out[k + 1] = T;
+  }
+  return out;
+}
+
 ArmKinematicsState ArmKinematics::forwardWithJacobian(const JointVector& q) const {
   // Joint i turns about z of frame i-1; keep those axes and origins.
   std::array<Vec3, kArmJoints> z_axis;

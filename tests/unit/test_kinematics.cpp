@@ -62,6 +62,42 @@ TEST(Meca500Kinematics, AgreesWithUrdfFormulation) {
   EXPECT_LT(worst_R, 1e-9);
 }
 
+// The chain's frames against the URDF formulation's joints: frame i-1's
+// origin lies on joint i's axis and its z is that axis; the last frame is
+// the flange.
+TEST(Meca500Kinematics, ChainFramesLieOnTheUrdfJointAxes) {
+  const ArmModel arm = meca500R3Nominal();
+  const ArmKinematics kin(arm);
+  std::mt19937 rng(7);
+  auto trans = [](double x, double y, double z) { return Transform::fromParts(Mat3::Identity(), Vec3(x, y, z)); };
+  auto rot = [](const Mat3& R) { return Transform::fromParts(R, Vec3::Zero()); };
+  double worst = 0.0;
+  for (int n = 0; n < 500; ++n) {
+    const JointVector q = n == 0 ? JointVector::Zero() : randomJoints(rng, arm);
+    // Joint i's point and axis in {G}, from the URDF chain up to that joint.
+    std::array<Transform, 6> before;
+    before[0] = Transform::identity();
+    before[1] = rot(rotZ(q[0])) * trans(0, 0, 0.135);
+    before[2] = before[1] * rot(rotY(q[1])) * trans(0, 0, 0.135);
+    before[3] = before[2] * rot(rotY(q[2])) * trans(0, 0, 0.038);
+    before[4] = before[3] * rot(rotX(q[3])) * trans(0.120, 0, 0);
+    before[5] = before[4] * rot(rotY(q[4])) * trans(0.070, 0, 0);
+    const std::array<Vec3, 6> axis_local = {Vec3::UnitZ(), Vec3::UnitY(), Vec3::UnitY(),
+                                            Vec3::UnitX(), Vec3::UnitY(), Vec3::UnitX()};
+    const auto frames = kin.frames(q);
+    for (std::size_t i = 0; i < 6; ++i) {
+      const Vec3 p = before[i].t, a = before[i].R * axis_local[i];
+      const Vec3 o = frames[i].t, z = frames[i].R.col(2);
+      worst = std::max(worst, ((o - p) - a * a.dot(o - p)).norm());  // distance of o from the axis
+      worst = std::max(worst, z.cross(a).norm());                    // z parallel to the axis
+    }
+    const Transform flange = kin.forward(q);
+    worst = std::max(worst, (frames[6].t - flange.t).norm() + (frames[6].R - flange.R).norm());
+    worst = std::max(worst, (frames[0].t.norm() + (frames[0].R - Mat3::Identity()).norm()));
+  }
+  EXPECT_LT(worst, 1e-9);
+}
+
 TEST(Meca500Kinematics, JacobianMatchesCentralDifferences) {
   const ArmModel arm = meca500R3Nominal();
   std::mt19937 rng(7);

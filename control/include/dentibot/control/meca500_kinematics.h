@@ -76,6 +76,10 @@ class ArmKinematics {
   Transform forward(const JointVector& q) const;
   // T_G_R and the geometric Jacobian of the flange origin in {G}, one pass.
   ArmKinematicsState forwardWithJacobian(const JointVector& q) const;
+  // Every frame of the chain in {G}: [0] the base {G} itself, [i] the frame
+  // after joint i (its z is joint i+1's axis), [6] the flange {R}. For
+  // drawing the arm (the supervision GUI's link shapes).
+  std::array<Transform, kArmJoints + 1> frames(const JointVector& q) const;
   const ArmModel& model() const { return arm_; }
 
  private:
