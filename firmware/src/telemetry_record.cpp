@@ -15,6 +15,11 @@ using Reader = LeReader;
 
 }  // namespace
 
+RunConstants runConstantsFor(const ControllerConfig& config) {
+  return RunConstants{config.canal != nullptr ? config.canal->length_mm * 1e-3 : 0.0,
+                      config.supervisor.apical_force_limit, config.supervisor.axial_torque_limit};
+}
+
 Record fromController(const ControllerRecord& c, const RunConstants& k) {
   Record r;
   r.tick = c.tick;

@@ -13,6 +13,7 @@
 #include <cstring>
 #include <fstream>
 #include <random>
+#include <set>
 #include <string>
 #include <thread>
 #include <vector>
@@ -435,6 +436,31 @@ TEST(BlackBoxReplay, ASixtySecondProcedureIsReproducedBitForBit) {
   EXPECT_EQ(r.ticks, run.ticks);
   EXPECT_EQ(r.read.crc_failures, 0u);
   EXPECT_EQ(r.header.producer, "test_blackbox");
+}
+
+// The observer sees each tick's published record as the controller published
+// it: its state, verdict, depth and wrench are those the file recorded.
+TEST(BlackBoxReplay, TheObserverSeesEveryTicksPublishedRecord) {
+  const std::string dir = tempDir();
+  firmware::SimBlackBox bb;
+  const firmware::SimRunResult run = recordProcedure(dir + "/run.dbbx", 12.0, bb);
+  ASSERT_TRUE(bb.opened) << bb.error;
+  std::uint64_t seen = 0, mismatches = 0;
+  std::set<int> states;
+  ReplayResult r;
+  std::string why;
+  ASSERT_TRUE(replayFile(bb.path, r, why, {}, 0, [&](const TickRecord& t, const firmware::ControllerRecord& c) {
+    if (c.tick != t.tick || static_cast<std::uint8_t>(c.state) != t.state ||
+        static_cast<std::uint8_t>(c.verdict) != t.verdict || c.depth != t.depth_m || c.wrench_F[2] != t.wrench_F[2]) {
+      ++mismatches;
+    }
+    states.insert(static_cast<int>(c.state));
+    ++seen;
+  })) << why;
+  EXPECT_EQ(r.outcome, ReplayOutcome::kMatched);
+  EXPECT_EQ(seen, run.ticks);
+  EXPECT_EQ(mismatches, 0u);
+  EXPECT_GE(states.size(), 2u);  // the procedure went through states, not one
 }
 
 TEST(BlackBoxReplay, AChangedInputIsFoundAtItsTick) {

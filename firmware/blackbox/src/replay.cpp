@@ -78,7 +78,8 @@ const char* toString(ReplayOutcome o) {
 }
 
 bool replayFile(const std::string& path, ReplayResult& out, std::string& why,
-                const std::function<void(std::uint64_t)>& progress, std::uint64_t progress_every) {
+                const std::function<void(std::uint64_t)>& progress, std::uint64_t progress_every,
+                const ReplayTickObserver& on_tick) {
   BlackBoxReader reader;
   if (!reader.open(path, why)) return false;
   out = ReplayResult{};
@@ -128,6 +129,7 @@ bool replayFile(const std::string& path, ReplayResult& out, std::string& why,
       recording.runTask(t.id, rec.tick, rec.task_now_ns[static_cast<std::size_t>(t.id)]);
     }
     recording.onTimingFaults(rec.timing);
+    if (on_tick) on_tick(rec, app->lastRecord());
     const std::string diff = firstDifference(rec, tap->current());
     ++out.ticks;
     out.last_tick = rec.tick;

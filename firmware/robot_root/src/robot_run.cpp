@@ -497,8 +497,7 @@ int runRobot(const RobotConfig& config, const RobotRunOptions& options) {
   WatchedApp watched{recording, d.watchdog};
   // Telemetry: a thread of its own drains the ring (sending never delays a
   // tick); without destinations it drains it all the same.
-  TelemetryPublisher publisher(telemetry::RunConstants{canal.length_mm * 1e-3, cc.supervisor.apical_force_limit,
-                                                       cc.supervisor.axial_torque_limit});
+  TelemetryPublisher publisher(telemetry::runConstantsFor(cc));
   if (!publisher.open(config.telemetry, why)) {
     std::fprintf(log, "  warning: %s; no telemetry sent\n", why.c_str());
   } else {

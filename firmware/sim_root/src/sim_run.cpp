@@ -81,9 +81,7 @@ SimRunResult runSimulation(const SimRunConfig& cfg) {
   if (cfg.trace_csv != nullptr) writeTraceHeader(cfg.trace_csv);
   const auto ticks = static_cast<std::uint64_t>(std::llround(cfg.duration / period));
   if (cfg.telemetry != nullptr) {
-    cfg.telemetry->setConstants(telemetry::RunConstants{
-        rig.controller.canal != nullptr ? rig.controller.canal->length_mm * 1e-3 : 0.0,
-        rig.controller.supervisor.apical_force_limit, rig.controller.supervisor.axial_torque_limit});
+    cfg.telemetry->setConstants(telemetry::runConstantsFor(rig.controller));
   }
   for (std::uint64_t k = 0; k < ticks; ++k) {
     if (cfg.procedure && cfg.end_with_treatment && rig.dentist.endedAt() >= 0 &&

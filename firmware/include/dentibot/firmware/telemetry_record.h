@@ -71,6 +71,9 @@ struct RunConstants {
   double torque_limit_Nm = 0.0;
 };
 
+// Those of a controller's configuration (canal length 0 without a canal).
+RunConstants runConstantsFor(const ControllerConfig& config);
+
 Record fromController(const ControllerRecord& r, const RunConstants& constants);
 
 // Writes kRecordSize bytes; 0 when capacity is smaller.

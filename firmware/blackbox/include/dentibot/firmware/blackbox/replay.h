@@ -40,10 +40,16 @@ struct ReplayResult {
   FileHeader header;
 };
 
+// Called after each replayed tick, before its comparison, with the tick's
+// recorded inputs and the record the rebuilt core published (what its
+// telemetry carried then): the supervision GUI's replay reads a run so.
+using ReplayTickObserver = std::function<void(const TickRecord& recorded, const ControllerRecord& published)>;
+
 // false (with `why`) when the file cannot be read, its configuration not
 // parsed, or it does not start at tick 0. progress(ticks_done) is called
 // every `progress_every` ticks (0: never).
 bool replayFile(const std::string& path, ReplayResult& out, std::string& why,
-                const std::function<void(std::uint64_t)>& progress = {}, std::uint64_t progress_every = 0);
+                const std::function<void(std::uint64_t)>& progress = {}, std::uint64_t progress_every = 0,
+                const ReplayTickObserver& on_tick = {});
 
 }  // namespace dentibot::firmware::blackbox
