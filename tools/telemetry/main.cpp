@@ -51,18 +51,10 @@ struct Options {
 };
 
 int receive(const Options& o, const drivers::UdpEndpoint& at) {
-  const int fd = socket(AF_INET, SOCK_DGRAM | SOCK_CLOEXEC, 0);
+  std::string why;
+  const int fd = tools::telemetry_feed::openReceiveSocket(at.host, at.port, why);
   if (fd < 0) {
-    std::fprintf(stderr, "dentibot-telemetry: socket: %s\n", std::strerror(errno));
-    return kExitDevice;
-  }
-  sockaddr_in a{};
-  a.sin_family = AF_INET;
-  a.sin_port = htons(at.port);
-  (void)inet_pton(AF_INET, std::strcmp(at.host, "localhost") == 0 ? "127.0.0.1" : at.host, &a.sin_addr);
-  if (bind(fd, reinterpret_cast<const sockaddr*>(&a), sizeof a) != 0) {
-    std::fprintf(stderr, "dentibot-telemetry: cannot listen on %s: %s\n", o.listen.c_str(), std::strerror(errno));
-    close(fd);
+    std::fprintf(stderr, "dentibot-telemetry: %s\n", why.c_str());
     return kExitDevice;
   }
   tools::LineFileWriter csv("dentibot-telemetry", "CSV");

@@ -1,6 +1,13 @@
 #include "telemetry_feed.h"
 
+#include <arpa/inet.h>
+#include <netinet/in.h>
+#include <sys/socket.h>
+#include <unistd.h>
+
+#include <cerrno>
 #include <cmath>
+#include <cstring>
 #include <cstdarg>
 #include <cstdio>
 
@@ -35,6 +42,27 @@ const char* reasonName(std::uint8_t v) { return fsm::toString(static_cast<fsm::S
 const char* transitionName(std::uint8_t v) { return fsm::toString(static_cast<fsm::Transition>(v)); }
 
 }  // namespace
+
+int openReceiveSocket(const char* host, std::uint16_t port, std::string& why) {
+  sockaddr_in a{};
+  a.sin_family = AF_INET;
+  a.sin_port = htons(port);
+  if (inet_pton(AF_INET, std::strcmp(host, "localhost") == 0 ? "127.0.0.1" : host, &a.sin_addr) != 1) {
+    why = std::string(host) + ": not a numeric IPv4 address";
+    return -1;
+  }
+  const int fd = socket(AF_INET, SOCK_DGRAM | SOCK_CLOEXEC, 0);
+  if (fd < 0) {
+    why = std::string("socket: ") + std::strerror(errno);
+    return -1;
+  }
+  if (bind(fd, reinterpret_cast<const sockaddr*>(&a), sizeof a) != 0) {
+    why = "cannot listen on " + std::string(host) + ":" + std::to_string(port) + ": " + std::strerror(errno);
+    close(fd);
+    return -1;
+  }
+  return fd;
+}
 
 StreamStats* FeedMonitor::streamFor(std::uint16_t every) {
   for (StreamStats& s : streams_) {

@@ -13,6 +13,10 @@
 
 namespace dentibot::tools::telemetry_feed {
 
+// A UDP socket bound to `at` (numeric IPv4 or "localhost") for receiving the
+// feed; -1 with the reason in `why`.
+int openReceiveSocket(const char* host, std::uint16_t port, std::string& why);
+
 using firmware::telemetry::DecodeStatus;
 using firmware::telemetry::Record;
 
