@@ -43,6 +43,7 @@ add_subdirectory(firmware)
 
 if(DENTIBOT_BUILD_TOOLS)
   add_subdirectory(tools)
+  add_subdirectory(gui)
 endif()
 
 if(DENTIBOT_FUZZ)

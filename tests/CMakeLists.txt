@@ -122,6 +122,13 @@ gtest_discover_tests(dentibot_blackbox_tests DISCOVERY_TIMEOUT 60
   TEST_FILTER "-BlackBoxReplay.ASixtySecondProcedureIsReproducedBitForBit")
 gtest_discover_tests(dentibot_blackbox_tests DISCOVERY_TIMEOUT 60
   TEST_FILTER "BlackBoxReplay.ASixtySecondProcedureIsReproducedBitForBit" PROPERTIES LABELS sanitizer-slow)
+# The supervision GUI's model (scene chain, feed staleness, panel, replay).
+if(DENTIBOT_BUILD_TOOLS)
+  add_executable(dentibot_gui_model_tests unit/test_gui_model.cpp)
+  target_link_libraries(dentibot_gui_model_tests PRIVATE dentibot_gui_model dentibot::sim_root GTest::gtest_main)
+  dentibot_host_target(dentibot_gui_model_tests)
+  gtest_discover_tests(dentibot_gui_model_tests DISCOVERY_TIMEOUT 60)
+endif()
 if(DENTIBOT_BUILD_TOOLS)
   add_test(NAME dentibot_blackbox_program COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/programs/dentibot_blackbox_program_test.sh
     $<TARGET_FILE:dentibot-blackbox> ${PROJECT_SOURCE_DIR} $<TARGET_FILE:dentibot>)
