@@ -19,6 +19,8 @@ else()
   set(_dentibot_ct_default ON)
 endif()
 option(DENTIBOT_BUILD_CT_TOOLS "With the analysis tools: dentibot-canal, the preoperative CT pipeline (ITK, VTK)" ${_dentibot_ct_default})
+# The supervision GUI (Qt 6, VTK): a desktop program, never on a target.
+option(DENTIBOT_BUILD_GUI "With the tools: dentibot-gui, the supervision GUI (Qt 6, VTK)" ${_dentibot_ct_default})
 
 include(DentibotOptions)
 

@@ -5,16 +5,19 @@
 #                                      (tests/vcan: qemu, a static busybox, can-utils, cyclictest)
 #   scripts/install-deps.sh --cross    also the aarch64 and armhf cross compilers, qemu-user, and the
 #                                      target libraries unpacked under build/ (toolchain/fetch-target-root.sh)
-#   scripts/install-deps.sh --without-ct   all but the CT pipeline's ITK, VTK and Xvfb (for the cross
-#                                      builds, which do not build it)
+#   scripts/install-deps.sh --without-ct   all but the host desktop programs' packages: the CT
+#                                      pipeline's ITK and VTK, the GUI's Qt 6, Xvfb (for the cross
+#                                      builds and the main job, which build neither)
 #   scripts/install-deps.sh --only-ct  only those (.ci's test run installs them beside the cross builds)
 set -euo pipefail
 cd "$(dirname "$0")/.."
 pkgs=(build-essential cmake ninja-build pkg-config
       libeigen3-dev libccd-dev libgtest-dev libgmock-dev libbenchmark-dev
       liborocos-kdl-dev gnuplot-nox libcli11-dev libtomlplusplus-dev zlib1g-dev libpng-dev)
-# The preoperative CT pipeline (tools/canal): ITK, VTK, and Xvfb for its offscreen render.
-ct_pkgs=(libinsighttoolkit5-dev libvtk9-dev xvfb xauth)
+# The host desktop programs: the preoperative CT pipeline (tools/canal: ITK,
+# VTK), the supervision GUI (gui/: Qt 6 widgets, VTK), and Xvfb with a font
+# for their offscreen renders and headless tests.
+ct_pkgs=(libinsighttoolkit5-dev libvtk9-dev qt6-base-dev fonts-dejavu-core xvfb xauth)
 cross=0
 ct=1
 for arg in "$@"; do

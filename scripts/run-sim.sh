@@ -10,10 +10,11 @@
 # `dentibot sim` (see --help).
 set -euo pipefail
 cd "$(dirname "$0")/.."
-# The main job needs no CT pipeline: without ITK and VTK it installs and
-# builds faster (scripts/run-canal-phantoms.sh turns them back on).
+# The main job needs neither the CT pipeline nor the GUI: without ITK, VTK
+# and Qt it installs and builds faster (scripts/run-canal-phantoms.sh and
+# scripts/run-gui.sh turn them back on).
 scripts/install-deps.sh --without-ct
-cmake --preset host-release -DDENTIBOT_BUILD_CT_TOOLS=OFF >/dev/null
+cmake --preset host-release -DDENTIBOT_BUILD_CT_TOOLS=OFF -DDENTIBOT_BUILD_GUI=OFF >/dev/null
 cmake --build --preset host-release --target dentibot dentibot-sim
 dentibot=build/host-release/firmware/robot_root/dentibot
 mkdir -p out/sim

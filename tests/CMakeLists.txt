@@ -129,6 +129,18 @@ if(DENTIBOT_BUILD_TOOLS)
   dentibot_host_target(dentibot_gui_model_tests)
   gtest_discover_tests(dentibot_gui_model_tests DISCOVERY_TIMEOUT 60)
 endif()
+# The desktop program itself, headless under Xvfb: screenshots of a replay
+# checked by a separate reader, and the live feed's staleness.
+if(DENTIBOT_BUILD_TOOLS AND DENTIBOT_BUILD_GUI)
+  find_package(Qt6 6.2 REQUIRED COMPONENTS Gui)
+  add_executable(gui_shot_check programs/gui_shot_check.cpp)
+  target_link_libraries(gui_shot_check PRIVATE dentibot::fsm Qt6::Gui)
+  dentibot_host_target(gui_shot_check)
+  add_test(NAME dentibot_gui_program COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/programs/dentibot_gui_program_test.sh
+    $<TARGET_FILE:dentibot-gui> ${PROJECT_SOURCE_DIR} $<TARGET_FILE:dentibot> $<TARGET_FILE:dentibot-blackbox>
+    $<TARGET_FILE:gui_shot_check>)
+  set_tests_properties(dentibot_gui_program PROPERTIES LABELS spawns)
+endif()
 if(DENTIBOT_BUILD_TOOLS)
   add_test(NAME dentibot_blackbox_program COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/programs/dentibot_blackbox_program_test.sh
     $<TARGET_FILE:dentibot-blackbox> ${PROJECT_SOURCE_DIR} $<TARGET_FILE:dentibot>)
