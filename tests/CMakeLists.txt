@@ -113,6 +113,7 @@ endif()
 # The black box: codec, file, writer stalls, replay of simulated runs.
 add_executable(dentibot_blackbox_tests unit/test_blackbox.cpp)
 target_link_libraries(dentibot_blackbox_tests PRIVATE dentibot::blackbox dentibot::sim_root GTest::gtest_main)
+target_include_directories(dentibot_blackbox_tests PRIVATE support)
 dentibot_host_target(dentibot_blackbox_tests)
 # The 60 s procedure's replay takes 11 s at -Og and 112 s under the
 # sanitizers: "sanitizer-slow" keeps it out of host-asan, where the shorter
@@ -126,6 +127,7 @@ gtest_discover_tests(dentibot_blackbox_tests DISCOVERY_TIMEOUT 60
 if(DENTIBOT_BUILD_TOOLS)
   add_executable(dentibot_gui_model_tests unit/test_gui_model.cpp)
   target_link_libraries(dentibot_gui_model_tests PRIVATE dentibot_gui_model dentibot::sim_root GTest::gtest_main)
+  target_include_directories(dentibot_gui_model_tests PRIVATE support)
   dentibot_host_target(dentibot_gui_model_tests)
   gtest_discover_tests(dentibot_gui_model_tests DISCOVERY_TIMEOUT 60)
 endif()

@@ -24,6 +24,7 @@
 #include "dentibot/firmware/blackbox/config_text.h"
 #include "dentibot/firmware/blackbox/recorder.h"
 #include "dentibot/firmware/blackbox/replay.h"
+#include "recorded_procedure.h"
 #include "dentibot/firmware/sim_run.h"
 #include "dentibot/sim/canal_model.h"
 
@@ -387,18 +388,8 @@ TEST(BlackBoxWriterStall, ALongerStallIsCountedAsLostNeverHidden) {
 
 namespace {
 
-// A closed-loop procedure run of `seconds` recorded into `path`.
 firmware::SimRunResult recordProcedure(const std::string& path, double seconds, firmware::SimBlackBox& bb) {
-  firmware::SimRunConfig cfg;
-  cfg.procedure = true;
-  cfg.canal = sim::findCanalModel("A1");
-  cfg.insertion_depth = -1e-3;
-  cfg.k_f = 0;
-  cfg.duration = seconds;
-  bb.path = path;
-  bb.producer = "test_blackbox";
-  cfg.black_box = &bb;
-  return firmware::runSimulation(cfg);
+  return test::recordProcedure(path, seconds, bb, "test_blackbox");
 }
 
 // Rewrites tick `k` of a black box with `change` applied (its CRC renewed).

@@ -19,6 +19,7 @@
 #include "dentibot/gui/scene.h"
 #include "dentibot/gui/supervision_status.h"
 #include "dentibot/sim/canal_model.h"
+#include "recorded_procedure.h"
 
 using namespace dentibot;
 using namespace dentibot::gui;
@@ -35,17 +36,8 @@ std::string tempDir() {
 // A procedure of `seconds` in the simulator, recorded into a black box.
 std::string recordProcedure(double seconds) {
   static int n = 0;
-  firmware::SimRunConfig cfg;
-  cfg.procedure = true;
-  cfg.canal = sim::findCanalModel("A1");
-  cfg.insertion_depth = -1e-3;
-  cfg.k_f = 0;
-  cfg.duration = seconds;
   firmware::SimBlackBox bb;
-  bb.path = tempDir() + "/run" + std::to_string(n++) + ".dbbx";
-  bb.producer = "test_gui_model";
-  cfg.black_box = &bb;
-  (void)firmware::runSimulation(cfg);
+  (void)test::recordProcedure(tempDir() + "/run" + std::to_string(n++) + ".dbbx", seconds, bb, "test_gui_model");
   EXPECT_TRUE(bb.opened) << bb.error;
   return bb.path;
 }
