@@ -22,7 +22,7 @@ if(DENTIBOT_BUILD_GUI)
     app/strip_chart.cpp
     app/supervision_window.cpp
   )
-  target_link_libraries(dentibot-gui PRIVATE dentibot_gui_model dentibot_telemetry_feed dentibot_report_output
+  target_link_libraries(dentibot-gui PRIVATE dentibot_gui_model dentibot_telemetry_feed dentibot_report_output dentibot_vtk_polyline
                         dentibot::drivers dentibot::robot_root dentibot::sim dentibot_cli Qt6::Widgets ${VTK_LIBRARIES})
   vtk_module_autoinit(TARGETS dentibot-gui MODULES ${VTK_LIBRARIES})
   dentibot_host_target(dentibot-gui)

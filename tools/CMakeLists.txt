@@ -3,6 +3,15 @@ add_library(dentibot_report_output STATIC common/report_output.cpp common/line_f
 target_include_directories(dentibot_report_output PUBLIC common)
 dentibot_host_target(dentibot_report_output)
 
+# A VTK polyline (the canal's path): dentibot-canal's outputs and the GUI.
+if((DENTIBOT_BUILD_ANALYSIS_TOOLS AND DENTIBOT_BUILD_CT_TOOLS) OR DENTIBOT_BUILD_GUI)
+  find_package(VTK 9.1 REQUIRED COMPONENTS CommonCore CommonDataModel)
+  add_library(dentibot_vtk_polyline STATIC common/vtk_polyline.cpp)
+  target_include_directories(dentibot_vtk_polyline PUBLIC common)
+  target_link_libraries(dentibot_vtk_polyline PUBLIC VTK::CommonCore VTK::CommonDataModel)
+  dentibot_host_target(dentibot_vtk_polyline)
+endif()
+
 if(DENTIBOT_BUILD_ANALYSIS_TOOLS)
 # PTM design analyses: a library (tested in tests/) and the program.
 add_library(dentibot_ptm_analysis STATIC ptm-analysis/ptm_analysis.cpp)
@@ -62,7 +71,7 @@ add_library(dentibot_canal_pipeline STATIC
 )
 target_include_directories(dentibot_canal_pipeline PUBLIC canal)
 target_link_libraries(dentibot_canal_pipeline PUBLIC ${ITK_LIBRARIES} ${VTK_LIBRARIES} dentibot::control dentibot::firmware
-                      dentibot::sim_ct dentibot_report_output)
+                      dentibot::sim_ct dentibot_report_output dentibot_vtk_polyline)
 vtk_module_autoinit(TARGETS dentibot_canal_pipeline MODULES ${VTK_LIBRARIES})
 dentibot_host_target(dentibot_canal_pipeline)
 # The same GCC 12 -Wrestrict false positive as the experiments' reports;

@@ -24,6 +24,8 @@
 #include <vtkXMLPolyDataReader.h>
 #include <vtkCylinderSource.h>
 
+#include "vtk_polyline.h"
+
 namespace dentibot::gui {
 
 namespace {
@@ -116,20 +118,10 @@ vtkSmartPointer<vtkPolyData> canalSurfaceOfModel(const control::CanalModel& cana
 vtkSmartPointer<vtkPolyData> canalPathOfModel(const control::CanalModel& canal) {
   const double apex = canal.apexDepth();
   constexpr int kStations = 200;
-  vtkNew<vtkPoints> points;
-  vtkNew<vtkPolyLine> line;
-  line->GetPointIds()->SetNumberOfIds(kStations);
-  for (int k = 0; k < kStations; ++k) {
-    const Vec3 c = canal.centre(apex * k / (kStations - 1));
-    points->InsertNextPoint(c.x() * 1e3, c.y() * 1e3, c.z() * 1e3);
-    line->GetPointIds()->SetId(k, k);
-  }
-  vtkNew<vtkCellArray> cells;
-  cells->InsertNextCell(line);
-  auto poly = vtkSmartPointer<vtkPolyData>::New();
-  poly->SetPoints(points);
-  poly->SetLines(cells);
-  return poly;
+  return tools::polyLine(kStations, [&](int k) {
+    const Vec3 c = canal.centre(apex * k / (kStations - 1)) * 1e3;
+    return std::array<double, 3>{c.x(), c.y(), c.z()};
+  });
 }
 
 bool endsWith(const std::string& s, const std::string& e) {

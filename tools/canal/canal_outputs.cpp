@@ -36,6 +36,7 @@
 #include <vtkXMLPolyDataWriter.h>
 
 #include "canal_pipeline.h"
+#include "vtk_polyline.h"
 
 namespace dentibot::canal {
 
@@ -240,21 +241,11 @@ vtkSmartPointer<vtkPolyData> canalSurface(const CanalExtraction& e) {
 }
 
 vtkSmartPointer<vtkPolyData> centreLine(const CanalExtraction& e) {
-  vtkNew<vtkPoints> points;
   constexpr int kPoints = 200;
-  vtkNew<vtkPolyLine> line;
-  line->GetPointIds()->SetNumberOfIds(kPoints);
-  for (int i = 0; i < kPoints; ++i) {
+  return tools::polyLine(kPoints, [&](int i) {
     const double z = e.apex_depth_mm * i / (kPoints - 1);
-    points->InsertNextPoint(polyValue(e.model.g, z), polyValue(e.model.h, z), z);
-    line->GetPointIds()->SetId(i, i);
-  }
-  vtkNew<vtkCellArray> cells;
-  cells->InsertNextCell(line);
-  auto poly = vtkSmartPointer<vtkPolyData>::New();
-  poly->SetPoints(points);
-  poly->SetLines(cells);
-  return poly;
+    return std::array<double, 3>{polyValue(e.model.g, z), polyValue(e.model.h, z), z};
+  });
 }
 
 }  // namespace
