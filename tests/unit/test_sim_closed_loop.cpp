@@ -11,6 +11,7 @@
 #include <cmath>
 
 #include "dentibot/control/system_geometry.h"
+#include "dentibot/firmware/sim_metrics.h"
 #include "dentibot/firmware/sim_run.h"
 
 using namespace dentibot::firmware;
@@ -342,6 +343,49 @@ TEST(SimClosedLoop, ProcedureRoundOnTheAcrylicCanal) {
   EXPECT_GT(r.first_apex_warning, r.timeline[1].t);
   EXPECT_LT(r.first_apex_warning, r.timeline[2].t);
   EXPECT_GT(r.max_true_depth, cfg.canal->length_mm * 1e-3 - 1e-3);  // the tip got to the working length
+  // S3 across the canal's path: the file axis stays within 2 mm of the
+  // entrance while the patient moves. Against the start pose the error is
+  // the insertion itself (about 11 mm), which says nothing of alignment.
+  ASSERT_TRUE(r.path_alignment);
+  EXPECT_LT(r.max_path_offset, 2e-3);
+  EXPECT_GT(r.max_translation_error, 9e-3);
+}
+
+// The procedure's alignment measure by hand: a straight canal whose path
+// leaves its entrance point (0.5, 0, 0) mm at a slope of 0.1 in x.
+TEST(SimPathAlignment, OffsetAndTiltOfTheFileAxisAtTheEntrance) {
+  using namespace dentibot::control;
+  CanalModel canal;
+  canal.length_mm = 10.0;
+  canal.g[5] = 0.1;  // x(z) = 0.1 z + 0.5 (mm)
+  canal.g[6] = 0.5;
+  const Vec3 c0(0.5e-3, 0.0, 0.0);
+  const Vec3 t0 = Vec3(0.1, 0.0, 1.0).normalized();
+  // A frame whose z is the tangent.
+  const Vec3 x0 = Vec3::UnitY().cross(t0).normalized();
+  Mat3 R;
+  R.col(0) = x0;
+  R.col(1) = t0.cross(x0);
+  R.col(2) = t0;
+  // Coaxial, its origin 7 mm above the entrance: no offset, no tilt.
+  PathAlignment a = pathAlignment(canal, Transform::fromParts(R, c0 - 7e-3 * t0));
+  ASSERT_TRUE(a.valid);
+  EXPECT_NEAR(a.offset, 0.0, 1e-12);
+  EXPECT_NEAR(a.tilt, 0.0, 1e-9);
+  // Parallel, 1 mm off along y: 1 mm, no tilt, wherever the origin is along the axis.
+  a = pathAlignment(canal, Transform::fromParts(R, c0 + Vec3(0.0, 1e-3, 0.0) + 3e-3 * t0));
+  ASSERT_TRUE(a.valid);
+  EXPECT_NEAR(a.offset, 1e-3, 1e-12);
+  EXPECT_NEAR(a.tilt, 0.0, 1e-9);
+  // Through the entrance point, turned 5 degrees about y: no offset, 5 degrees.
+  const Mat3 R5 = rotY(degToRad(5.0)) * R;
+  a = pathAlignment(canal, Transform::fromParts(R5, c0 - 7e-3 * R5.col(2)));
+  ASSERT_TRUE(a.valid);
+  EXPECT_NEAR(a.offset, 0.0, 1e-12);
+  EXPECT_NEAR(radToDeg(a.tilt), 5.0, 1e-9);
+  // Pointing away from the canal, or across it: no crossing to measure.
+  EXPECT_FALSE(pathAlignment(canal, Transform::fromParts(rotY(kPi) * R, c0)).valid);
+  EXPECT_FALSE(pathAlignment(canal, Transform::fromParts(rotY(degToRad(70.0)) * R, c0)).valid);
 }
 
 TEST(SimClosedLoop, ProcedureFlushAndReturnToThePreviousDepth) {

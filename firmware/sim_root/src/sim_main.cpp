@@ -73,10 +73,11 @@ void writeSummary(std::FILE* csv, std::FILE* md, const firmware::SimRunConfig& c
     std::fprintf(csv,
                  "scenario,scheme,speed_mm_s,duration_s,inner_hz,sensors,seed,ticks,rms_error_mm,max_error_mm,"
                  "rms_rotation_deg,max_rotation_deg,lag_estimate_mm,ptm_failures,verdict,freeze_reason,freeze_time_s,"
-                 "tick_overruns,slips,task_overruns,telemetry_dropped,wall_s,realtime_factor\n");
+                 "tick_overruns,slips,task_overruns,telemetry_dropped,wall_s,realtime_factor,"
+                 "path_offset_rms_mm,path_offset_max_mm,path_tilt_rms_deg,path_tilt_max_deg,max_true_depth_mm\n");
     std::uint32_t task_overruns = 0;
     for (const auto& t : r.executive.tasks) task_overruns += t.overruns;
-    std::fprintf(csv, "%s,%s,%.2f,%.1f,%.0f,%s,%u,%llu,%.4f,%.4f,%.4f,%.4f,%.4f,%u,%s,%s,%.3f,%u,%u,%u,%llu,%.3f,%.1f\n",
+    std::fprintf(csv, "%s,%s,%.2f,%.1f,%.0f,%s,%u,%llu,%.4f,%.4f,%.4f,%.4f,%.4f,%u,%s,%s,%.3f,%u,%u,%u,%llu,%.3f,%.1f,",
                  firmware::toString(c.scenario), control::toString(c.scheme), c.patient_speed * 1e3, c.duration,
                  c.inner_rate_hz, c.sensors == firmware::SensorRealism::kIdeal ? "ideal" : "realistic", c.seed,
                  static_cast<unsigned long long>(r.ticks), r.rms_translation_error * 1e3,
@@ -85,6 +86,13 @@ void writeSummary(std::FILE* csv, std::FILE* md, const firmware::SimRunConfig& c
                  firmware::toString(r.verdict), firmware::toString(r.reason), r.freeze_time,
                  r.executive.tick_overruns, r.executive.slips, task_overruns,
                  static_cast<unsigned long long>(r.telemetry_dropped), r.wall_seconds, sim_s / r.wall_seconds);
+    // Empty where the run is not a procedure on a canal.
+    if (r.path_alignment) {
+      std::fprintf(csv, "%.4f,%.4f,%.4f,%.4f,%.4f\n", r.rms_path_offset * 1e3, r.max_path_offset * 1e3,
+                   control::radToDeg(r.rms_path_tilt), control::radToDeg(r.max_path_tilt), r.max_true_depth * 1e3);
+    } else {
+      std::fprintf(csv, ",,,,\n");
+    }
   }
   std::FILE* outs[] = {stdout, md};
   for (std::FILE* f : outs) {
@@ -96,12 +104,25 @@ void writeSummary(std::FILE* csv, std::FILE* md, const firmware::SimRunConfig& c
                  c.patient_speed * 1e3, sim_s, c.inner_rate_hz, static_cast<unsigned long long>(r.ticks));
     std::fprintf(f, "| sensors, seed | %s, %u |\n", c.sensors == firmware::SensorRealism::kIdeal ? "ideal" : "realistic",
                  c.seed);
-    std::fprintf(f, "| true tracking error (tooth in file frame vs start) | RMS %.3f mm, max %.3f mm |\n",
-                 r.rms_translation_error * 1e3, r.max_translation_error * 1e3);
-    std::fprintf(f, "| true rotation error | RMS %.3f deg, max %.3f deg |\n", control::radToDeg(r.rms_rotation_error),
-                 control::radToDeg(r.max_rotation_error));
-    std::fprintf(f, "| P-loop lag estimate v / k_p | %.3f mm |\n", r.predicted_lag_error * 1e3);
-    std::fprintf(f, "| S3 (error <= 2 mm at every tick) | %s |\n", r.max_translation_error <= 2e-3 ? "met" : "NOT met");
+    if (r.path_alignment) {
+      // A procedure: the file advances into the canal, so it is judged
+      // against the canal's path, not against its start pose.
+      std::fprintf(f, "| true alignment across the canal path (file axis at the entrance) | RMS %.3f mm, max %.3f mm |\n",
+                   r.rms_path_offset * 1e3, r.max_path_offset * 1e3);
+      std::fprintf(f, "| true tilt from the canal's entrance axis | RMS %.3f deg, max %.3f deg |\n",
+                   control::radToDeg(r.rms_path_tilt), control::radToDeg(r.max_path_tilt));
+      std::fprintf(f, "| deepest true tip along the path | %.2f mm of %.2f mm |\n", r.max_true_depth * 1e3,
+                   c.canal->length_mm);
+      std::fprintf(f, "| S3 (alignment across the path <= 2 mm at every tick) | %s |\n",
+                   r.max_path_offset <= 2e-3 ? "met" : "NOT met");
+    } else {
+      std::fprintf(f, "| true tracking error (tooth in file frame vs start) | RMS %.3f mm, max %.3f mm |\n",
+                   r.rms_translation_error * 1e3, r.max_translation_error * 1e3);
+      std::fprintf(f, "| true rotation error | RMS %.3f deg, max %.3f deg |\n", control::radToDeg(r.rms_rotation_error),
+                   control::radToDeg(r.max_rotation_error));
+      std::fprintf(f, "| P-loop lag estimate v / k_p | %.3f mm |\n", r.predicted_lag_error * 1e3);
+      std::fprintf(f, "| S3 (error <= 2 mm at every tick) | %s |\n", r.max_translation_error <= 2e-3 ? "met" : "NOT met");
+    }
     std::fprintf(f, "| canal | %s |\n", c.canal != nullptr ? c.canal->name : "none (free air)");
     std::fprintf(f, "| mean abs contact wrench on the file | %.4f %.4f %.4f N, %.3f %.3f %.3f mN*m |\n",
                  r.mean_abs_wrench[0], r.mean_abs_wrench[1], r.mean_abs_wrench[2], r.mean_abs_wrench[3] * 1e3,

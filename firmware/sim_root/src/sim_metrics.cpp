@@ -6,6 +6,19 @@ namespace dentibot::firmware {
 
 using namespace control;
 
+PathAlignment pathAlignment(const CanalModel& canal, const Transform& T_P_F) {
+  PathAlignment a;
+  const Vec3 c0 = canal.centre(0.0), t0 = canal.tangent(0.0);
+  const Vec3 o = T_P_F.t, d = T_P_F.R.col(2);
+  const double along = d.dot(t0);
+  if (!(along > 0.5)) return a;  // more than 60 degrees off, or pointing away
+  const Vec3 p = o + d * ((c0 - o).dot(t0) / along);
+  a.valid = true;
+  a.offset = (p - c0).norm();
+  a.tilt = std::atan2(d.cross(t0).norm(), along);
+  return a;
+}
+
 SimMetrics::SimMetrics(const SimRunConfig& config, const sim::Plant& plant, double period)
     : cfg_(config), period_(period), T_F_P_start_(plant.trueToothInFile()) {
   res_.predicted_lag_error = config.patient_speed / ControlParameters::published().pd[0].k_p;
@@ -62,6 +75,20 @@ void SimMetrics::observe(const ControllerRecord& r, const sim::Plant& plant, dou
     const Transform T_P_F = plant.trueToothInFile().inverse();
     res_.max_true_depth = std::fmax(res_.max_true_depth,
                                    insertionDepth(*cfg_.canal, T_P_F.apply(Vec3(0, 0, plant.config().file.working_length))));
+    if (cfg_.procedure) {
+      last_alignment_ = pathAlignment(*cfg_.canal, T_P_F);
+      if (last_alignment_.valid) {
+        ++path_ticks_;
+        sum_offset2_ += last_alignment_.offset * last_alignment_.offset;
+        sum_tilt2_ += last_alignment_.tilt * last_alignment_.tilt;
+        res_.max_path_offset = std::fmax(res_.max_path_offset, last_alignment_.offset);
+        res_.max_path_tilt = std::fmax(res_.max_path_tilt, last_alignment_.tilt);
+      } else {
+        // An axis that does not cross the entrance is as far off as it gets.
+        res_.max_path_offset = INFINITY;
+        res_.max_path_tilt = std::fmax(res_.max_path_tilt, kPi / 3);
+      }
+    }
   }
   res_.max_abs_cutting_torque = std::fmax(res_.max_abs_cutting_torque, std::fabs(plant.cutting().torque));
   res_.max_patient_speed_estimate = std::fmax(res_.max_patient_speed_estimate, patient_speed);
@@ -84,6 +111,11 @@ void SimMetrics::finish(const sim::Plant& plant) {
       res_.rms_axis_error[i] = std::sqrt(sum_axis2_[i] / static_cast<double>(res_.ticks));
       res_.mean_abs_wrench[i] = sum_abs_w_[i] / static_cast<double>(res_.ticks);
     }
+  }
+  if (path_ticks_ > 0) {
+    res_.path_alignment = true;
+    res_.rms_path_offset = std::sqrt(sum_offset2_ / static_cast<double>(path_ticks_));
+    res_.rms_path_tilt = std::sqrt(sum_tilt2_ / static_cast<double>(path_ticks_));
   }
   res_.canal_volume_before = plant.shaping().initialVolume();
   res_.canal_volume_after = plant.shaping().volume();
@@ -121,15 +153,23 @@ void writeTraceRow(std::FILE* f, const ControllerRecord& r, const Vec6& e, const
   std::fprintf(f, "\n");
 }
 
-void SimProgress::update(const ControllerRecord& r, const Vec6& e, bool procedure, bool last_tick) {
+void SimProgress::update(const ControllerRecord& r, const Vec6& e, const PathAlignment* alignment, bool procedure,
+                         bool last_tick) {
   if (out_ == nullptr) return;
   const auto now = std::chrono::steady_clock::now();
   if (now - last_ <= std::chrono::milliseconds(300) && !last_tick) return;
   last_ = now;
-  std::fprintf(out_, "  t %7.2f s  %-6s  %-16s  tracking error %.3f mm %.3f deg  depth %.2f mm  |f_z| %.2f N  |tau_z| %.2f mN*m\n",
+  char error[96];
+  if (alignment == nullptr) {
+    std::snprintf(error, sizeof error, "tracking error %.3f mm %.3f deg", e.head<3>().norm() * 1e3, radToDeg(e.tail<3>().norm()));
+  } else if (alignment->valid) {
+    std::snprintf(error, sizeof error, "alignment %.3f mm %.3f deg", alignment->offset * 1e3, radToDeg(alignment->tilt));
+  } else {
+    std::snprintf(error, sizeof error, "alignment: the axis misses the entrance");
+  }
+  std::fprintf(out_, "  t %7.2f s  %-6s  %-16s  %s  depth %.2f mm  |f_z| %.2f N  |tau_z| %.2f mN*m\n",
                static_cast<double>(r.t_ns) * 1e-9, toString(r.verdict), procedure ? fsm::toString(r.state) : "fixed scheme",
-               e.head<3>().norm() * 1e3, radToDeg(e.tail<3>().norm()), r.depth * 1e3, std::fabs(r.wrench_F[2]),
-               std::fabs(r.wrench_F[5]) * 1e3);
+               error, r.depth * 1e3, std::fabs(r.wrench_F[2]), std::fabs(r.wrench_F[5]) * 1e3);
   std::fflush(out_);
 }
 

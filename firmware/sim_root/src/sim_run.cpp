@@ -105,7 +105,8 @@ SimRunResult runSimulation(const SimRunConfig& cfg) {
     metrics.observe(r, rig.plant, app.patientSpeed(), app.patientAngularSpeed());
     rig.observed_state = r.state;  // what the dentist sees on the GUI
     if (cfg.trace_csv != nullptr) writeTraceRow(cfg.trace_csv, r, metrics.lastError(), exec.stats());
-    progress.update(r, metrics.lastError(), cfg.procedure, k + 1 == ticks);
+    progress.update(r, metrics.lastError(), cfg.procedure && cfg.canal != nullptr ? &metrics.lastAlignment() : nullptr,
+                    cfg.procedure, k + 1 == ticks);
   }
   metrics.finish(rig.plant);
   res.treatment_ended_at = rig.dentist.endedAt();

@@ -13,6 +13,21 @@
 
 namespace dentibot::firmware {
 
+// How the file lines up with the canal, for procedure runs (S3 across the
+// path): the file advances along z_F into the canal, so its pose against
+// the start pose says nothing of alignment. offset: in the plane through
+// the path's entrance point normal to the path's entrance tangent, the
+// distance from that point to where the file's axis crosses the plane;
+// tilt: the angle between the file's axis and that tangent. Invalid when
+// the axis is more than 60 degrees off the tangent (it never crosses the
+// plane near the entrance).
+struct PathAlignment {
+  bool valid = false;
+  double offset = 0.0;  // m
+  double tilt = 0.0;    // rad
+};
+PathAlignment pathAlignment(const control::CanalModel& canal, const control::Transform& T_P_F);
+
 class SimMetrics {
  public:
   SimMetrics(const SimRunConfig& config, const sim::Plant& plant, double period);
@@ -25,6 +40,8 @@ class SimMetrics {
   void finish(const sim::Plant& plant);
   // The true tooth-pose error of the last observed tick.
   const control::Vec6& lastError() const { return last_error_; }
+  // The true alignment with the canal's path of the last tick (procedure runs).
+  const PathAlignment& lastAlignment() const { return last_alignment_; }
 
  private:
   const SimRunConfig& cfg_;
@@ -33,6 +50,9 @@ class SimMetrics {
   SimRunResult res_;
   VerdictChange last_verdict_;
   double sum_t2_ = 0, sum_r2_ = 0;
+  double sum_offset2_ = 0, sum_tilt2_ = 0;
+  std::uint64_t path_ticks_ = 0;
+  PathAlignment last_alignment_;
   std::array<double, 6> sum_axis2_{}, sum_abs_w_{};
   control::Vec6 last_error_ = control::Vec6::Zero();
 };
@@ -45,7 +65,9 @@ void writeTraceRow(std::FILE* f, const ControllerRecord& r, const control::Vec6&
 class SimProgress {
  public:
   explicit SimProgress(std::FILE* out) : out_(out), last_(std::chrono::steady_clock::now()) {}
-  void update(const ControllerRecord& r, const control::Vec6& true_error, bool procedure, bool last_tick);
+  // alignment: procedure runs on a canal (nullptr: the tracking error is shown).
+  void update(const ControllerRecord& r, const control::Vec6& true_error, const PathAlignment* alignment, bool procedure,
+              bool last_tick);
 
  private:
   std::FILE* out_;

@@ -152,6 +152,11 @@ struct SimRunResult {
   std::uint64_t ticks = 0;
   double rms_translation_error = 0, max_translation_error = 0;  // m, true tooth pose vs recorded
   double rms_rotation_error = 0, max_rotation_error = 0;        // rad
+  // Procedure runs on a canal (sim_metrics.h pathAlignment): the true file
+  // axis against the canal's path at its entrance, over every tick.
+  bool path_alignment = false;
+  double rms_path_offset = 0, max_path_offset = 0;  // m, across the path at the entrance
+  double rms_path_tilt = 0, max_path_tilt = 0;      // rad, from the path's entrance tangent
   double predicted_lag_error = 0;                               // m, v / k_p
   std::uint32_t ptm_failures = 0;
   Verdict verdict = Verdict::kOk;
