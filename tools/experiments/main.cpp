@@ -229,7 +229,9 @@ void preclinical(const Options& o) {
      << " mm above the entrance at the start; a simulated dentist presses start, signals the apex when the true tip "
         "is within 0.5 mm of the canal length, changes the file after each round and ends the treatment. Success: "
         "no fracture, no ledge, no FREEZE and every file to the apex. Volumes from the plant's shaped canal; the "
-        "instrumented length is the deepest true tip along the path.\n\n";
+        "instrumented length is the deepest true tip along the path. Alignment: where the true file axis crosses the "
+        "plane normal to the canal's path at its entrance, from the path's entrance point (S3 across the path, 2 mm), "
+        "and the axis's tilt from the path's entrance tangent, over every tick.\n\n";
   writePreclinicalMarkdown(md, rows);
   writeFile(o, "preclinical.md", md.str());
   // Force, torque and state over time for A1 (trace columns: 34 f_z, 37 tau_z, 38 state).
