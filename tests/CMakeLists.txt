@@ -141,7 +141,9 @@ if(DENTIBOT_BUILD_TOOLS AND DENTIBOT_BUILD_GUI)
   add_test(NAME dentibot_gui_program COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/programs/dentibot_gui_program_test.sh
     $<TARGET_FILE:dentibot-gui> ${PROJECT_SOURCE_DIR} $<TARGET_FILE:dentibot> $<TARGET_FILE:dentibot-blackbox>
     $<TARGET_FILE:gui_shot_check>)
-  set_tests_properties(dentibot_gui_program PROPERTIES LABELS spawns)
+  # Alone on the machine: its live part judges the window's 200 ms on the
+  # wall clock.
+  set_tests_properties(dentibot_gui_program PROPERTIES LABELS spawns RUN_SERIAL TRUE)
 endif()
 if(DENTIBOT_BUILD_TOOLS)
   add_test(NAME dentibot_blackbox_program COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/programs/dentibot_blackbox_program_test.sh

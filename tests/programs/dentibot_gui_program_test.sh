@@ -52,20 +52,20 @@ awk -F, 'BEGIN { OFS = "," } NR == 1 { print; next } { $11 = $18 + 10; $12 = 30;
 check "a file region where no file is drawn fails the check" 1 "the file is not visible in its region" \
   "$shot_check" "$tmp/bad" "$tmp/states.csv"
 
-# Live: the simulator's telemetry for 2 s, then nothing.
+# Live: the simulator's telemetry for 3 s, then nothing.
 port=$((20000 + $$ % 20000))
 mkdir "$tmp/live-shots"
-x "$bin" --listen "127.0.0.1:$port" --canal A1 --status-log "$tmp/status.csv" --for 6 \
-  --screenshots "$tmp/live-shots" --at 2.8,5.5 >"$tmp/gui.out" 2>&1 &
+x "$bin" --listen "127.0.0.1:$port" --canal A1 --status-log "$tmp/status.csv" --for 7 \
+  --screenshots "$tmp/live-shots" --at 3,6.5 >"$tmp/gui.out" 2>&1 &
 gui=$!
 sleep 1.5
-"$dentibot" sim --procedure --canal A1 --file S1 --duration 2 --real-time --telemetry "127.0.0.1:$port" --out "$tmp/live" >/dev/null 2>&1
+"$dentibot" sim --procedure --canal A1 --file S1 --duration 3 --real-time --telemetry "127.0.0.1:$port" --out "$tmp/live" >/dev/null 2>&1
 wait "$gui"
 check "the live window received the feed" 0 "record" cat "$tmp/gui.out"
 check "the live feed was shown live" 0 ",flagged,live," cat "$tmp/status.csv"
 stale_age() { awk -F, '$2 == "flagged" && $3 == "stale" { print $4; exit }' "$tmp/status.csv"; }
 within() { awk -v a="$(stale_age)" 'BEGIN { if (a == "" || a > 0.2) { print "flagged stale after " a " s"; exit 1 } print "flagged stale " a " s after the last record" }'; }
 check "a feed that stops is flagged stale within 200 ms" 0 "flagged stale 0\.[0-9]+ s after the last record" within
-check "the live screenshot while the feed runs says LIVE" 0 "^2\.800,.*\"LIVE 127" cat "$tmp/live-shots/shots.csv"
-check "the one after it stopped says STALE" 0 "^5\.500,.*\"STALE - no record for" cat "$tmp/live-shots/shots.csv"
+check "the live screenshot while the feed runs says LIVE" 0 "^3\.000,.*\"LIVE 127" cat "$tmp/live-shots/shots.csv"
+check "the one after it stopped says STALE" 0 "^6\.500,.*\"STALE - no record for" cat "$tmp/live-shots/shots.csv"
 report
