@@ -57,6 +57,11 @@ Vec3 rotationVector(const Mat3& R) {
   return aa.axis() * aa.angle();
 }
 
+double quaternionDistance(const Mat3& R_a, const Mat3& R_b) {
+  const Eigen::Quaterniond q_a(R_a), q_b(R_b);
+  return std::acos(std::fmin(1.0, std::fabs(q_a.normalized().dot(q_b.normalized()))));
+}
+
 Mat3 rotationFromVector(const Vec3& rv) {
   const double angle = rv.norm();
   if (angle < 1e-300) return Mat3::Identity();

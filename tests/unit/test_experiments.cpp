@@ -66,7 +66,14 @@ TEST(Experiments, IdealPotsGiveThePtmTruthOnEveryMotion) {
   }
   o.sensors = firmware::SensorRealism::kRealistic;
   const std::vector<PtmAccuracyRow> real = runPtmAccuracy(o, nullptr);
-  for (const PtmAccuracyRow& r : real) EXPECT_GT(r.mean_position_error_mm, 0.05) << r.motion;
+  for (const PtmAccuracyRow& r : real) {
+    EXPECT_GT(r.mean_position_error_mm, 0.05) << r.motion;
+    // The quaternion distance, from the quaternions, is half the geodesic
+    // angle, from the rotation vector, sample by sample.
+    EXPECT_GT(r.mean_orientation_error_deg, 1e-3) << r.motion;
+    EXPECT_NEAR(2.0 * r.mean_quaternion_distance_deg, r.mean_orientation_error_deg, 1e-6) << r.motion;
+    EXPECT_NEAR(2.0 * r.max_quaternion_distance_deg, r.max_orientation_error_deg, 1e-6) << r.motion;
+  }
 }
 
 TEST(Experiments, PreclinicalCsvHasOneRowPerModelWithTheAgreedColumns) {

@@ -2,6 +2,8 @@
 // trips, transform algebra.
 #include <gtest/gtest.h>
 
+#include <algorithm>
+#include <cmath>
 #include <random>
 
 #include "dentibot/control/spatial.h"
@@ -44,6 +46,23 @@ TEST(Spatial, TransformAlgebra) {
   EXPECT_LT(((A * B).matrix() - A.matrix() * B.matrix()).norm(), 1e-14);
   PoseVector pv = poseFromTransform(A);
   EXPECT_LT((transformFromPose(pv).matrix() - A.matrix()).norm(), 1e-14);
+}
+
+// By hand: a 10 degree turn about z is the unit quaternions (1, 0, 0, 0)
+// and (cos 5, 0, 0, sin 5) degrees apart, whose dot product is cos 5
+// degrees; q and -q are one rotation. For any pair, twice the distance is
+// the geodesic angle (the rotation vector's norm).
+TEST(Spatial, QuaternionDistanceIsHalfTheGeodesicAngle) {
+  EXPECT_NEAR(radToDeg(quaternionDistance(rotZ(degToRad(10.0)), Mat3::Identity())), 5.0, 1e-12);
+  EXPECT_NEAR(radToDeg(quaternionDistance(rotX(degToRad(179.0)), rotX(degToRad(-179.0)))), 1.0, 1e-9);
+  EXPECT_NEAR(quaternionDistance(rotY(0.3), rotY(0.3)), 0.0, 1e-7);
+  double worst = 0.0;
+  for (int i = 0; i < 200; ++i) {
+    const Mat3 a = rotationFromVector(Vec3(std::sin(i * 1.1), std::cos(i * 0.7), std::sin(i * 0.3)) * 0.9);
+    const Mat3 b = rotationFromVector(Vec3(std::cos(i * 0.5), std::sin(i * 1.3), std::cos(i * 0.9)) * 1.4);
+    worst = std::max(worst, std::fabs(2.0 * quaternionDistance(a, b) - rotationVector(a * b.transpose()).norm()));
+  }
+  EXPECT_LT(worst, 1e-9);
 }
 
 TEST(Spatial, RotationVectorRoundTrip) {

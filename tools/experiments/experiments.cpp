@@ -564,6 +564,9 @@ std::vector<PtmAccuracyRow> runPtmAccuracy(const PtmAccuracyOptions& o, const Pr
       row.max_position_error_mm = std::fmax(row.max_position_error_mm, e.norm() * 1e3);
       row.mean_orientation_error_deg += radToDeg(e_ori);
       row.max_orientation_error_deg = std::fmax(row.max_orientation_error_deg, radToDeg(e_ori));
+      const double e_q = radToDeg(quaternionDistance(T_est.R, T_true.R));
+      row.mean_quaternion_distance_deg += e_q;
+      row.max_quaternion_distance_deg = std::fmax(row.max_quaternion_distance_deg, e_q);
       if (trace != nullptr) {
         const Vec3 d = (T_true.t - N.t) * 1e3;
         std::fprintf(trace, "%.3f,%.4f,%.4f,%.4f,%.5f,%.5f,%.5f,%.5f,%.5f,%s\n", t, d.x(), d.y(), d.z(), e.x() * 1e3,
@@ -576,6 +579,7 @@ std::vector<PtmAccuracyRow> runPtmAccuracy(const PtmAccuracyOptions& o, const Pr
       for (double& v : row.mean_abs_error_mm) v /= ok;
       row.mean_position_error_mm /= ok;
       row.mean_orientation_error_deg /= ok;
+      row.mean_quaternion_distance_deg /= ok;
     }
     rows.push_back(row);
     if (progress) {
@@ -589,7 +593,7 @@ std::vector<PtmAccuracyRow> runPtmAccuracy(const PtmAccuracyOptions& o, const Pr
 
 const char* const kPtmAccuracyCsvHeader =
     "motion,samples,failures,mean_e_x_mm,mean_e_y_mm,mean_e_z_mm,mean_position_error_mm,max_position_error_mm,"
-    "mean_orientation_error_deg,max_orientation_error_deg";
+    "mean_orientation_error_deg,max_orientation_error_deg,mean_quaternion_distance_deg,max_quaternion_distance_deg";
 
 void writePtmAccuracyCsv(std::ostream& out, const std::vector<PtmAccuracyRow>& rows) {
   out << kPtmAccuracyCsvHeader << "\n";
@@ -597,18 +601,21 @@ void writePtmAccuracyCsv(std::ostream& out, const std::vector<PtmAccuracyRow>& r
     out << r.motion << "," << r.samples << "," << r.failures;
     for (double v : r.mean_abs_error_mm) out << "," << fixed(v, 4);
     out << "," << fixed(r.mean_position_error_mm, 4) << "," << fixed(r.max_position_error_mm, 4) << ","
-        << fixed(r.mean_orientation_error_deg, 4) << "," << fixed(r.max_orientation_error_deg, 4) << "\n";
+        << fixed(r.mean_orientation_error_deg, 4) << "," << fixed(r.max_orientation_error_deg, 4) << ","
+        << fixed(r.mean_quaternion_distance_deg, 4) << "," << fixed(r.max_quaternion_distance_deg, 4) << "\n";
   }
 }
 
 void writePtmAccuracyMarkdown(std::ostream& out, const std::vector<PtmAccuracyRow>& rows) {
   out << "| motion | samples | failed | mean \\|e_x\\| [mm] | mean \\|e_y\\| [mm] | mean \\|e_z\\| [mm] | mean / max "
-         "position [mm] | mean / max orientation [deg] |\n|---|---:|---:|---:|---:|---:|---:|---:|\n";
+         "position [mm] | mean / max orientation, geodesic [deg] | mean / max quaternion distance [deg] |\n"
+         "|---|---:|---:|---:|---:|---:|---:|---:|---:|\n";
   for (const PtmAccuracyRow& r : rows) {
     out << "| " << r.motion << " | " << r.samples << " | " << r.failures;
     for (double v : r.mean_abs_error_mm) out << " | " << fixed(v, 3);
     out << " | " << fixed(r.mean_position_error_mm, 3) << " / " << fixed(r.max_position_error_mm, 3) << " | "
-        << fixed(r.mean_orientation_error_deg, 3) << " / " << fixed(r.max_orientation_error_deg, 3) << " |\n";
+        << fixed(r.mean_orientation_error_deg, 3) << " / " << fixed(r.max_orientation_error_deg, 3) << " | "
+        << fixed(r.mean_quaternion_distance_deg, 3) << " / " << fixed(r.max_quaternion_distance_deg, 3) << " |\n";
   }
 }
 

@@ -161,7 +161,10 @@ struct PtmAccuracyRow {
   long samples = 0, failures = 0;
   std::array<double, 3> mean_abs_error_mm{};  // x, y, z of {B}
   double mean_position_error_mm = 0, max_position_error_mm = 0;
-  double mean_orientation_error_deg = 0, max_orientation_error_deg = 0;  // angle of R_est R_true^T
+  double mean_orientation_error_deg = 0, max_orientation_error_deg = 0;  // geodesic: angle of R_est R_true^T
+  // The quaternion distance SPEC 11.2 names, arccos |q_est . q_true|
+  // (control::quaternionDistance): half the geodesic angle.
+  double mean_quaternion_distance_deg = 0, max_quaternion_distance_deg = 0;
   std::string trace_path;
 };
 

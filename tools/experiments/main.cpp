@@ -196,7 +196,10 @@ void ptmAccuracy(const Options& o) {
      << "and ADC (" << (o.sensors == firmware::SensorRealism::kIdeal ? "ideal" : "0.2 mm resolution, +-0.05 mm noise, 12 bits")
      << "), the pot driver and the warm-started PTM solver at " << p.rate_hz
      << " Hz. Errors against the true pose (the lab's reference, the arm's encoders, adds the arm's own "
-     << "accuracy); translation per axis of {B}; orientation as the angle of R_est R_true^T.\n\n";
+     << "accuracy); translation per axis of {B}. Orientation two ways: the geodesic angle, |rotation vector of "
+     << "R_est R_true^T|; and the quaternion distance SPEC 11.2 names, arccos |q_est . q_true| (Huynh's Phi_3, "
+     << "J Math Imaging Vis 35, 2009), which is half the geodesic angle. Some authors call 2 arccos |q_est . q_true|, "
+     << "the geodesic angle itself, the quaternion distance: read the published figures with that in mind.\n\n";
   writePtmAccuracyMarkdown(md, rows);
   writeFile(o, "ptm_accuracy.md", md.str());
   std::ostringstream gp;

@@ -103,6 +103,11 @@ PoseVector poseFromTransform(const Transform& T);
 Vec3 rotationVector(const Mat3& R);
 Mat3 rotationFromVector(const Vec3& rv);
 
+// The quaternion distance of two rotations, arccos |q_a . q_b| (rad, in
+// [0, pi/2]; Huynh's Phi_3, "Metrics for 3D rotations", J Math Imaging Vis
+// 35, 2009). It is half the geodesic angle |rotationVector(R_a R_b^T)|.
+double quaternionDistance(const Mat3& R_a, const Mat3& R_b);
+
 // Skew-symmetric matrix: skew(a) * b = a x b.
 inline Mat3 skew(const Vec3& a) {
   Mat3 S;
