@@ -80,6 +80,10 @@ Transform Plant::trueAnchorInBase() const { return anchorInBase(kin_.forward(arm
 
 Transform Plant::trueToothInFile() const { return config_.geometry.toothInFile(trueAnchorInBase()); }
 
+Transform Plant::trueFileInGround() const { return kin_.forward(arm_.q()) * config_.geometry.T_R_F; }
+
+Transform Plant::trueToothInGround() const { return trueFileInGround() * trueToothInFile(); }
+
 std::array<double, 6> Plant::trueStringLengths() const { return stringLengths(trueAnchorInBase()); }
 
 std::array<double, 6> Plant::stringLengths(const Transform& T) const {

@@ -20,7 +20,11 @@ PathAlignment pathAlignment(const CanalModel& canal, const Transform& T_P_F) {
 }
 
 SimMetrics::SimMetrics(const SimRunConfig& config, const sim::Plant& plant, double period)
-    : cfg_(config), period_(period), T_F_P_start_(plant.trueToothInFile()) {
+    : cfg_(config),
+      period_(period),
+      T_F_P_start_(plant.trueToothInFile()),
+      tooth_start_G_(plant.trueToothInGround().t),
+      file_start_G_(plant.trueFileInGround().t) {
   res_.predicted_lag_error = config.patient_speed / ControlParameters::published().pd[0].k_p;
 }
 
@@ -28,6 +32,8 @@ void SimMetrics::observe(const ControllerRecord& r, const sim::Plant& plant, dou
                          double patient_angular_speed) {
   const Vec6 e = toothPoseError(plant.trueToothInFile(), T_F_P_start_);
   last_error_ = e;
+  tooth_moved_G_ = plant.trueToothInGround().t - tooth_start_G_;
+  file_moved_G_ = plant.trueFileInGround().t - file_start_G_;
   const double et = e.head<3>().norm(), er = e.tail<3>().norm();
   sum_t2_ += et * et;
   sum_r2_ += er * er;
@@ -136,10 +142,11 @@ void writeTraceHeader(std::FILE* f) {
                "qd1_deg_s,qd2_deg_s,qd3_deg_s,qd4_deg_s,qd5_deg_s,qd6_deg_s,condition,rate_limited,"
                "f_x_N,f_y_N,f_z_N,tau_x_mNm,tau_y_mNm,tau_z_mNm,state,depth_mm,desired_force_N,spin_rpm");
   for (const TaskSpec& t : kTaskTable) std::fprintf(f, ",%s_ns", t.name);
-  std::fprintf(f, "\n");
+  std::fprintf(f, ",tooth_dx_mm,tooth_dy_mm,tooth_dz_mm,file_dx_mm,file_dy_mm,file_dz_mm\n");
 }
 
-void writeTraceRow(std::FILE* f, const ControllerRecord& r, const Vec6& e, const ExecutiveStats& stats) {
+void writeTraceRow(std::FILE* f, const ControllerRecord& r, const Vec6& e, const ExecutiveStats& stats,
+                   const Vec3& tooth_moved_G, const Vec3& file_moved_G) {
   std::fprintf(f, "%.4f,%s,%s,%s,%u", static_cast<double>(r.t_ns) * 1e-9, toString(r.verdict), toString(r.reason),
                toString(static_cast<PtmStatus>(r.ptm_status)), unsigned(r.ptm_iterations));
   for (int i = 0; i < 6; ++i) std::fprintf(f, ",%.5f", i < 3 ? e[i] * 1e3 : radToDeg(e[i]));
@@ -150,6 +157,8 @@ void writeTraceRow(std::FILE* f, const ControllerRecord& r, const Vec6& e, const
   for (int i = 0; i < 6; ++i) std::fprintf(f, ",%.5f", i < 3 ? r.wrench_F[i] : r.wrench_F[i] * 1e3);
   std::fprintf(f, ",%s,%.4f,%.3f,%.1f", fsm::toString(r.state), r.depth * 1e3, r.desired_force, r.spin_rpm);
   for (const TaskStats& t : stats.tasks) std::fprintf(f, ",%lld", static_cast<long long>(t.last_ns));
+  for (int i = 0; i < 3; ++i) std::fprintf(f, ",%.4f", tooth_moved_G[i] * 1e3);
+  for (int i = 0; i < 3; ++i) std::fprintf(f, ",%.4f", file_moved_G[i] * 1e3);
   std::fprintf(f, "\n");
 }
 

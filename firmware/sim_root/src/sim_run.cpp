@@ -104,7 +104,10 @@ SimRunResult runSimulation(const SimRunConfig& cfg) {
     if (cfg.telemetry != nullptr) cfg.telemetry->publish(r, rig.ring.dropped());
     metrics.observe(r, rig.plant, app.patientSpeed(), app.patientAngularSpeed());
     rig.observed_state = r.state;  // what the dentist sees on the GUI
-    if (cfg.trace_csv != nullptr) writeTraceRow(cfg.trace_csv, r, metrics.lastError(), exec.stats());
+    if (cfg.trace_csv != nullptr) {
+      writeTraceRow(cfg.trace_csv, r, metrics.lastError(), exec.stats(), metrics.lastToothDisplacement(),
+                    metrics.lastFileDisplacement());
+    }
     progress.update(r, metrics.lastError(), cfg.procedure && cfg.canal != nullptr ? &metrics.lastAlignment() : nullptr,
                     cfg.procedure, k + 1 == ticks);
   }

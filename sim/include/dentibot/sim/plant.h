@@ -65,6 +65,8 @@ class Plant final : public Steppable {
   // Truth at the current plant time.
   double time() const { return static_cast<double>(t_ns_) * 1e-9; }
   control::Transform trueToothInFile() const;  // T_F_P
+  control::Transform trueFileInGround() const;   // T_G_F, the arm's true pose and TCP
+  control::Transform trueToothInGround() const;  // T_G_P = T_G_F T_F_P
   control::Transform trueAnchorInBase() const; // T_B_A
   std::array<double, 6> trueStringLengths() const;
 

@@ -42,11 +42,17 @@ class SimMetrics {
   const control::Vec6& lastError() const { return last_error_; }
   // The true alignment with the canal's path of the last tick (procedure runs).
   const PathAlignment& lastAlignment() const { return last_alignment_; }
+  // How far the tooth (the patient) and the file (the robot) have moved in
+  // {G} since the start, at the last tick (true, m).
+  const control::Vec3& lastToothDisplacement() const { return tooth_moved_G_; }
+  const control::Vec3& lastFileDisplacement() const { return file_moved_G_; }
 
  private:
   const SimRunConfig& cfg_;
   double period_;
   control::Transform T_F_P_start_;
+  control::Vec3 tooth_start_G_, file_start_G_;
+  control::Vec3 tooth_moved_G_ = control::Vec3::Zero(), file_moved_G_ = control::Vec3::Zero();
   SimRunResult res_;
   VerdictChange last_verdict_;
   double sum_t2_ = 0, sum_r2_ = 0;
@@ -57,9 +63,15 @@ class SimMetrics {
   control::Vec6 last_error_ = control::Vec6::Zero();
 };
 
-// The per-tick trace (deterministic: no wall-clock values in it).
+// The per-tick trace (deterministic: no wall-clock values in it). Its
+// columns (1-based, for gnuplot): 41 fixed ones, one per task, then the
+// tooth's and the file's true displacement in {G} since the start.
+constexpr int kTraceToothDisplacementColumn = 41 + kTaskCount + 1;  // tooth_dx_mm, then dy, dz
+constexpr int kTraceFileDisplacementColumn = kTraceToothDisplacementColumn + 3;  // file_dx_mm, then dy, dz
 void writeTraceHeader(std::FILE* f);
-void writeTraceRow(std::FILE* f, const ControllerRecord& r, const control::Vec6& true_error, const ExecutiveStats& stats);
+// tooth_moved_G, file_moved_G: SimMetrics' displacements of the tick.
+void writeTraceRow(std::FILE* f, const ControllerRecord& r, const control::Vec6& true_error, const ExecutiveStats& stats,
+                   const control::Vec3& tooth_moved_G, const control::Vec3& file_moved_G);
 
 // A progress line at most every 0.3 s of wall time (and at the end).
 class SimProgress {
