@@ -3,17 +3,28 @@
 // recover the true pose.
 #include <gtest/gtest.h>
 
+#include <unistd.h>
+
+#include <cmath>
+#include <fstream>
 #include <sstream>
 #include <string>
 #include <vector>
 
 #include "dentibot/firmware/sim_fault_injector.h"
+#include "dentibot/firmware/sim_metrics.h"
 #include "experiments.h"
 
 using namespace dentibot;
 using namespace dentibot::experiments;
 
 namespace {
+std::string tempDir() {
+  char tmpl[] = "/tmp/dentibot-experiments-XXXXXX";
+  const char* d = mkdtemp(tmpl);
+  return d != nullptr ? d : "/tmp";
+}
+
 std::vector<std::string> split(const std::string& s, char sep) {
   std::vector<std::string> out;
   std::string cell;
@@ -26,8 +37,34 @@ std::vector<std::string> split(const std::string& s, char sep) {
 TEST(Experiments, AlignmentCsvHasOneRowPerSchemeAndSpeedWithTheAgreedColumns) {
   AlignmentOptions o;
   o.duration = 1.0;
+  o.trace_dir = tempDir();
   const std::vector<ClosedLoopRun> runs = runAlignment(o, nullptr);
   ASSERT_EQ(runs.size(), 9u);
+  // As published, the file sits in the acrylic canal model.
+  for (const ClosedLoopRun& r : runs) EXPECT_STREQ(r.config.canal->name, "A1");
+  // The trace names the trajectory columns the plots read, and the patient
+  // moves while its start is zero.
+  {
+    std::ifstream trace(runs[8].trace_path);
+    std::string header, first, last, line;
+    std::getline(trace, header);
+    std::getline(trace, first);
+    while (std::getline(trace, line)) last = line;
+    const std::vector<std::string> h = split(header, ',');
+    ASSERT_GE(h.size(), static_cast<std::size_t>(firmware::kTraceFileDisplacementColumn + 2));
+    EXPECT_EQ(h[firmware::kTraceToothDisplacementColumn - 1], "tooth_dx_mm");
+    EXPECT_EQ(h[firmware::kTraceFileDisplacementColumn - 1], "file_dx_mm");
+    EXPECT_EQ(h[firmware::kTraceFileDisplacementColumn + 1], "file_dz_mm");
+    const std::vector<std::string> f = split(first, ','), l = split(last, ',');
+    double start = 0.0, moved = 0.0;
+    for (int i = 0; i < 3; ++i) {
+      start += std::fabs(std::stod(f[static_cast<std::size_t>(firmware::kTraceToothDisplacementColumn - 1 + i)]));
+      const double d = std::stod(l[static_cast<std::size_t>(firmware::kTraceToothDisplacementColumn - 1 + i)]);
+      moved += d * d;
+    }
+    EXPECT_LT(start, 0.05);               // mm: at most a tick of motion in the first row
+    EXPECT_GT(std::sqrt(moved), 1.0);     // mm: 1 s at 2.5 mm/s
+  }
   std::ostringstream csv;
   writeAlignmentCsv(csv, runs);
   const std::vector<std::string> lines = split(csv.str(), '\n');

@@ -77,7 +77,8 @@ ClosedLoopRun runClosedLoop(const std::string& label, const firmware::SimRunConf
 
 std::vector<ClosedLoopRun> runAlignment(const AlignmentOptions& o, const Progress& progress) {
   std::vector<ClosedLoopRun> runs;
-  const sim::CanalModel* canal = o.canal != nullptr ? o.canal : sim::findCanalModel("B3");
+  // As published: the file sits in the acrylic canal model.
+  const sim::CanalModel* canal = o.canal != nullptr ? o.canal : sim::findCanalModel("A1");
   const std::size_t total = o.schemes.size() * o.speeds.size();
   for (const ControlScheme scheme : o.schemes) {
     for (const double v : o.speeds) {

@@ -39,7 +39,7 @@ struct AlignmentOptions {
   std::vector<double> speeds{0.0015, 0.0020, 0.0025};  // m/s
   double duration = 60.0;                               // s per run
   double depth = 0.006;                                 // m
-  const sim::CanalModel* canal = nullptr;               // nullptr: B3
+  const sim::CanalModel* canal = nullptr;               // nullptr: A1, the acrylic model (SPEC 11.3)
   double k_f = -1.0;                                    // N/m; < 0: published
   double pose_filter_theta = 0.9;                       // 0: the raw PTM pose
   std::uint32_t seed = 1;

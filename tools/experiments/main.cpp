@@ -10,6 +10,7 @@
 #include <vector>
 
 #include "experiments.h"
+#include "dentibot/firmware/sim_metrics.h"
 #include "dentibot/cli/options.h"
 #include "report_output.h"
 
@@ -131,6 +132,39 @@ void alignment(const Options& o) {
         gp << (first ? "" : ", ") << "'traces/" << r.label << ".csv' every 5 using 1:"
            << (tr ? kTranslationNorm : kRotationNorm) << " with lines title '" << r.config.patient_speed * 1e3
            << " mm/s'";
+        first = false;
+      }
+      gp << "\n";
+    }
+    gp << "unset multiplot\n";
+  }
+  // As the published comparison: per axis, the patient's and the robot's
+  // trajectories (scheme c), and the error of each scheme, at the fastest speed.
+  const double fastest = runs.back().config.patient_speed;
+  auto label = [&](const char* scheme) {
+    for (const ClosedLoopRun& r : runs) {
+      if (std::string(control::toString(r.config.scheme)) == scheme && r.config.patient_speed == fastest &&
+          !r.trace_path.empty()) {
+        return "traces/" + r.label + ".csv";
+      }
+    }
+    return std::string();
+  };
+  if (!label("c").empty()) {
+    gp << "set output 'alignment_trajectories.png'\nset multiplot layout 3,2 title 'Alignment at "
+       << fastest * 1e3 << " mm/s: patient and robot (scheme c), and the true error of each scheme'\n";
+    const char* axes[] = {"x", "y", "z"};
+    for (int i = 0; i < 3; ++i) {
+      gp << "set title '" << axes[i] << ": tooth (patient) and file (robot), displacement in {G}'\nset xlabel 't [s]'\n"
+         << "set ylabel '[mm]'\nplot '" << label("c") << "' every 5 using 1:" << firmware::kTraceToothDisplacementColumn + i
+         << " with lines lw 2 title 'patient', '' every 5 using 1:" << firmware::kTraceFileDisplacementColumn + i
+         << " with lines title 'robot (c)'\n";
+      gp << "set title 'e_" << axes[i] << ": true error in {F}'\nset ylabel '[mm]'\nplot ";
+      bool first = true;
+      for (const char* scheme : {"a", "b", "c"}) {
+        if (label(scheme).empty()) continue;
+        gp << (first ? "" : ", ") << "'" << label(scheme) << "' every 5 using 1:" << 6 + i << " with lines title '"
+           << scheme << "'";
         first = false;
       }
       gp << "\n";
@@ -292,7 +326,7 @@ int main(int argc, char** argv) {
   dentibot::cli::addSensors(app, ideal);
   dentibot::cli::addDuration(app, o.duration, 3600.0)->description("alignment: simulated seconds per run");
   std::string canal;
-  app.add_option("--canal", canal, "alignment: the canal (default B3)");
+  app.add_option("--canal", canal, "alignment: the canal (default A1, the acrylic model)");
   double depth_m = 6e-3;
   dentibot::cli::addInsertionDepth(app, depth_m)->description("alignment: insertion depth of the file, mm (default 6)");
   dentibot::cli::addFlexibilityGain(app, o.kf_N_mm)
