@@ -42,7 +42,7 @@ fi
 # dentibot-plant on the wall clock, optimised as it must be to meet its
 # task budgets (tests/programs/dentibot_plant_program_test.sh, docs/wire-bench.md).
 stage "wire: one treatment round, dentibot run against dentibot-plant"
-cmake --preset host-release -DDENTIBOT_BUILD_CT_TOOLS=OFF >/dev/null
+cmake --preset host-release -DDENTIBOT_BUILD_CT_TOOLS=OFF -DDENTIBOT_BUILD_GUI=OFF >/dev/null
 cmake --build --preset host-release -j "${jobs}" --target dentibot dentibot-plant dentibot-telemetry
 ctest --test-dir build/host-release -L wire --output-on-failure
 build_and_test host-debug "test"

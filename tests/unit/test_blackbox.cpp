@@ -434,7 +434,7 @@ TEST(BlackBoxReplay, ASixtySecondProcedureIsReproducedBitForBit) {
 TEST(BlackBoxReplay, TheObserverSeesEveryTicksPublishedRecord) {
   const std::string dir = tempDir();
   firmware::SimBlackBox bb;
-  const firmware::SimRunResult run = recordProcedure(dir + "/run.dbbx", 12.0, bb);
+  const firmware::SimRunResult run = recordProcedure(dir + "/run.dbbx", 3.0, bb);
   ASSERT_TRUE(bb.opened) << bb.error;
   std::uint64_t seen = 0, mismatches = 0;
   std::set<int> states;

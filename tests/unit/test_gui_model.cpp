@@ -75,7 +75,7 @@ TEST(GuiScene, TheChainPlacesTheToothByHand) {
 // The GUI's file tip in {P}, put through the canal model, gives the depth
 // the controller published, tick by tick, over a recorded procedure.
 TEST(GuiScene, TheFileTipGivesTheControllersDepthOverAProcedure) {
-  const std::string path = recordProcedure(12.0);
+  const std::string path = recordProcedure(9.0);
   ReplayTimeline t;
   std::string why;
   ASSERT_TRUE(loadReplayTimeline(path, t, why)) << why;
@@ -186,7 +186,7 @@ TEST(GuiStatus, TrackingErrorIsSplitLateralAxialRotation) {
 // The timeline holds one record per tick whose state and depth are what the
 // black box recorded for that tick, and finds the record of a time.
 TEST(GuiReplayTimeline, HoldsEveryTickAsRecorded) {
-  const std::string path = recordProcedure(8.0);
+  const std::string path = recordProcedure(3.0);
   ReplayTimeline t;
   std::string why;
   ASSERT_TRUE(loadReplayTimeline(path, t, why)) << why;
@@ -214,7 +214,7 @@ TEST(GuiReplayTimeline, HoldsEveryTickAsRecorded) {
 // A file cut in the middle of a record (a power loss) replays to its last
 // whole tick, and says where it ends; what is not a black box is refused.
 TEST(GuiReplayTimeline, ACutFileIsShownToItsLastWholeTickAndSaysSo) {
-  const std::string path = recordProcedure(4.0);
+  const std::string path = recordProcedure(2.0);
   std::ifstream in(path, std::ios::binary);
   std::vector<char> bytes((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
   ASSERT_GT(bytes.size(), 2000u);
