@@ -103,9 +103,13 @@ round() {
 }
 round > "$tmp/round1.txt" 2>&1
 first=$?
-if [ "$first" -ne 0 ] && grep -qE "first FREEZE: .* freeze (timing-fault|stale-arm|stale-wrench|stale-ptm) " "$tmp/round1.txt"; then
+# The reason is the robot's "verdict at the stop": since the dentist takes
+# over 0.5 s after a FREEZE, the round can end before a progress line
+# shows it.
+if [ "$first" -ne 0 ] &&
+   grep -qE "verdict at the stop: freeze \((timing-fault|stale-arm|stale-wrench|stale-ptm)\)" "$tmp/round1.txt"; then
   echo "note: the first round froze on this machine's timing; its report:"
-  grep -E "first FREEZE|^stopped after" "$tmp/round1.txt" | sed 's/^/    /'
+  grep -E "first FREEZE|verdict at the stop|^stopped after" "$tmp/round1.txt" | sed 's/^/    /'
   rm -rf "$tmp/out"
   check "a treatment round through dentibot run and dentibot-plant (second try)" 0 "plant truth: .*file intact" round
 else
