@@ -95,27 +95,33 @@ fi
 # One round through the robot program, unchanged. This machine is not
 # real-time: config/plant.toml allows its stalls 50 ms of data age and 40 ms
 # of lateness, and a stall beyond them is a stale feed or a timing fault
-# that freezes the round, as it must. Such a round is reported and run once
-# more; a second one, or a FREEZE for any other reason, fails.
+# that freezes the round, as it must. Such a round is reported and run
+# again, up to three rounds in all (on this virtual machine about one round
+# in three froze so); a FREEZE for any other reason, or three timing
+# freezes, fails.
 round() {
   scripts/run-bench-sim.sh --no-build --bin "$build" --config "$tmp/plant.toml" --file S1 \
     --timeout 90 --out "$tmp/out" --plant-priority 40
 }
-round > "$tmp/round1.txt" 2>&1
-first=$?
 # The reason is the robot's "verdict at the stop": since the dentist takes
 # over 0.5 s after a FREEZE, the round can end before a progress line
 # shows it.
-if [ "$first" -ne 0 ] &&
-   grep -qE "verdict at the stop: freeze \((timing-fault|stale-arm|stale-wrench|stale-ptm)\)" "$tmp/round1.txt"; then
-  echo "note: the first round froze on this machine's timing; its report:"
-  grep -E "first FREEZE|verdict at the stop|^stopped after" "$tmp/round1.txt" | sed 's/^/    /'
+timing_freeze() {
+  grep -qE "verdict at the stop: freeze \((timing-fault|stale-arm|stale-wrench|stale-ptm)\)" "$1"
+}
+for attempt in 1 2 3; do
   rm -rf "$tmp/out"
-  check "a treatment round through dentibot run and dentibot-plant (second try)" 0 "plant truth: .*file intact" round
-else
-  check "a treatment round through dentibot run and dentibot-plant" 0 "plant truth: .*file intact" \
-    bash -c 'cat "$1"; exit "$2"' _ "$tmp/round1.txt" "$first"
-fi
+  round > "$tmp/round.txt" 2>&1
+  status=$?
+  if [ "$status" -ne 0 ] && [ "$attempt" -lt 3 ] && timing_freeze "$tmp/round.txt"; then
+    echo "note: round $attempt froze on this machine's timing; its report:"
+    grep -E "first FREEZE|verdict at the stop|^stopped after" "$tmp/round.txt" | sed 's/^/    /'
+    continue
+  fi
+  break
+done
+check "a treatment round through dentibot run and dentibot-plant (round $attempt)" 0 "plant truth: .*file intact" \
+  bash -c 'cat "$1"; exit "$2"' _ "$tmp/round.txt" "$status"
 check "the controller went through the round" 0 "idle +-> insertion.*" cat "$tmp/out/plant.log"
 check "to the apex" 0 "cleaning-shaping -> disengage +\(apex-reached" cat "$tmp/out/plant.log"
 check "and the robot program stopped cleanly" 0 "devices at the stop: arm run, handpiece drive run, F/T sensor run; 0 commands refused" \
