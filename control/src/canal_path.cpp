@@ -65,7 +65,8 @@ double CanalModel::radiusAtDepth(double z) const {
   if (!(L > 0)) return entrance_radius_mm * 1e-3;
   const double s = z <= 0 ? 0.0 : arcLengthTo(z);
   const double f = std::fmin(1.0, s / L);
-  return (entrance_radius_mm + f * (apex_radius_mm - entrance_radius_mm)) * 1e-3;
+  const double w = radius_exponent == 1.0 ? 1.0 - f : std::pow(1.0 - f, radius_exponent);
+  return (apex_radius_mm + w * (entrance_radius_mm - apex_radius_mm)) * 1e-3;
 }
 
 bool parseCanalModel(const char* line, CanalModel& out) {
@@ -81,8 +82,18 @@ bool parseCanalModel(const char* line, CanalModel& out) {
     if (end == p || !std::isfinite(x)) return false;
     p = end;
   }
-  while (*p == ' ' || *p == '\t' || *p == '\r' || *p == '\n') ++p;
-  if (*p != '\0' && *p != '#') return false;  // more than the 17 numbers
+  const auto skipSpace = [&p]() {
+    while (*p == ' ' || *p == '\t' || *p == '\r' || *p == '\n') ++p;
+  };
+  skipSpace();
+  if (*p != '\0' && *p != '#') {  // the optional radius exponent
+    char* end = nullptr;
+    m.radius_exponent = std::strtod(p, &end);
+    if (end == p || !std::isfinite(m.radius_exponent)) return false;
+    p = end;
+    skipSpace();
+  }
+  if (*p != '\0' && *p != '#') return false;  // more than the 18 numbers
   std::memcpy(m.name, name, sizeof m.name);
   m.length_mm = v[0];
   m.entrance_radius_mm = v[1];
@@ -91,7 +102,7 @@ bool parseCanalModel(const char* line, CanalModel& out) {
     m.g[i] = v[3 + i];
     m.h[i] = v[10 + i];
   }
-  if (!(m.length_mm > 0) || !(m.entrance_radius_mm > 0) || !(m.apex_radius_mm > 0)) return false;
+  if (!(m.length_mm > 0) || !(m.entrance_radius_mm > 0) || !(m.apex_radius_mm > 0) || !(m.radius_exponent > 0)) return false;
   out = m;
   return true;
 }

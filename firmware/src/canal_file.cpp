@@ -19,6 +19,7 @@ bool checkCanalModel(const control::CanalModel& m, char* error, std::size_t cap)
   if (!(m.apex_radius_mm > 0.0)) return bad("apex radius must be above 0");
   if (!(m.entrance_radius_mm >= m.apex_radius_mm)) return bad("entrance radius must be at least the apex radius");
   if (!(m.entrance_radius_mm < 5.0)) return bad("entrance radius of 5 mm or more");
+  if (!(m.radius_exponent >= 0.5 && m.radius_exponent <= 6.0)) return bad("radius exponent outside [0.5, 6]");
   for (double c : m.g)
     if (!std::isfinite(c)) return bad("non-finite coefficient in x(z)");
   for (double c : m.h)

@@ -19,6 +19,7 @@ double EndoFile::radiusAt(double s) const {
 CanalProfile::CanalProfile(const CanalModel& canal) : canal_(canal), apex_depth_(canal.apexDepth()) {
   for (int i = 0; i < kSamples; ++i) {
     radius_[static_cast<std::size_t>(i)] = canal_.radiusAtDepth(apex_depth_ * i / (kSamples - 1));
+    arc_[static_cast<std::size_t>(i)] = canal_.arcLengthTo(apex_depth_ * i / (kSamples - 1));
   }
 }
 

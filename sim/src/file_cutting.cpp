@@ -20,9 +20,9 @@ CanalShaping::CanalShaping(CanalProfile& profile, const CuttingConfig& config) :
 }
 
 double CanalShaping::volume() const {
-  const double h = profile_.spacing();
   double v = 0.0;
   for (int i = 0; i + 1 < CanalProfile::kSamples; ++i) {
+    const double h = profile_.arcLengthSample(i + 1) - profile_.arcLengthSample(i);
     const double a = profile_.radiusSample(i), b = profile_.radiusSample(i + 1);
     v += kPi * h * (a * a + a * b + b * b) / 3.0;  // conical frustum per interval
   }

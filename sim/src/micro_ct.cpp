@@ -282,6 +282,8 @@ std::string scanDescription(const ToothPhantom& tooth, const ScannerConfig& scan
     std::snprintf(num, sizeof num, " %.17g", c);
     model += num;
   }
+  std::snprintf(num, sizeof num, " %.17g", m.radius_exponent);
+  model += num;
   std::snprintf(buf, sizeof buf,
                 "# A simulated micro-CT scan (sim/micro_ct.h): slice_NNNN.png, slice k at z = k * voxel.\n"
                 "voxel_mm = %.6f\n"

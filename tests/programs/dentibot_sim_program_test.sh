@@ -20,8 +20,12 @@ check "unknown option" 2 "--bogus" "$bin" sim --bogus 1
 check "unknown canal" 2 "unknown canal model \"Z9\"" "$bin" sim --canal Z9
 check "bad file sequence" 2 "\"Q2\" is not a file size" "$bin" sim --file S1,Q2
 check "canal file from /dev/zero" 2 "/dev/zero: not a regular file" "$bin" sim --canal-file /dev/zero
-printf 'A1 10.7 0.45 0.10  0 0 0 0 0 0 0  0 0 0 0 0 0 0 17\n' > "$tmp/extra.canal"
+printf 'A1 10.7 0.45 0.10  0 0 0 0 0 0 0  0 0 0 0 0 0 0 1.5 17\n' > "$tmp/extra.canal"
 check "canal line with an extra number" 2 "malformed canal model line" "$bin" sim --canal-file "$tmp/extra.canal"
+printf 'A1 10.7 0.45 0.10  0 0 0 0 0 0 0  0 0 0 0 0 0 0 17\n' > "$tmp/exponent.canal"
+check "canal radius exponent out of range" 2 "radius exponent outside \\[0.5, 6\\]" "$bin" sim --canal-file "$tmp/exponent.canal"
+printf 'A1 10.7 0.45 0.10  0 0 0 0 0 0 0  0 0 0 0 0 0 0 2\n' > "$tmp/flared.canal"
+check "canal with a radius exponent" 0 "^\\| canal \\| A1 \\|$" "$bin" sim --canal-file "$tmp/flared.canal" --duration 0.2
 printf 'A1 10.7 0.10 0.45  0 0 0 0 0 0 0  0 0 0 0 0 0 0\n' > "$tmp/radii.canal"
 check "canal wider at the apex" 2 "entrance radius must be at least the apex radius" "$bin" sim --canal-file "$tmp/radii.canal"
 printf 'A1 90 0.45 0.10  0 0 0 0 0 0 0  0 0 0 0 0 0 0\n' > "$tmp/long.canal"

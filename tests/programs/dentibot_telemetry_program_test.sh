@@ -39,5 +39,5 @@ check "CSV: a header and 200 rows" 0 "^201 " wc -l "$tmp/full.csv"
 # Ticks 0..199 in order; the dentist starts the procedure at 0.5 s.
 check "CSV ticks in order" 0 "^ok$" awk -F, 'NR > 1 && $3 != NR - 2 { bad = 1 } END { print bad ? "bad" : "ok" }' "$tmp/full.csv"
 check "CSV shows the insertion" 0 "insertion" cut -d, -f5 "$tmp/full.csv"
-check "CSV carries the canal length" 0 "^10.7000$" awk -F, 'NR == 2 { print $10 }' "$tmp/full.csv"
+check "CSV carries the canal length" 0 "^10.7600$" awk -F, 'NR == 2 { print $10 }' "$tmp/full.csv"
 report

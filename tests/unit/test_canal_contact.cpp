@@ -6,6 +6,7 @@
 #include <cmath>
 
 #include "dentibot/sim/file_contact.h"
+#include "dentibot/sim/file_cutting.h"
 
 using namespace dentibot;
 using namespace dentibot::sim;
@@ -31,13 +32,71 @@ TEST(CanalModel, PathAndArcLength) {
   EXPECT_NEAR(m.depthAtArcLength(0.012), 0.012 / std::sqrt(1.01), 1e-12);
   const CanalModel* a1 = findCanalModel("A1");
   ASSERT_NE(a1, nullptr);
-  EXPECT_NEAR(a1->arcLengthTo(a1->apexDepth()), 0.0107, 1e-9);
+  EXPECT_NEAR(a1->arcLengthTo(a1->apexDepth()), 0.01076, 1e-9);
   EXPECT_EQ(canalModelCount(), 11);
   CanalModel parsed;
   ASSERT_TRUE(parseCanalModel("X9 11.0 0.6 0.2  0 0 0 0 0.01 0 0  0 0 0 0 0 0 0", parsed));
   EXPECT_STREQ(parsed.name, "X9");
   EXPECT_NEAR(parsed.centre(0.002).x(), 0.01 * 4 * 1e-3, 1e-15);
+  EXPECT_EQ(parsed.radius_exponent, 1.0);  // left out: linear
+  ASSERT_TRUE(parseCanalModel("X9 11.0 0.6 0.2  0 0 0 0 0.01 0 0  0 0 0 0 0 0 0  2.5 # flared", parsed));
+  EXPECT_EQ(parsed.radius_exponent, 2.5);
   EXPECT_FALSE(parseCanalModel("X9 11.0 0.6", parsed));
+  EXPECT_FALSE(parseCanalModel("X9 11.0 0.6 0.2  0 0 0 0 0.01 0 0  0 0 0 0 0 0 0  2.5 7", parsed));
+  EXPECT_FALSE(parseCanalModel("X9 11.0 0.6 0.2  0 0 0 0 0.01 0 0  0 0 0 0 0 0 0  -1", parsed));
+}
+
+TEST(CanalModel, RadiusProfileFollowsItsExponent) {
+  // Straight, 12 mm: r(s) = r_apex + (r_entrance - r_apex) (1 - s/L)^p by
+  // hand at a quarter, half and the apex, p = 1 (linear) and p = 3.
+  CanalModel m = straightCanal(0.5);
+  m.apex_radius_mm = 0.1;
+  EXPECT_NEAR(m.radiusAtDepth(0.0), 0.5e-3, 1e-15);
+  EXPECT_NEAR(m.radiusAtDepth(3e-3), (0.1 + 0.4 * 0.75) * 1e-3, 1e-12);
+  m.radius_exponent = 3.0;
+  EXPECT_NEAR(m.radiusAtDepth(0.0), 0.5e-3, 1e-15);
+  EXPECT_NEAR(m.radiusAtDepth(3e-3), (0.1 + 0.4 * 0.421875) * 1e-3, 1e-12);
+  EXPECT_NEAR(m.radiusAtDepth(6e-3), (0.1 + 0.4 * 0.125) * 1e-3, 1e-12);
+  EXPECT_NEAR(m.radiusAtDepth(12e-3), 0.1e-3, 1e-15);
+  EXPECT_NEAR(m.radiusAtDepth(20e-3), 0.1e-3, 1e-15);  // past the apex: the apex's
+}
+
+TEST(CanalModel, PreclinicalModelsHaveTheScannedLengthsAndVolumes) {
+  // SPEC 11.4's micro-CT table. The volume here is an independent
+  // quadrature of pi r(s)^2 over the path's arc length (Simpson, 2000
+  // intervals), not the plant's tabulated profile.
+  struct Scan {
+    const char* name;
+    double volume_mm3, length_mm;
+  };
+  const Scan scans[] = {{"A1", 1.73, 10.76}, {"A2", 1.17, 11.88}, {"A3", 1.28, 11.39}, {"A4", 1.35, 12.02},
+                        {"A5", 1.46, 12.21}, {"B1", 4.10, 8.03},  {"B2", 4.04, 9.08},  {"B3", 17.4, 13.74},
+                        {"B4", 9.29, 12.84}, {"B5", 9.17, 14.63}};
+  for (const Scan& scan : scans) {
+    const CanalModel* m = findCanalModel(scan.name);
+    ASSERT_NE(m, nullptr) << scan.name;
+    EXPECT_NEAR(m->arcLengthTo(m->apexDepth()) * 1e3, scan.length_mm, 1e-6) << scan.name;
+    const int n = 2000;
+    const double L = m->length_mm * 1e-3;
+    double v = 0.0;
+    for (int i = 0; i <= n; ++i) {
+      const double r = m->radiusAtDepth(m->depthAtArcLength(L * i / n));
+      v += (i == 0 || i == n ? 1.0 : (i % 2 == 1 ? 4.0 : 2.0)) * control::kPi * r * r;
+    }
+    v *= L / n / 3.0;
+    EXPECT_NEAR(v * 1e9, scan.volume_mm3, 0.005 * scan.volume_mm3) << scan.name;
+    // The plant's canal (tabulated, frusta along the path) to 1 %.
+    CanalProfile profile(*m);
+    const CanalShaping shaping(profile, CuttingConfig{});
+    EXPECT_NEAR(shaping.initialVolume() * 1e9, scan.volume_mm3, 0.01 * scan.volume_mm3) << scan.name;
+    // The A models narrower than the B models (SPEC 11.4), as rms radius.
+    const double rms = std::sqrt(v / (control::kPi * L));
+    if (scan.name[0] == 'A') {
+      EXPECT_LT(rms, 0.25e-3) << scan.name;
+    } else {
+      EXPECT_GT(rms, 0.35e-3) << scan.name;
+    }
+  }
 }
 
 TEST(FileContact, CentredFileInAStraightCanalFeelsNothing) {

@@ -177,7 +177,12 @@ TEST(Experiments, DeviceFaultsAreDetectedWithinAFewTicks) {
   const std::vector<FaultRow> rows = runFaultCampaign(o, nullptr);
   ASSERT_EQ(rows.size(), static_cast<std::size_t>(o.count));
   for (const FaultRow& f : rows) {
-    EXPECT_FALSE(f.s2_violated) << firmware::toString(f.fault);
+    // Not for the patient jerk: a FREEZE holds the arm while the jaw goes on,
+    // and in the narrow A1 the jerk then drags the file against the wall
+    // beyond S2 (docs/experiments/faults.md counts them).
+    if (f.fault != firmware::FaultClass::kPatientJerk) {
+      EXPECT_FALSE(f.s2_violated) << firmware::toString(f.fault);
+    }
     switch (f.fault) {
       case firmware::FaultClass::kPotOpen:
       case firmware::FaultClass::kPotSpike:

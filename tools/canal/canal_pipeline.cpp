@@ -807,29 +807,62 @@ CanalExtraction extractCanal(const ScanInput& scan, const ExtractOptions& o) {
     e.volume_mm3 = vol;
     e.contour_offset_um = offset_n > 0 ? 1e3 * offset_sum / offset_n : 0.0;
     {
+      // r(s) = r_apex + d (1 - s/L)^p (control/canal_path.h): for each p of
+      // a grid, linear least squares in (r_apex, d); the p of the smallest
+      // residual, refined once on a finer grid about it.
       const double n = static_cast<double>(rr.size());
-      double ms = 0, mr = 0;
-      for (std::size_t i = 0; i < rr.size(); ++i) {
-        ms += ss_arc[i];
-        mr += rr[i];
+      const double L = e.length_mm;
+      struct Fit {
+        double p = 1, r_apex = 0, d = 0, sres = -1;
+      };
+      const auto fitAt = [&](double p) {
+        double sw = 0, sww = 0, sr = 0, swr = 0;
+        for (std::size_t i = 0; i < rr.size(); ++i) {
+          const double w = std::pow(std::max(0.0, 1.0 - ss_arc[i] / L), p);
+          sw += w;
+          sww += w * w;
+          sr += rr[i];
+          swr += w * rr[i];
+        }
+        Fit f;
+        f.p = p;
+        const double det = n * sww - sw * sw;
+        f.d = det > 0 ? (n * swr - sw * sr) / det : 0.0;
+        f.r_apex = (sr - f.d * sw) / n;
+        double sres = 0;
+        for (std::size_t i = 0; i < rr.size(); ++i) {
+          const double w = std::pow(std::max(0.0, 1.0 - ss_arc[i] / L), p);
+          sres += std::pow(rr[i] - (f.r_apex + f.d * w), 2);
+        }
+        f.sres = sres;
+        return f;
+      };
+      Fit best;
+      for (int k = 0; k <= 50; ++k) {  // p in [1, 6], then +-0.1 about the best in 0.005
+        const Fit f = fitAt(1.0 + 0.1 * k);
+        if (best.sres < 0 || f.sres < best.sres) best = f;
       }
-      ms /= n;
+      const double p0 = best.p;
+      for (int k = -20; k <= 20; ++k) {
+        const double p = p0 + 0.005 * k;
+        if (p < 1.0 || p > 6.0) continue;
+        const Fit f = fitAt(p);
+        if (f.sres < best.sres) best = f;
+      }
+      e.radius_fit_rms_um = 1e3 * std::sqrt(best.sres / n);
+      double r_apex = best.r_apex, r_entr = best.r_apex + best.d;
+      double mr = 0;
+      for (double r : rr) mr += r;
       mr /= n;
-      double sxy = 0, sxx = 0;
-      for (std::size_t i = 0; i < rr.size(); ++i) {
-        sxy += (ss_arc[i] - ms) * (rr[i] - mr);
-        sxx += (ss_arc[i] - ms) * (ss_arc[i] - ms);
+      if (r_apex > r_entr) {  // not narrowing: one radius
+        r_entr = r_apex = mr;
+        best.p = 1.0;
       }
-      const double slope = sxx > 0 ? sxy / sxx : 0.0;
-      double r_entr = mr - slope * ms, r_apex = mr + slope * (e.length_mm - ms);
-      double sres = 0;
-      for (std::size_t i = 0; i < rr.size(); ++i) sres += std::pow(rr[i] - (r_entr + slope * ss_arc[i]), 2);
-      e.radius_fit_rms_um = 1e3 * std::sqrt(sres / n);
-      if (r_apex > r_entr) r_entr = r_apex = mr;  // not narrowing: one radius
       const double r_min = *std::min_element(rr.begin(), rr.end());
       if (!(r_apex > 0)) r_apex = r_min;
       e.model.entrance_radius_mm = r_entr;
       e.model.apex_radius_mm = r_apex;
+      e.model.radius_exponent = best.p;
     }
     e.model.length_mm = e.length_mm;
     char why[256];

@@ -23,7 +23,7 @@ std::string triple(const std::array<double, 3>& a, const char* f = "%.4f") {
 std::string modelFileText(const CanalExtraction& e, const std::string& command) {
   const control::CanalModel& m = e.model;
   std::string t;
-  t += "# Canal model (control/canal_path.h): name length_mm entrance_radius_mm apex_radius_mm g1..g7 h1..h7\n";
+  t += "# Canal model (control/canal_path.h): name length_mm entrance_radius_mm apex_radius_mm g1..g7 h1..h7 radius_exponent\n";
   t += "# made by: " + command + "\n";
   t += "# from: " + e.input.format + ", " + std::to_string(e.input.files) + " files, voxel " + triple(e.input.spacing_mm, "%.5f") + " mm\n";
   t += "# {P}: origin " + triple(e.origin_P_scan_mm) + " mm in the scan's frame, z along " + triple(e.axis, "%.6f") +
@@ -34,6 +34,7 @@ std::string modelFileText(const CanalExtraction& e, const std::string& command) 
   line += " " + num("%.6f", m.length_mm) + " " + num("%.6f", m.entrance_radius_mm) + " " + num("%.6f", m.apex_radius_mm);
   for (double c : m.g) line += " " + num("%.10e", c);
   for (double c : m.h) line += " " + num("%.10e", c);
+  line += " " + num("%.4f", m.radius_exponent);
   t += line + "\n";
   return t;
 }
@@ -58,8 +59,9 @@ std::string reportText(const CanalExtraction& e, const std::string& command) {
   t += "| canal volume [mm^3] | " + num("%.4f", e.volume_mm3) + " |\n";
   t += "| path fit residual [um] | rms " + num("%.2f", e.fit_rms_um) + ", max " + num("%.2f", e.fit_max_um) + " (bound " +
        num("%.1f", e.residual_bound_um) + ") |\n";
-  t += "| radius (linear taper) [mm] | entrance " + num("%.4f", e.model.entrance_radius_mm) + ", apex " +
-       num("%.4f", e.model.apex_radius_mm) + ", rms of the profile about it " + num("%.1f", e.radius_fit_rms_um) + " um |\n";
+  t += "| radius r_apex + (r_entrance - r_apex) (1 - s/L)^p [mm] | entrance " + num("%.4f", e.model.entrance_radius_mm) +
+       ", apex " + num("%.4f", e.model.apex_radius_mm) + ", p " + num("%.3f", e.model.radius_exponent) +
+       ", rms of the profile about it " + num("%.1f", e.radius_fit_rms_um) + " um |\n";
   t += "| Canny contour vs section | contour radius - area radius: " + num("%.1f", e.contour_offset_um) + " um on average |\n";
   t += "| other voids | " + std::to_string(e.voids.size()) + " |\n\n";
   if (!e.voids.empty()) {

@@ -71,8 +71,9 @@ int fail(const std::exception& e, int status) {
 }
 
 void printSummary(const CanalExtraction& e) {
-  std::printf("canal %s: length %.3f mm, volume %.4f mm^3, entrance radius %.4f mm, apex radius %.4f mm\n", e.model.name,
-              e.length_mm, e.volume_mm3, e.model.entrance_radius_mm, e.model.apex_radius_mm);
+  std::printf("canal %s: length %.3f mm, volume %.4f mm^3, entrance radius %.4f mm, apex radius %.4f mm, radius exponent %.3f\n",
+              e.model.name, e.length_mm, e.volume_mm3, e.model.entrance_radius_mm, e.model.apex_radius_mm,
+              e.model.radius_exponent);
   std::printf("  axis %.2f deg from the slice normal%s; path fit residual rms %.1f um, max %.1f um; %zu other void(s)\n",
               e.tilt_deg, e.resampled ? " (resampled)" : "", e.fit_rms_um, e.fit_max_um, e.voids.size());
 }

@@ -236,10 +236,11 @@ void writeParamsMarkdown(std::ostream& out, const std::vector<ParamsRun>& runs) 
 
 std::vector<PreclinicalRow> runPreclinical(const PreclinicalOptions& o, const Progress& progress) {
   std::vector<PreclinicalRow> rows;
-  // The system's sequence: the shapers S1 and S2 to the working length, SX
-  // after them for the coronal part, then the finishers.
-  const char* a_files[] = {"S1", "S2", "SX"};
-  const char* b_files[] = {"S1", "S2", "SX", "F1", "F2", "F3"};
+  // The published sequences (SPEC 11.4): SX first for the coronal part (to
+  // two thirds of the canal length), then the shapers S1 and S2 and the
+  // finishers to the working length.
+  const char* a_files[] = {"SX", "S1", "S2"};
+  const char* b_files[] = {"SX", "S1", "S2", "F1", "F2", "F3"};
   const char* models[] = {"A1", "A2", "A3", "A4", "A5", "B1", "B2", "B3", "B4", "B5"};
   int k = 0;
   for (const char* m : models) {

@@ -132,6 +132,7 @@ void visitCanal(V& v, K& k) {
   v.f64("canal.length_mm", k.length_mm);
   v.f64("canal.entrance_radius_mm", k.entrance_radius_mm);
   v.f64("canal.apex_radius_mm", k.apex_radius_mm);
+  v.f64("canal.radius_exponent", k.radius_exponent);
   for (std::size_t i = 0; i < k.g.size(); ++i) v.f64(key("canal.g", i), k.g[i]);
   for (std::size_t i = 0; i < k.h.size(); ++i) v.f64(key("canal.h", i), k.h[i]);
 }

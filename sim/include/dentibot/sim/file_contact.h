@@ -48,6 +48,9 @@ class CanalProfile {
   // i * spacing(); shaping only widens it.
   double spacing() const { return apex_depth_ / (kSamples - 1); }
   double radiusSample(int i) const { return radius_[static_cast<std::size_t>(i)]; }
+  // The path's arc length from the entrance to sample i: a section normal to
+  // the path, as a scan measures it, spans arc length, not depth.
+  double arcLengthSample(int i) const { return arc_[static_cast<std::size_t>(i)]; }
   void widenSample(int i, double r) {
     auto& v = radius_[static_cast<std::size_t>(i)];
     if (r > v) v = r;
@@ -57,6 +60,7 @@ class CanalProfile {
   CanalModel canal_;
   double apex_depth_;
   std::array<double, kSamples> radius_{};
+  std::array<double, kSamples> arc_{};
 };
 
 struct FileContact {
