@@ -231,6 +231,13 @@ TEST(CanalPipelineScans, TheA1PhantomAsDicomWithinOnePercentAndTwoVoxels) {
   const canal::CanalExtraction e = canal::extractCanal(in, {});
   EXPECT_NEAR(e.length_mm, t.canal.length_mm, 0.01 * t.canal.length_mm);
   EXPECT_LT(maxPathDeviation(e, t, files.geometry), 2.0 * kVoxel);
+  // The radius profile: the flare's exponent and the two radii.
+  std::printf("A1 from DICOM: entrance %.4f mm, apex %.4f mm, p %.3f, rms %.1f um\n", e.model.entrance_radius_mm,
+              e.model.apex_radius_mm, e.model.radius_exponent, e.radius_fit_rms_um);
+  EXPECT_NEAR(e.model.radius_exponent, t.canal.radius_exponent, 0.1);
+  EXPECT_NEAR(e.model.entrance_radius_mm, t.canal.entrance_radius_mm, 0.02);
+  EXPECT_NEAR(e.model.apex_radius_mm, t.canal.apex_radius_mm, 0.02);
+  EXPECT_LT(e.radius_fit_rms_um, kVoxel * 1e6);
   // A missing slice in the series: its spacing is no longer uniform.
   ASSERT_EQ(::unlink((dir + "/scan/slice_0300.dcm").c_str()), 0);
   try {

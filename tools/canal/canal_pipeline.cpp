@@ -818,11 +818,11 @@ CanalExtraction extractCanal(const ScanInput& scan, const ExtractOptions& o) {
       const auto fitAt = [&](double p) {
         double sw = 0, sww = 0, sr = 0, swr = 0;
         for (std::size_t i = 0; i < rr.size(); ++i) {
-          const double w = std::pow(std::max(0.0, 1.0 - ss_arc[i] / L), p);
-          sw += w;
-          sww += w * w;
+          const double wt = std::pow(std::max(0.0, 1.0 - ss_arc[i] / L), p);
+          sw += wt;
+          sww += wt * wt;
           sr += rr[i];
-          swr += w * rr[i];
+          swr += wt * rr[i];
         }
         Fit f;
         f.p = p;
@@ -831,8 +831,8 @@ CanalExtraction extractCanal(const ScanInput& scan, const ExtractOptions& o) {
         f.r_apex = (sr - f.d * sw) / n;
         double sres = 0;
         for (std::size_t i = 0; i < rr.size(); ++i) {
-          const double w = std::pow(std::max(0.0, 1.0 - ss_arc[i] / L), p);
-          sres += std::pow(rr[i] - (f.r_apex + f.d * w), 2);
+          const double wt = std::pow(std::max(0.0, 1.0 - ss_arc[i] / L), p);
+          sres += std::pow(rr[i] - (f.r_apex + f.d * wt), 2);
         }
         f.sres = sres;
         return f;
@@ -842,9 +842,9 @@ CanalExtraction extractCanal(const ScanInput& scan, const ExtractOptions& o) {
         const Fit f = fitAt(1.0 + 0.1 * k);
         if (best.sres < 0 || f.sres < best.sres) best = f;
       }
-      const double p0 = best.p;
+      const double p_coarse = best.p;
       for (int k = -20; k <= 20; ++k) {
-        const double p = p0 + 0.005 * k;
+        const double p = p_coarse + 0.005 * k;
         if (p < 1.0 || p > 6.0) continue;
         const Fit f = fitAt(p);
         if (f.sres < best.sres) best = f;
