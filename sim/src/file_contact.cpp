@@ -32,7 +32,7 @@ double CanalProfile::radiusAtDepth(double z) const {
 }
 
 FileContact fileCanalContact(const CanalProfile& canal, const EndoFile& file, const Transform& T_P_F,
-                             double axial_velocity) {
+                             double axial_velocity, double omega) {
   constexpr int kStations = 16;
   const double d = file.bending_diameter;
   const double EI = file.youngs_modulus * kPi * d * d * d * d / 64.0;
@@ -88,10 +88,22 @@ FileContact fileCanalContact(const CanalProfile& canal, const EndoFile& file, co
     out.tip_deflection_F += G(file.working_length, s[k]) * F_F;
     if (idx[k] == kStations - 1) out.tip_force = f[k];
   }
-  // Axial friction on the file, along -z_F when it slides towards the tip.
-  double normal = 0.0;
-  for (int i = 0; i < m; ++i) normal += f[static_cast<std::size_t>(i)];
-  out.wrench_F.f.z() += -file.friction * normal * std::tanh(axial_velocity / file.slip_velocity);
+  // Wall friction at each station opposes the surface's sliding velocity:
+  // axial (axial_velocity) and, while the file turns, circumferential
+  // (omega r). Its axial share is mu f v / |(v, omega r)| (tanh-regularised
+  // at rest), its circumferential share a torque about z opposing the spin:
+  // a turning file slides round more than along, so the wall brakes its
+  // feed like a damper (mu f / (omega r)) instead of a Coulomb step.
+  const double v = axial_velocity;
+  for (int i = 0; i < m; ++i) {
+    const auto k = static_cast<std::size_t>(i);
+    const double r_f = file.radiusAt(s[k]);
+    const double v_t = omega * r_f;
+    const double speed = std::sqrt(v * v + v_t * v_t);
+    const double axial_share = speed > 0.0 ? std::tanh(v / file.slip_velocity) * std::fabs(v) / speed : 0.0;
+    out.wrench_F.f.z() += -file.friction * f[k] * axial_share;
+    if (speed > 0.0) out.wrench_F.tau.z() += -file.friction * f[k] * r_f * v_t / speed;
+  }
   return out;
 }
 

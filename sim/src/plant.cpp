@@ -115,7 +115,7 @@ void Plant::sampleSensors() {
     const Vec3 tip_P = T_P_F.apply(Vec3(0, 0, config_.file.working_length));
     const double v_axial = steps_ > 0 ? (tip_P.z() - prev_tip_depth_) / config_.dt : 0.0;
     prev_tip_depth_ = tip_P.z();
-    contact_ = fileCanalContact(profile_, config_.file, T_P_F, v_axial);
+    contact_ = fileCanalContact(profile_, config_.file, T_P_F, v_axial, file_speed_);
     cutting_ = shaping_.step(size_, T_P_F, file_speed_, v_axial, contact_.tip_force, config_.dt);
     if (shaping_.fractured()) contact_ = FileContact{};  // the stump no longer reaches the wall
     contact_.wrench_F.f.z() += cutting_.axial_force;

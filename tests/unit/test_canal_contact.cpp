@@ -136,6 +136,34 @@ TEST(FileContact, TipAgainstTheWallIsTheCantileverForce) {
   EXPECT_NEAR(c.wrench_F.tau.y() / c.wrench_F.f.x(), l, 1e-12);
 }
 
+TEST(FileContact, ATurningFileSlidesRoundMoreThanAlong) {
+  // The tip station against the wall (as above), the file fed at 1 mm/s.
+  // Not turning: Coulomb friction mu f against the feed. Turning at 150 rpm:
+  // the wall's friction opposes the surface's sliding velocity (v, omega r),
+  // so its axial share is mu f v / |(v, omega r)| and the rest is a torque
+  // mu f r (omega r) / |(v, omega r)| against the spin.
+  const double r_canal = 0.5e-3;
+  const CanalProfile canal(straightCanal(r_canal * 1e3));
+  const EndoFile file;
+  const double l = file.working_length, delta = 0.1e-3;
+  const double x0 = r_canal - file.radiusAt(l) + delta;
+  const Transform T_P_F = Transform::fromParts(control::Mat3::Identity(), Vec3(x0, 0, 0.001 - l));
+  const double v = 1e-3, omega = 150.0 * 2.0 * control::kPi / 60.0;
+  const FileContact still = fileCanalContact(canal, file, T_P_F, v, 0.0);
+  ASSERT_EQ(still.stations_in_contact, 1);
+  const double f = -still.wrench_F.f.x();  // the wall's normal force
+  EXPECT_NEAR(still.wrench_F.f.z(), -file.friction * f * std::tanh(v / file.slip_velocity), 1e-12);
+  EXPECT_EQ(still.wrench_F.tau.z(), 0.0);
+  const FileContact turning = fileCanalContact(canal, file, T_P_F, v, omega);
+  const double r = file.radiusAt(l), vt = omega * r, speed = std::hypot(v, vt);
+  EXPECT_NEAR(turning.wrench_F.f.x(), -f, 1e-12);  // the normal force does not depend on the sliding
+  EXPECT_NEAR(turning.wrench_F.f.z(), -file.friction * f * std::tanh(v / file.slip_velocity) * v / speed, 1e-12);
+  EXPECT_NEAR(turning.wrench_F.tau.z(), -file.friction * f * r * vt / speed, 1e-15);
+  EXPECT_LT(std::fabs(turning.wrench_F.f.z()), 0.5 * std::fabs(still.wrench_F.f.z()));  // 150 rpm at r 0.15 mm: 2.4 mm/s
+  // Turning backwards, the torque turns too.
+  EXPECT_NEAR(fileCanalContact(canal, file, T_P_F, v, -omega).wrench_F.tau.z(), -turning.wrench_F.tau.z(), 1e-15);
+}
+
 TEST(CanalModel, InsertionDepthAlongThePath) {
   // A straight slanted path x = 0.1 z (mm): arc length z * sqrt(1.01).
   CanalModel m = straightCanal(0.5);

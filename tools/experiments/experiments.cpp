@@ -294,7 +294,7 @@ std::vector<PreclinicalRow> runPreclinical(const PreclinicalOptions& o, const Pr
 const char* const kPreclinicalCsvHeader =
     "model,success,volume_before_mm3,volume_after_mm3,enlargement_ratio,length_before_mm,length_after_mm,duration_s,"
     "max_apical_force_N,max_axial_torque_mNm,reverse_events,files,files_to_apex,outcome,k_f_N_mm,speed_mm_s,seed,"
-    "path_offset_rms_mm,path_offset_max_mm,path_tilt_rms_deg,path_tilt_max_deg";
+    "path_offset_rms_mm,path_offset_max_mm,path_tilt_rms_deg,path_tilt_max_deg,file_fractured,ledge";
 
 void writePreclinicalCsv(std::ostream& out, const std::vector<PreclinicalRow>& rows) {
   out << kPreclinicalCsvHeader << "\n";
@@ -311,19 +311,20 @@ void writePreclinicalCsv(std::ostream& out, const std::vector<PreclinicalRow>& r
         << r.apex_signals << ",\"" << p.outcome << "\"," << fixed(p.run.config.k_f * 1e-3, 2) << ","
         << fixed(p.run.config.patient_speed * 1e3, 1) << "," << p.run.config.seed << ","
         << fixed(r.rms_path_offset * 1e3, 4) << "," << fixed(r.max_path_offset * 1e3, 4) << ","
-        << fixed(radToDeg(r.rms_path_tilt), 3) << "," << fixed(radToDeg(r.max_path_tilt), 3) << "\n";
+        << fixed(radToDeg(r.rms_path_tilt), 3) << "," << fixed(radToDeg(r.max_path_tilt), 3) << ","
+        << (r.file_fractured ? 1 : 0) << "," << (r.ledge ? 1 : 0) << "\n";
   }
 }
 
 void writePreclinicalMarkdown(std::ostream& out, const std::vector<PreclinicalRow>& rows) {
-  out << "| model | files | success | volume before / after [mm³] | enlargement | length / instrumented [mm] | "
-         "duration [s] | max apical force [N] | max axial torque [mN·m] | Reverse events | files to the apex | "
-         "alignment RMS / max [mm] | max tilt [deg] | outcome |\n|---|---|---|---|---:|---|---:|---:|---:|---:|---:|---:|---:|---|\n";
+  out << "| model | files | success | fracture | ledge | volume before / after [mm³] | enlargement | length / instrumented [mm] | "
+         "duration [s] | max apical force [N] | max axial torque [mN·m] | Reverse events | files to their working length | "
+         "alignment RMS / max [mm] | max tilt [deg] | outcome |\n|---|---|---|---|---|---|---:|---|---:|---:|---:|---:|---:|---:|---:|---|\n";
   for (const PreclinicalRow& p : rows) {
     const firmware::SimRunResult& r = p.run.result;
     out << "| " << p.model << " | " << p.files << " | " << (p.success ? "yes" : "no") << " | "
-        << fixed(r.canal_volume_before * 1e9, 3) << " / " << fixed(r.canal_volume_after * 1e9, 3) << " | "
-        << fixed(r.canal_volume_after / r.canal_volume_before, 3) << " | " << fixed(p.run.config.canal->length_mm, 1)
+        << (r.file_fractured ? "yes" : "no") << " | " << (r.ledge ? "yes" : "no") << " | " << fixed(r.canal_volume_before * 1e9, 3) << " / " << fixed(r.canal_volume_after * 1e9, 3) << " | "
+        << fixed(r.canal_volume_after / r.canal_volume_before, 3) << " | " << fixed(p.run.config.canal->length_mm, 2)
         << " / " << fixed(r.max_true_depth * 1e3, 2) << " | "
         << fixed(r.treatment_ended_at >= 0 ? r.treatment_ended_at : r.freeze_time, 1) << " | "
         << fixed(r.max_apical_force, 2) << " | " << fixed(r.max_abs_cutting_torque * 1e3, 2) << " | "

@@ -267,11 +267,16 @@ void preclinical(const Options& o) {
      << "The full procedure (SPEC 8) on each canal model, the patient on the alignment circle at " << p.speed * 1e3
      << " mm/s, k_f = " << p.k_f * 1e-3 << " N/mm, the file's tip " << -p.start_depth * 1e3
      << " mm above the entrance at the start; a simulated dentist presses start, signals the apex when the true tip "
-        "is within 0.5 mm of the canal length, changes the file after each round and ends the treatment. Success: "
-        "no fracture, no ledge, no FREEZE and every file to the apex. Volumes from the plant's shaped canal; the "
-        "instrumented length is the deepest true tip along the path. Alignment: where the true file axis crosses the "
-        "plane normal to the canal's path at its entrance, from the path's entrance point (S3 across the path, 2 mm), "
-        "and the axis's tilt from the path's entrance tangent, over every tick.\n\n";
+        "is within 0.5 mm of the canal length (SX, which shapes the coronal part: two thirds of the canal length), and "
+        "ends the treatment after the last file. Files in the published order (A: SX, S1, S2; B: SX, S1, S2, F1, F2, "
+        "F3). Between files the dentist waits 0.5 s in Idle, changes the file and presses start 2 s later; the "
+        "canal is not irrigated in these runs (no flush). In HRC Wait the dentist draws the file back 0.5 mm and "
+        "presses resume after 1 s, three times in a round at most; after that the treatment is ended there. "
+        "Success: no fracture, no ledge, no FREEZE and every file to its working length; fracture and ledge are "
+        "the plant's truth. Volumes before and after from the plant's canal as shaped (frusta along the path's arc "
+        "length); the instrumented length is the deepest true tip along the path. Alignment: where the true file "
+        "axis crosses the plane normal to the canal's path at its entrance, from the path's entrance point (S3 "
+        "across the path, 2 mm), and the axis's tilt from the path's entrance tangent, over every tick.\n\n";
   writePreclinicalMarkdown(md, rows);
   writeFile(o, "preclinical.md", md.str());
   // Force, torque and state over time for A1 (trace columns: 34 f_z, 37 tau_z, 38 state).

@@ -72,8 +72,11 @@ struct FileContact {
 };
 
 // axial_velocity: of the file along its own axis relative to the canal (m/s,
-// + towards the tip); friction opposes it in proportion to the wall forces.
+// + towards the tip); omega: its spin (rad/s, + cutting direction). The wall
+// friction opposes the sliding of the file's surface, axial and
+// circumferential, in proportion to the wall forces: its axial share on
+// f.z, its circumferential share on tau.z.
 FileContact fileCanalContact(const CanalProfile& canal, const EndoFile& file, const control::Transform& T_P_F,
-                             double axial_velocity = 0.0);
+                             double axial_velocity = 0.0, double omega = 0.0);
 
 }  // namespace dentibot::sim
