@@ -78,6 +78,14 @@ bool SimDentist::poll(hal::OperatorInputSample& sample) {
       return true;
     }
   }
+  // "Apex reached" pressed and the controller still shaping (the press came
+  // in the tick it reversed, which takes precedence): pressed again after
+  // the reaction time, as a dentist watching the GUI does.
+  if (apex_signalled_ && state_ == fsm::ProcedureState::kCleaningShaping && t - apex_signalled_at_ >= script_.hrc_reaction) {
+    apex_signalled_at_ = t;
+    sample.event = hal::OperatorEvent::kApexReached;
+    return true;
+  }
   const CanalModel* canal = plant_.config().canal;
   if (canal != nullptr && started_ && !apex_signalled_ && state_ == fsm::ProcedureState::kCleaningShaping) {
     const control::Transform T_P_F = plant_.trueToothInFile().inverse();
@@ -88,6 +96,7 @@ bool SimDentist::poll(hal::OperatorInputSample& sample) {
                                             : canal->length_mm * 1e-3 - script_.apex_margin;
     if (depth >= working_length) {
       apex_signalled_ = true;
+      apex_signalled_at_ = t;
       ++apex_signals_;
       sample.event = hal::OperatorEvent::kApexReached;
       return true;

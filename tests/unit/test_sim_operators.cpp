@@ -5,6 +5,8 @@
 
 #include <vector>
 
+#include "dentibot/firmware/sim_rig.h"
+#include "dentibot/sim/canal_model.h"
 #include "dentibot/sim/plant.h"
 #include "dentibot/sim/sim_operators.h"
 
@@ -45,4 +47,34 @@ TEST(SimDentist, ResumesFromHrcWaitAfterItsReactionTimeABoundedNumberOfTimes) {
   EXPECT_NEAR(events[3].t, 4.0, 0.011);
   EXPECT_EQ(dentist.resumes(), 2);
   EXPECT_NEAR(dentist.endedAt(), 4.0, 0.011);
+}
+
+// "Apex reached" that the controller did not act on (it came in the tick
+// the state machine reversed, which takes precedence): the dentist, still
+// seeing Cleaning & Shaping, presses it again after the reaction time, and
+// stops pressing once the controller disengages; the round counts once.
+TEST(SimDentist, PressesApexAgainWhileTheControllerGoesOnShaping) {
+  firmware::SimRunConfig cfg;
+  cfg.procedure = true;
+  cfg.scenario = firmware::Scenario::kStatic;
+  cfg.canal = sim::findCanalModel("A1");
+  cfg.insertion_depth = 10.5e-3;  // beyond the working length (10.26 mm)
+  cfg.dentist.hrc_reaction = 1.0;
+  firmware::SimRig rig(cfg);
+  std::vector<double> apex;
+  for (int k = 1; k <= 500; ++k) {  // 5 s at 100 Hz
+    rig.clock.sleepUntil(static_cast<hal::TimeNs>(k) * 10'000'000);
+    const double t = k * 0.01;
+    // Shaping from 0.6 s; the controller disengages at 3.5 s.
+    rig.observed_state = t < 0.6 ? fsm::ProcedureState::kIdle
+                         : t < 3.5 ? fsm::ProcedureState::kCleaningShaping
+                                   : fsm::ProcedureState::kDisengage;
+    hal::OperatorInputSample s;
+    if (rig.dentist.poll(s) && s.event == hal::OperatorEvent::kApexReached) apex.push_back(t);
+  }
+  ASSERT_EQ(apex.size(), 3u);
+  EXPECT_NEAR(apex[0], 0.6, 0.011);
+  EXPECT_NEAR(apex[1], 1.6, 0.011);
+  EXPECT_NEAR(apex[2], 2.6, 0.011);
+  EXPECT_EQ(rig.dentist.apexSignals(), 1);
 }

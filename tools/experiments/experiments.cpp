@@ -326,7 +326,11 @@ void writePreclinicalMarkdown(std::ostream& out, const std::vector<PreclinicalRo
         << (r.file_fractured ? "yes" : "no") << " | " << (r.ledge ? "yes" : "no") << " | " << fixed(r.canal_volume_before * 1e9, 3) << " / " << fixed(r.canal_volume_after * 1e9, 3) << " | "
         << fixed(r.canal_volume_after / r.canal_volume_before, 3) << " | " << fixed(p.run.config.canal->length_mm, 2)
         << " / " << fixed(r.max_true_depth * 1e3, 2) << " | "
-        << fixed(r.treatment_ended_at >= 0 ? r.treatment_ended_at : r.freeze_time, 1) << " | "
+        << fixed(r.treatment_ended_at >= 0 ? r.treatment_ended_at
+                 : r.freeze_time >= 0      ? r.freeze_time
+                                           : static_cast<double>(r.ticks) / p.run.config.inner_rate_hz,
+                 1)
+        << " | "
         << fixed(r.max_apical_force, 2) << " | " << fixed(r.max_abs_cutting_torque * 1e3, 2) << " | "
         << r.reverse_events << " | " << r.apex_signals << "/" << p.file_count << " | "
         << fixed(r.rms_path_offset * 1e3, 3) << " / " << fixed(r.max_path_offset * 1e3, 3) << " | "

@@ -6,7 +6,8 @@
 // - SimDentist (hal::OperatorInput): presses start once the devices have
 //   settled, signals "apex reached" when the true tip is within a margin of
 //   the working length (the canal length; for SX, which shapes the coronal
-//   part only, two thirds of it), and ends the treatment when the
+//   part only, two thirds of it) — again after its reaction time while the
+//   controller goes on shaping —, and ends the treatment when the
 //   round is over; in HrcWait it resumes after a reaction time (a bounded
 //   number of times), and it may irrigate at intervals (flush needed, then
 //   the same file again). In the HRC states its hand holds the handpiece
@@ -102,6 +103,7 @@ class SimDentist final : public hal::OperatorInput {
   double next_start_ = 0.0;
   int round_ = 0;  // rounds finished
   int apex_signals_ = 0;
+  double apex_signalled_at_ = -1.0;  // s, the last "apex reached" press of this round
   double hrc_since_ = -1.0;
   int resumes_ = 0, resumes_total_ = 0;  // in this round, in all
   double shaping_time_ = 0.0, last_poll_ = -1.0;  // s of Cleaning & Shaping since the last start
