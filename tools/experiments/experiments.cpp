@@ -270,22 +270,33 @@ std::vector<PreclinicalRow> runPreclinical(const PreclinicalOptions& o, const Pr
     const firmware::SimRunResult& r = row.run.result;
     row.success = !r.file_fractured && !r.ledge && r.verdict != firmware::Verdict::kFreeze && r.apex_signals == n &&
                   r.treatment_ended_at >= 0;
-    if (r.file_fractured && (r.freeze_time < 0 || r.fracture_time <= r.freeze_time)) {
-      row.outcome = "file fractured at " + fixed(r.fracture_time, 1) + " s";
-    } else if (r.ledge && (r.freeze_time < 0 || r.ledge_time <= r.freeze_time)) {
-      row.outcome = "ledge at " + fixed(r.ledge_time, 1) + " s";
-    } else if (r.verdict == firmware::Verdict::kFreeze) {
-      row.outcome = std::string("FREEZE at ") + fixed(r.freeze_time, 1) + " s (" + firmware::toString(r.reason) + ")";
-    } else if (r.treatment_ended_at >= 0) {
-      row.outcome = "treatment ended at " + fixed(r.treatment_ended_at, 1) + " s";
-    } else {
-      row.outcome = "still " + std::string(fsm::toString(r.final_state)) + " at the time limit";
+    // Every event of the run in time order: ledge, FREEZE, fracture (a
+    // fracture after the FREEZE: the jaw moving on against the halted arm).
+    struct Event {
+      double t;
+      std::string text;
+    };
+    std::vector<Event> events;
+    if (r.ledge) events.push_back({r.ledge_time, "ledge at " + fixed(r.ledge_time, 1) + " s"});
+    if (r.verdict == firmware::Verdict::kFreeze) {
+      events.push_back({r.freeze_time, std::string("FREEZE at ") + fixed(r.freeze_time, 1) + " s (" +
+                                           firmware::toString(r.reason) + ")"});
+    }
+    if (r.file_fractured) {
+      events.push_back({r.fracture_time, "file fractured at " + fixed(r.fracture_time, 1) + " s" +
+                                             (r.freeze_time >= 0 && r.fracture_time > r.freeze_time ? ", after the FREEZE" : "")});
+    }
+    std::stable_sort(events.begin(), events.end(), [](const Event& a, const Event& b) { return a.t < b.t; });
+    for (const Event& e : events) row.outcome += (row.outcome.empty() ? "" : "; ") + e.text;
+    if (events.empty()) {
+      row.outcome = r.treatment_ended_at >= 0 ? "treatment ended at " + fixed(r.treatment_ended_at, 1) + " s"
+                                              : "still " + std::string(fsm::toString(r.final_state)) + " at the time limit";
     }
     rows.push_back(row);
     ++k;
     if (progress) {
       progress("[" + std::to_string(k) + "/10] " + row.model + " (" + row.files + "): " +
-               std::to_string(r.apex_signals) + "/" + std::to_string(n) + " files to the apex, " + row.outcome);
+               std::to_string(r.apex_signals) + "/" + std::to_string(n) + " files to their working length, " + row.outcome);
     }
   }
   return rows;
