@@ -22,6 +22,19 @@ CanalModel straightCanal(double radius_mm) {
   m.apex_radius_mm = radius_mm;
   return m;
 }
+
+// Only the tip station inside a straight canal of radius 0.5 mm (1 mm
+// deep), the file shifted along x so its tip penetrates the wall by delta.
+struct TipAgainstTheWall {
+  static constexpr double kCanalRadius = 0.5e-3, kDelta = 0.1e-3;
+  CanalProfile canal{straightCanal(kCanalRadius * 1e3)};
+  EndoFile file;
+  Transform T_P_F() const {
+    const double l = file.working_length;
+    return Transform::fromParts(control::Mat3::Identity(),
+                                Vec3(kCanalRadius - file.radiusAt(l) + kDelta, 0, 0.001 - l));
+  }
+};
 }  // namespace
 
 TEST(CanalModel, PathAndArcLength) {
@@ -115,13 +128,10 @@ TEST(FileContact, TipAgainstTheWallIsTheCantileverForce) {
   // penetrates the wall by delta: the wall pushes it back with
   // F = 3 E I delta / L^3 along -x, the moment about {F} is l x F, and the
   // tip deflection is -delta.
-  const double r_canal = 0.5e-3;
-  const CanalProfile canal(straightCanal(r_canal * 1e3));
-  const EndoFile file;
-  const double l = file.working_length, delta = 0.1e-3;
-  const double x0 = r_canal - file.radiusAt(l) + delta;
-  const Transform T_P_F = Transform::fromParts(control::Mat3::Identity(), Vec3(x0, 0, 0.001 - l));
-  const FileContact c = fileCanalContact(canal, file, T_P_F);
+  const TipAgainstTheWall setup;
+  const EndoFile& file = setup.file;
+  const double l = file.working_length, delta = TipAgainstTheWall::kDelta;
+  const FileContact c = fileCanalContact(setup.canal, file, setup.T_P_F());
   ASSERT_EQ(c.stations_in_contact, 1);
   const double d = file.bending_diameter;
   const double EI = file.youngs_modulus * control::kPi * std::pow(d, 4) / 64.0;
@@ -142,12 +152,11 @@ TEST(FileContact, ATurningFileSlidesRoundMoreThanAlong) {
   // the wall's friction opposes the surface's sliding velocity (v, omega r),
   // so its axial share is mu f v / |(v, omega r)| and the rest is a torque
   // mu f r (omega r) / |(v, omega r)| against the spin.
-  const double r_canal = 0.5e-3;
-  const CanalProfile canal(straightCanal(r_canal * 1e3));
-  const EndoFile file;
-  const double l = file.working_length, delta = 0.1e-3;
-  const double x0 = r_canal - file.radiusAt(l) + delta;
-  const Transform T_P_F = Transform::fromParts(control::Mat3::Identity(), Vec3(x0, 0, 0.001 - l));
+  const TipAgainstTheWall setup;
+  const EndoFile& file = setup.file;
+  const CanalProfile& canal = setup.canal;
+  const Transform T_P_F = setup.T_P_F();
+  const double l = file.working_length;
   const double v = 1e-3, omega = 150.0 * 2.0 * control::kPi / 60.0;
   const FileContact still = fileCanalContact(canal, file, T_P_F, v, 0.0);
   ASSERT_EQ(still.stations_in_contact, 1);
