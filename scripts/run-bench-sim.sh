@@ -7,7 +7,7 @@
 # presses. It starts both, waits until the dentist ends the treatment, stops
 # the robot program (a controlled stop) and then the plant, and prints both
 # summaries and the state timeline. docs/wire-bench.md.
-#   scripts/run-bench-sim.sh [--file S1,S2,SX] [--seed N] [--sensors ideal|realistic] [--config FILE]
+#   scripts/run-bench-sim.sh [--file SX,S1,S2] [--seed N] [--sensors ideal|realistic] [--config FILE]
 #                            [--timeout S] [--bin BUILD_DIR] [--out DIR] [--plant-priority N] [--fault KIND@T]
 #                            [--no-build]
 # --fault KIND@T: the plant injects a fault on the wire T s into the
@@ -21,7 +21,7 @@
 # script replays it after the run.
 set -euo pipefail
 cd "$(dirname "$0")/.."
-files=S1,S2,SX seed=1 sensors=realistic config=config/plant.toml timeout=300 build=1 bin=build/host-release
+files=SX,S1,S2 seed=1 sensors=realistic config=config/plant.toml timeout=300 build=1 bin=build/host-release
 out=out/bench-sim plant_priority=0 fault=""
 while [ $# -gt 0 ]; do
   case $1 in

@@ -22,7 +22,7 @@ gui_pid=$!
 trap 'kill "$gui_pid" 2>/dev/null || true' EXIT
 sleep 1
 mkdir -p out/gui-sim
-"$dentibot" sim --procedure --canal A1 --file S1,S2,SX --depth -1 --kf 0 --duration 150 \
+"$dentibot" sim --procedure --canal A1 --file SX,S1,S2 --depth -1 --kf 0 --duration 150 \
   --real-time --telemetry 127.0.0.1:7600 --out out/gui-sim "$@"
 echo "run-gui: the procedure ended; the window shows the feed as stale until it is closed"
 wait "$gui_pid"

@@ -20,7 +20,7 @@ dentibot=build/host-release/firmware/robot_root/dentibot
 mkdir -p out/sim
 rm -f out/sim/blackbox.dbbx  # this script's own record of its previous run
 status=0
-"$dentibot" sim --procedure --canal A1 --file S1,S2,SX --depth -1 --kf 0 \
+"$dentibot" sim --procedure --canal A1 --file SX,S1,S2 --depth -1 --kf 0 \
   --duration 150 --out out/sim --blackbox out/sim/blackbox.dbbx "$@" || status=$?
 if [ -f out/sim/blackbox.dbbx ]; then
   "$dentibot" replay out/sim/blackbox.dbbx | grep "^replay:" || status=$?

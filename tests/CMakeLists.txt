@@ -41,6 +41,7 @@ add_executable(dentibot_unit_tests
 )
 target_include_directories(dentibot_unit_tests PRIVATE support)
 target_link_libraries(dentibot_unit_tests PRIVATE dentibot::fsm dentibot::control dentibot::hal dentibot::drivers dentibot::sim dentibot::sim_root GTest::gtest_main)
+target_compile_definitions(dentibot_unit_tests PRIVATE DENTIBOT_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
 dentibot_host_target(dentibot_unit_tests)
 # Labels: "long" marks the closed-loop runs of many simulated seconds (run
 # in the debug build; the sanitizer and emulated target runs leave them

@@ -4,6 +4,7 @@
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <cstdio>
 
 #include "dentibot/sim/file_contact.h"
 #include "dentibot/sim/file_cutting.h"
@@ -181,4 +182,26 @@ TEST(CanalModel, InsertionDepthAlongThePath) {
   EXPECT_NEAR(control::insertionDepth(m, m.centre(z)), z * std::sqrt(1.01), 1e-12);
   EXPECT_NEAR(control::insertionDepth(m, Vec3(0, 0, -1.5e-3)), -1.5e-3, 1e-15);  // above the entrance
   EXPECT_NEAR(control::insertionDepth(m, Vec3(0, 0, 20e-3)), 12e-3, 1e-15);      // past the apex: the length
+}
+
+TEST(CanalModel, TheBenchsCanalFileIsTheBuiltInA1) {
+  // config/canals/A1.canal, which the robot and the bench's plant load, is
+  // the simulator's A1 (the in-process runs it is compared with).
+  std::FILE* f = std::fopen(DENTIBOT_SOURCE_DIR "/config/canals/A1.canal", "r");
+  ASSERT_NE(f, nullptr);
+  char line[512];
+  CanalModel parsed;
+  bool found = false;
+  while (!found && std::fgets(line, sizeof line, f) != nullptr) found = parseCanalModel(line, parsed);
+  std::fclose(f);
+  ASSERT_TRUE(found);
+  const CanalModel* a1 = findCanalModel("A1");
+  ASSERT_NE(a1, nullptr);
+  EXPECT_STREQ(parsed.name, a1->name);
+  EXPECT_EQ(parsed.length_mm, a1->length_mm);
+  EXPECT_EQ(parsed.entrance_radius_mm, a1->entrance_radius_mm);
+  EXPECT_EQ(parsed.apex_radius_mm, a1->apex_radius_mm);
+  EXPECT_EQ(parsed.radius_exponent, a1->radius_exponent);
+  EXPECT_EQ(parsed.g, a1->g);
+  EXPECT_EQ(parsed.h, a1->h);
 }
