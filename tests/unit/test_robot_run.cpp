@@ -22,6 +22,7 @@
 #include <sstream>
 #include <filesystem>
 #include <fstream>
+#include <iterator>
 #include <mutex>
 #include <string>
 #include <thread>
@@ -181,6 +182,8 @@ struct BenchOptions {
   bool with_ati = true;
   std::string kernel_can;  // empty: the Unix-socket virtual bus; else an AF_CAN interface
   bool real_time = false;  // [rt] as on the robot (refuse unless every step succeeds)
+  double homing_time = -1.0;        // s; < 0: the arm starts activated and homed
+  double bring_up_timeout_s = -1.0;  // < 0: the configuration's default
 };
 
 struct Bench {
@@ -205,7 +208,8 @@ struct Bench {
     mkfifo((dir / "foot").c_str(), 0600);
     fifo_writer = open((dir / "foot").c_str(), O_RDWR | O_NONBLOCK);  // the switch stays plugged in
     auto cfg = test_support::quickRobot();
-    cfg.start_activated_and_homed = true;
+    cfg.start_activated_and_homed = o.homing_time < 0.0;
+    if (o.homing_time >= 0.0) cfg.homing_time = o.homing_time;
     robot = std::make_unique<test_support::EmulatedRobotServer>(cfg);
     std::string interface;
     if (o.kernel_can.empty()) {
@@ -237,6 +241,14 @@ struct Bench {
                                       // S3 is tested against the plant, whose strings do follow.
                                       << "[limits]\npatient_speed_check = false\n"
                                       << rt;
+    if (o.bring_up_timeout_s > 0.0) {
+      // A root key: the file is re-read with it first.
+      const std::string body = [&] {
+        std::ifstream in(dir / "robot.toml");
+        return std::string(std::istreambuf_iterator<char>(in), {});
+      }();
+      std::ofstream(dir / "robot.toml") << "bring_up_timeout_s = " << o.bring_up_timeout_s << "\n" << body;
+    }
   }
   ~Bench() {
     hub.reset();
@@ -327,6 +339,25 @@ TEST(RobotRun, BringsUpEveryDeviceAndReleasesThem) {
                            "handpiece    ok", "string pots  ok", "bring-up complete", "file stopped, arm at rest"}) {
     EXPECT_NE(r.out.find(line), std::string::npos) << line << "\n" << r.out;
   }
+}
+
+TEST(RobotRun, EachDeviceHasTheWholeBringUpBound) {
+  // The arm homes for 1.5 s against a bring-up bound of 1 s (homing has its
+  // own longer bound): the force sensor, which comes next, still gets its
+  // second. With one deadline for all devices it found the time used up
+  // and failed at once ("no answer in state reset"), as it did in the qemu
+  // guest on a loaded machine.
+  BenchOptions o;
+  o.homing_time = 1.5;
+  o.bring_up_timeout_s = 1.0;
+  Bench b(o);
+  ASSERT_TRUE(b.ok());
+  const ProgramRun r = runDentibot("run --config " + (b.dir / "robot.toml").string() + " --bring-up-only");
+  EXPECT_EQ(r.status, 0) << r.out;
+  EXPECT_NE(r.out.find("bring-up (each device within 1.0 s)"), std::string::npos) << r.out;
+  EXPECT_NE(r.out.find("arm          ok"), std::string::npos) << r.out;
+  EXPECT_NE(r.out.find("F/T sensor   ok"), std::string::npos) << r.out;
+  EXPECT_GT(r.seconds, 1.5);  // the homing took its time
 }
 
 TEST(RobotRun, RunsTheProcedureAndStopsOnSigint) {

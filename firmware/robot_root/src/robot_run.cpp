@@ -115,12 +115,14 @@ blackbox::BlackBoxWriter g_blackbox;
 
 class BringUp {
  public:
-  BringUp(const RobotConfig& c, RobotDevices& d, std::FILE* log) : c_(c), d_(d), log_(log) {
-    deadline_ns_ = d_.clock.now() + static_cast<hal::TimeNs>(c.bring_up_timeout_s * 1e9);
-  }
+  BringUp(const RobotConfig& c, RobotDevices& d, std::FILE* log) : c_(c), d_(d), log_(log) {}
 
+  // Each device gets the whole bound from the moment its own bring-up
+  // starts (the log says "each device within"): a slow arm homing must not
+  // use up the force sensor's time.
   bool run() {
-    return can() && adc() && footSwitch() && arm() && forceSensor() && handpiece() && pots();
+    return can() && adc() && footSwitch() && startDevice() && arm() && startDevice() && forceSensor() &&
+           startDevice() && handpiece() && startDevice() && pots();
   }
   bool armUp() const { return arm_up_; }
   bool handpieceUp() const { return handpiece_up_; }
@@ -137,6 +139,10 @@ class BringUp {
     return d_.clock.sleepUntil(next) && g_signals.load() == 0;
   }
   bool timedOut() const { return d_.clock.now() > deadline_ns_; }
+  bool startDevice() {
+    deadline_ns_ = d_.clock.now() + static_cast<hal::TimeNs>(c_.bring_up_timeout_s * 1e9);
+    return true;
+  }
 
   bool can() {
     drivers::SocketCanConfig ati = c_.can;
