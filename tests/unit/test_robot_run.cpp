@@ -22,7 +22,6 @@
 #include <sstream>
 #include <filesystem>
 #include <fstream>
-#include <iterator>
 #include <mutex>
 #include <string>
 #include <thread>
@@ -223,7 +222,10 @@ struct Bench {
                                    "on_failure = \"refuse\"\n"
                                  : "[rt]\nlock_memory = false\npriority = 0\ncpu_dma_latency_us = -1\n"
                                    "on_failure = \"degraded\"\n";
-    std::ofstream(dir / "robot.toml") << "[devices.can]\ninterface = \"" << interface << "\"\n"
+    std::ofstream(dir / "robot.toml") << (o.bring_up_timeout_s > 0.0  // a root key, before the tables
+                                              ? "bring_up_timeout_s = " + std::to_string(o.bring_up_timeout_s) + "\n"
+                                              : std::string())
+                                      << "[devices.can]\ninterface = \"" << interface << "\"\n"
                                       << "[devices.ati]\nbase_id = 0x20\n"
                                       << "[devices.meca500]\naddress = \"127.0.0.1\"\nport = " << robot->port() << "\n"
                                       << "[devices.pots]\niio_device = \"dentibot-plant-adc\"\nsysfs_root = \""
@@ -241,14 +243,6 @@ struct Bench {
                                       // S3 is tested against the plant, whose strings do follow.
                                       << "[limits]\npatient_speed_check = false\n"
                                       << rt;
-    if (o.bring_up_timeout_s > 0.0) {
-      // A root key: the file is re-read with it first.
-      const std::string body = [&] {
-        std::ifstream in(dir / "robot.toml");
-        return std::string(std::istreambuf_iterator<char>(in), {});
-      }();
-      std::ofstream(dir / "robot.toml") << "bring_up_timeout_s = " << o.bring_up_timeout_s << "\n" << body;
-    }
   }
   ~Bench() {
     hub.reset();

@@ -815,10 +815,11 @@ CanalExtraction extractCanal(const ScanInput& scan, const ExtractOptions& o) {
       struct Fit {
         double p = 1, r_apex = 0, d = 0, sres = -1;
       };
+      const auto weight = [&](std::size_t i, double p) { return std::pow(std::max(0.0, 1.0 - ss_arc[i] / L), p); };
       const auto fitAt = [&](double p) {
         double sw = 0, sww = 0, sr = 0, swr = 0;
         for (std::size_t i = 0; i < rr.size(); ++i) {
-          const double wt = std::pow(std::max(0.0, 1.0 - ss_arc[i] / L), p);
+          const double wt = weight(i, p);
           sw += wt;
           sww += wt * wt;
           sr += rr[i];
@@ -829,12 +830,8 @@ CanalExtraction extractCanal(const ScanInput& scan, const ExtractOptions& o) {
         const double det = n * sww - sw * sw;
         f.d = det > 0 ? (n * swr - sw * sr) / det : 0.0;
         f.r_apex = (sr - f.d * sw) / n;
-        double sres = 0;
-        for (std::size_t i = 0; i < rr.size(); ++i) {
-          const double wt = std::pow(std::max(0.0, 1.0 - ss_arc[i] / L), p);
-          sres += std::pow(rr[i] - (f.r_apex + f.d * wt), 2);
-        }
-        f.sres = sres;
+        f.sres = 0;
+        for (std::size_t i = 0; i < rr.size(); ++i) f.sres += std::pow(rr[i] - (f.r_apex + f.d * weight(i, p)), 2);
         return f;
       };
       Fit best;
