@@ -1,16 +1,19 @@
 #!/usr/bin/env bash
 # Installs the dependencies, builds and runs every test suite:
-#   wire            one treatment round of dentibot run against dentibot-plant
-#                   (the three programs optimised, label "wire")
-#   host-debug      every test, assertions on, the qemu guests' SocketCAN and
-#                   PREEMPT_RT suites included (tests/vcan)
-#   host-asan       address + undefined-behaviour sanitizers at -O1, without
+#   host-release    every program and test optimised, the CT pipeline and the
+#                   GUI included; first, alone on the machine, one treatment
+#                   round of dentibot run against dentibot-plant (label
+#                   "wire"), then every other test, the qemu guests' SocketCAN
+#                   and PREEMPT_RT suites included (tests/vcan)
+#   host-asan       address + undefined-behaviour sanitizers at -O0, without
 #                   the long closed-loop runs (labels "long", "sanitizer-slow")
 #   fuzz            each libFuzzer target for 8 s (scripts/run-fuzz.sh, docs/fuzzing.md)
 #   aarch64, armhf  the whole product cross-compiled, its unit tests under
 #                   qemu-user (without the labels long, spawns, qemu, benchmark)
 # The cross stages run first, while the CT pipeline's ITK and VTK (host
-# stages only) install beside them. Each stage prints its duration.
+# stages only) install beside them. Each stage prints its duration. The
+# host-debug preset (-Og) is for debugging at the desk; CI's sanitizer tree
+# already builds the code unoptimised.
 set -euo pipefail
 cd "$(dirname "$0")/.."
 scripts/install-deps.sh --vcan --cross --without-ct
@@ -37,15 +40,18 @@ if ! wait "$ct_pid"; then
   echo "run-tests: installing the CT pipeline's packages failed ($ct_log)" >&2
   exit 1
 fi
-# The wire-level bench alone on the machine (nothing else running, the CT
-# packages installed): one treatment round of the robot program against
-# dentibot-plant on the wall clock, optimised as it must be to meet its
-# task budgets (tests/programs/dentibot_plant_program_test.sh, docs/wire-bench.md).
+# The optimised tree: the wire-level bench alone on the machine first
+# (nothing else running, the CT packages installed): one treatment round of
+# the robot program against dentibot-plant on the wall clock, optimised as it
+# must be to meet its task budgets (tests/programs/dentibot_plant_program_test.sh,
+# docs/wire-bench.md); then every other test.
+stage "host-release: configure and build"
+cmake --preset host-release -DDENTIBOT_BUILD_CT_TOOLS=ON -DDENTIBOT_BUILD_GUI=ON >/dev/null
+cmake --build --preset host-release -j "${jobs}"
 stage "wire: one treatment round, dentibot run against dentibot-plant"
-cmake --preset host-release -DDENTIBOT_BUILD_CT_TOOLS=OFF -DDENTIBOT_BUILD_GUI=OFF >/dev/null
-cmake --build --preset host-release -j "${jobs}" --target dentibot dentibot-plant dentibot-telemetry
 ctest --test-dir build/host-release -L wire --output-on-failure
-build_and_test host-debug "test"
+stage "host-release: every other test"
+ctest --test-dir build/host-release -LE wire -j "${jobs}" --output-on-failure
 build_and_test host-asan "test"
 stage "fuzz: each libFuzzer target for 8 s"
 scripts/run-fuzz.sh 8

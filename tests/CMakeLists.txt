@@ -41,6 +41,10 @@ add_executable(dentibot_unit_tests
 )
 target_include_directories(dentibot_unit_tests PRIVATE support)
 target_link_libraries(dentibot_unit_tests PRIVATE dentibot::fsm dentibot::control dentibot::hal dentibot::drivers dentibot::sim dentibot::sim_root GTest::gtest_main)
+# GoogleTest's and Eigen's headers, parsed once for the forty files
+# instead of once each: a quarter less compile time for this target's
+# objects (190 s of CPU without, 144 s with, host-release).
+target_precompile_headers(dentibot_unit_tests PRIVATE <gtest/gtest.h> <Eigen/Core> <Eigen/Geometry>)
 target_compile_definitions(dentibot_unit_tests PRIVATE DENTIBOT_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
 dentibot_host_target(dentibot_unit_tests)
 # Labels: "long" marks the closed-loop runs of many simulated seconds (run
