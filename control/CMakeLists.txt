@@ -17,6 +17,7 @@ add_library(dentibot_control STATIC
   src/hybrid_controller.cpp
   src/patient_speed_estimator.cpp
   src/patient_pose_filter.cpp
+  src/patient_pose_estimator.cpp
   src/canal_path.cpp
 )
 add_library(dentibot::control ALIAS dentibot_control)

@@ -26,6 +26,7 @@ add_executable(dentibot_unit_tests
   unit/test_safety_supervisor.cpp
   unit/test_patient_speed_estimator.cpp
   unit/test_patient_pose_filter.cpp
+  unit/test_patient_pose_estimator.cpp
   unit/test_sim_operators.cpp
   unit/test_file_cutting.cpp
   unit/test_socketcan_bus.cpp

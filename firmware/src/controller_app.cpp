@@ -57,6 +57,7 @@ ControllerApp::ControllerApp(const ControllerDevices& devices, const ControllerC
       timing_window_(TimingFaultWindow::ticksFor(config.supervisor.timing_fault_window_s, config.params.inner_period)) {
   est_.ptm_pose = poseFromTransform(ptmNominalPose());
   est_.pose_filter = PatientPoseFilter(config.pose_filter);
+  est_.pose_estimator = PatientPoseEstimator(ptm_.geometry(), config.geometry.T_A_P, config.pose_estimator);
   est_.speed = PatientSpeedEstimator(static_cast<int>(std::lround(config.patient_speed_window / config.params.inner_period)));
   proc_.scheme = config.run_procedure ? ControlScheme::kAdmittanceOnly : config.scheme;
 }
@@ -128,7 +129,25 @@ ControllerApp::TickSamples ControllerApp::sample() {
 
 // --- estimate: samples -> kinematics, wrench in {F}, tooth pose, depth.
 
+void ControllerApp::updatePatientEstimate(const Transform& T_G_F, const Transform& T_G_P_tracker,
+                                          const Transform& T_G_P_ptm) {
+  const double dt = est_.ticks_since_pose * cfg_.params.inner_period;
+  est_.ticks_since_pose = 0;
+  const Transform T_G_B = T_G_F * cfg_.geometry.T_F_B();
+  est_.pose_estimator.update(T_G_B, transformFromPose(est_.ptm_pose), dt);
+  PatientEstimate& p = est_.patient;
+  p.valid = est_.pose_estimator.initialised();
+  p.T_G_F = T_G_F;
+  p.T_G_P_estimator = est_.pose_estimator.pose();
+  p.T_G_P_tracker = T_G_P_tracker;
+  p.T_G_P_ptm = T_G_P_ptm;
+  p.v_G = est_.pose_estimator.linearVelocity();
+  p.w_G = est_.pose_estimator.angularVelocity();
+  p.nis = est_.pose_estimator.lastInnovationNis();
+}
+
 ControllerApp::Estimate ControllerApp::estimate(const TickSamples& s) {
+  ++est_.ticks_since_pose;
   (void)s;
   Estimate e;
   JointVector q;
@@ -169,6 +188,7 @@ ControllerApp::Estimate ControllerApp::estimate(const TickSamples& s) {
         const Transform& T_G_P = est_.pose_filter.update(T_G_F * T_F_P_ptm, cfg_.params.inner_period);
         est_.T_F_P = T_G_F.inverse() * T_G_P;
         est_.speed.push(T_G_P);
+        updatePatientEstimate(T_G_F, T_G_P, T_G_F * T_F_P_ptm);
       } else {
         est_.T_F_P = T_F_P_ptm;
       }

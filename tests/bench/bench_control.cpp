@@ -16,6 +16,8 @@
 #include "dentibot/control/gravity_compensation.h"
 #include "dentibot/control/hybrid_controller.h"
 #include "dentibot/control/meca500_kinematics.h"
+#include "dentibot/control/patient_pose_estimator.h"
+#include "dentibot/control/patient_pose_filter.h"
 #include "dentibot/control/ptm.h"
 #include "dentibot/control/system_geometry.h"
 #include "dentibot/control/twist_mapping.h"
@@ -183,6 +185,39 @@ void BM_ControlStep(benchmark::State& st) {
 }
 BENCHMARK(BM_ControlStep);
 
+// The tooth's pose in the world from one PTM solution: the Kalman
+// estimator's update (the PTM's covariance from its Jacobian, predict,
+// correct) and the alpha-beta tracker's, on a jaw moving at 2.5 mm/s.
+Transform movingAnchor(int k) {
+  Transform T = ptmNominalPose();
+  const double t = 0.01 * (k % 400);
+  T.t += Vec3(2.5e-3 * t, 0.0, 0.0);
+  T.R = rotY(degToRad(0.5) * t) * T.R;
+  return T;
+}
+
+void BM_PoseEstimatorUpdate(benchmark::State& st) {
+  const SystemGeometry geo = nominalSystemGeometry();
+  PatientPoseEstimator est(ptmPublishedGeometry(), geo.T_A_P);
+  const Transform T_G_B = Transform::fromParts(rotZ(0.3), Vec3(0.2, 0.0, 0.1));
+  int k = 0;
+  for (auto _ : st) {
+    benchmark::DoNotOptimize(est.update(T_G_B, movingAnchor(k++), 0.01));
+  }
+}
+BENCHMARK(BM_PoseEstimatorUpdate);
+
+void BM_AlphaBetaTrackerUpdate(benchmark::State& st) {
+  const SystemGeometry geo = nominalSystemGeometry();
+  PatientPoseFilter f;
+  const Transform T_G_B = Transform::fromParts(rotZ(0.3), Vec3(0.2, 0.0, 0.1));
+  int k = 0;
+  for (auto _ : st) {
+    benchmark::DoNotOptimize(f.update(T_G_B * movingAnchor(k++) * geo.T_A_P, 0.01));
+  }
+}
+BENCHMARK(BM_AlphaBetaTrackerUpdate);
+
 // Collects the mean real time per iteration of each benchmark for the ratios.
 class RatioReporter : public benchmark::ConsoleReporter {
  public:
@@ -214,6 +249,10 @@ int main(int argc, char** argv) {
   const double fkj = reporter.ns("BM_FkJacobian"), kfkj = reporter.ns("BM_KdlFkJacobian");
   if (fk > 0 && kfk > 0) std::printf("ratio KDL / ours, FK:            %.2f x\n", kfk / fk);
   if (fkj > 0 && kfkj > 0) std::printf("ratio KDL / ours, FK + Jacobian: %.2f x\n", kfkj / fkj);
+  const double kalman = reporter.ns("BM_PoseEstimatorUpdate"), ab = reporter.ns("BM_AlphaBetaTrackerUpdate");
+  const double step = reporter.ns("BM_ControlStep");
+  if (kalman > 0 && ab > 0) std::printf("ratio Kalman estimator / alpha-beta tracker, one update: %.2f x\n", kalman / ab);
+  if (kalman > 0 && step > 0) std::printf("Kalman update / one control step: %.2f x\n", kalman / step);
   benchmark::Shutdown();
   return disagreement < 1e-9 ? 0 : 1;
 }

@@ -231,6 +231,36 @@ TEST(SimClosedLoop, PoseFilterQuietsThePtmNoiseInTheLoop) {
   EXPECT_LT(filtered.max_patient_speed_estimate, 0.8 * raw.max_patient_speed_estimate);
 }
 
+TEST(SimClosedLoop, PoseEstimatorAgainstThePlantsTruth) {
+  // The alignment scenario at 2.5 mm/s (scheme c, the file 6 mm deep in A1,
+  // k_f = 0), realistic sensors on the rig built to its drawings: the
+  // Kalman estimator's tooth pose against the plant's truth beside the
+  // alpha-beta tracker's and the raw PTM pose's, its innovations at their
+  // chi-square mean, its speed's peak near the true one (docs/pose-estimator.md
+  // has the figures over speeds, seeds and rigs).
+  SimRunConfig cfg;
+  cfg.duration = 40.0;
+  cfg.canal = dentibot::sim::findCanalModel("A1");
+  cfg.insertion_depth = 0.006;
+  cfg.k_f = 0.0;
+  cfg.rig = RigBuild::kDesign;
+  const SimRunResult r = runSimulation(cfg);
+  EXPECT_EQ(r.verdict, Verdict::kOk) << toString(r.reason);
+  ASSERT_GT(r.estimate_ticks, 3700u);  // every tick from 2 s on
+  EXPECT_LT(r.estimator_error.rms_translation, 0.6 * r.tracker_error.rms_translation);
+  EXPECT_LT(r.estimator_error.rms_rotation, 0.6 * r.tracker_error.rms_rotation);
+  EXPECT_LT(r.tracker_error.rms_translation, r.ptm_error.rms_translation);
+  EXPECT_LT(r.estimator_error.rms_translation, 0.35e-3);
+  EXPECT_LT(r.estimator_error.rms_rotation, dentibot::control::degToRad(0.7));
+  EXPECT_GT(r.mean_estimator_nis, 5.0);
+  EXPECT_LT(r.mean_estimator_nis, 7.0);
+  EXPECT_GT(r.peak_true_speed, 2.5e-3);
+  EXPECT_GT(r.peak_estimator_speed, 0.95 * r.peak_true_speed);
+  EXPECT_LT(r.peak_estimator_speed, 1.3 * r.peak_true_speed);
+  // The supervisor's window estimate reads the PTM's steps as turning.
+  EXPECT_LT(r.peak_estimator_angular_speed, 0.5 * r.max_patient_angular_speed_estimate);
+}
+
 TEST(SimClosedLoop, AdmittanceOnlyNeitherFollowsTheRotationNorKeepsUp) {
   // Scheme a reacts to contact only: the file is narrower than the canal
   // entrance, so the jaw's 5 deg sinusoids are not followed, and the

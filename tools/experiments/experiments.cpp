@@ -703,4 +703,169 @@ void writeCalibrationMarkdown(std::ostream& out, const std::vector<CalibrationRo
   }
 }
 
+// ------------------------------------------------------------ estimator
+
+namespace {
+
+firmware::SimRunConfig estimatorRun(double speed, std::uint32_t seed, firmware::RigBuild rig,
+                                    firmware::SensorRealism sensors, double duration) {
+  firmware::SimRunConfig c;
+  c.scenario = firmware::Scenario::kAlignmentCircle;
+  c.scheme = ControlScheme::kHybrid;
+  c.patient_speed = speed;
+  c.duration = duration;
+  c.sensors = sensors;
+  c.rig = rig;
+  c.seed = seed;
+  c.canal = sim::findCanalModel("A1");
+  c.insertion_depth = 0.006;
+  c.k_f = 0.0;
+  return c;
+}
+
+double ratio(double a, double b) { return b > 0 ? a / b : 0.0; }
+
+}  // namespace
+
+std::vector<EstimatorRow> runEstimator(const EstimatorOptions& o, const Progress& progress) {
+  std::vector<EstimatorRow> rows;
+  const PatientPoseEstimatorConfig defaults;
+  const double q_scale[] = {0.1, 1.0, 10.0};
+  const std::size_t total = 2 * o.speeds.size() * static_cast<std::size_t>(o.seeds) + 9;
+  auto report = [&](const EstimatorRow& row) {
+    if (!progress) return;
+    const firmware::SimRunResult& r = row.run.result;
+    progress("[" + std::to_string(rows.size()) + "/" + std::to_string(total) + "] " + row.run.label + ": Kalman " +
+             fixed(r.estimator_error.rms_translation * 1e3, 3) + " mm, " +
+             fixed(radToDeg(r.estimator_error.rms_rotation), 3) + " deg RMS; peak speed " +
+             fixed(r.peak_estimator_speed * 1e3, 2) + " of " + fixed(r.peak_true_speed * 1e3, 2) + " mm/s");
+  };
+  for (const firmware::RigBuild rig : {firmware::RigBuild::kDesign, firmware::RigBuild::kToleranced}) {
+    for (const double v : o.speeds) {
+      for (int k = 0; k < o.seeds; ++k) {
+        const std::uint32_t seed = o.first_seed + static_cast<std::uint32_t>(k);
+        EstimatorRow row;
+        const std::string label = std::string("estimator_") + firmware::toString(rig) + "_" + fixed(v * 1e3, 1) +
+                                  "_seed" + std::to_string(seed);
+        row.run = runClosedLoop(label, estimatorRun(v, seed, rig, o.sensors, o.duration), std::string());
+        rows.push_back(row);
+        report(rows.back());
+      }
+    }
+  }
+  for (const double sa : q_scale) {
+    for (const double sw : q_scale) {
+      firmware::SimRunConfig c =
+          estimatorRun(o.speeds.back(), o.first_seed, firmware::RigBuild::kDesign, o.sensors, o.duration);
+      c.pose_estimator.accel_density = defaults.accel_density * sa;
+      c.pose_estimator.angular_accel_density = defaults.angular_accel_density * sw;
+      EstimatorRow row;
+      row.sweep = true;
+      row.run = runClosedLoop("estimator_sweep_qa" + fixed(sa, 1) + "_qw" + fixed(sw, 1), c, std::string());
+      rows.push_back(row);
+      report(rows.back());
+    }
+  }
+  return rows;
+}
+
+const char* const kEstimatorCsvHeader =
+    "part,rig,speed_mm_s,seed,accel_density_m2_s3,angular_accel_density_rad2_s3,"
+    "kalman_rms_mm,kalman_max_mm,kalman_rms_deg,kalman_max_deg,tracker_rms_mm,tracker_max_mm,tracker_rms_deg,"
+    "tracker_max_deg,ptm_rms_mm,ptm_max_mm,ptm_rms_deg,ptm_max_deg,peak_true_speed_mm_s,peak_kalman_speed_mm_s,"
+    "peak_true_angular_deg_s,peak_kalman_angular_deg_s,peak_window_speed_mm_s,peak_window_angular_deg_s,mean_nis,"
+    "ticks,verdict";
+
+void writeEstimatorCsv(std::ostream& out, const std::vector<EstimatorRow>& rows) {
+  out << kEstimatorCsvHeader << "\n";
+  for (const EstimatorRow& row : rows) {
+    const firmware::SimRunConfig& c = row.run.config;
+    const firmware::SimRunResult& r = row.run.result;
+    out << (row.sweep ? "sweep" : "runs") << "," << firmware::toString(c.rig) << "," << fixed(c.patient_speed * 1e3, 1)
+        << "," << c.seed << "," << c.pose_estimator.accel_density << "," << c.pose_estimator.angular_accel_density;
+    for (const firmware::PoseEstimateErrors* e : {&r.estimator_error, &r.tracker_error, &r.ptm_error}) {
+      out << "," << fixed(e->rms_translation * 1e3, 4) << "," << fixed(e->max_translation * 1e3, 4) << ","
+          << fixed(radToDeg(e->rms_rotation), 4) << "," << fixed(radToDeg(e->max_rotation), 4);
+    }
+    out << "," << fixed(r.peak_true_speed * 1e3, 4) << "," << fixed(r.peak_estimator_speed * 1e3, 4) << ","
+        << fixed(radToDeg(r.peak_true_angular_speed), 4) << "," << fixed(radToDeg(r.peak_estimator_angular_speed), 4)
+        << "," << fixed(r.max_patient_speed_estimate * 1e3, 4) << ","
+        << fixed(radToDeg(r.max_patient_angular_speed_estimate), 4) << "," << fixed(r.mean_estimator_nis, 3) << ","
+        << r.estimate_ticks << "," << verdictName(r.verdict) << "\n";
+  }
+}
+
+void writeEstimatorMarkdown(std::ostream& out, const std::vector<EstimatorRow>& rows) {
+  // Per rig and speed, the worst seed of each column.
+  out << "| rig | speed [mm/s] | seeds | Kalman RMS [mm / deg] | tracker RMS [mm / deg] | raw PTM RMS [mm / deg] "
+         "| Kalman max [mm / deg] | peak speed, Kalman / true | peak angular speed, Kalman / true "
+         "| window estimate / true (speed, angular) | mean NIS |\n";
+  out << "|---|---:|---:|---|---|---|---|---|---|---|---|\n";
+  struct Worst {
+    double k_t = 0, k_r = 0, t_t = 0, t_r = 0, p_t = 0, p_r = 0, km_t = 0, km_r = 0;
+    double sp_lo = 1e9, sp_hi = 0, an_lo = 1e9, an_hi = 0, w_sp = 0, w_an = 0, nis_lo = 1e9, nis_hi = 0;
+    int n = 0;
+  };
+  for (const firmware::RigBuild rig : {firmware::RigBuild::kDesign, firmware::RigBuild::kToleranced}) {
+    std::vector<double> speeds;
+    for (const EstimatorRow& row : rows) {
+      if (row.sweep || row.run.config.rig != rig) continue;
+      if (std::find(speeds.begin(), speeds.end(), row.run.config.patient_speed) == speeds.end()) {
+        speeds.push_back(row.run.config.patient_speed);
+      }
+    }
+    for (const double v : speeds) {
+      Worst w;
+      for (const EstimatorRow& row : rows) {
+        if (row.sweep || row.run.config.rig != rig || row.run.config.patient_speed != v) continue;
+        const firmware::SimRunResult& r = row.run.result;
+        w.k_t = std::fmax(w.k_t, r.estimator_error.rms_translation);
+        w.k_r = std::fmax(w.k_r, r.estimator_error.rms_rotation);
+        w.t_t = std::fmax(w.t_t, r.tracker_error.rms_translation);
+        w.t_r = std::fmax(w.t_r, r.tracker_error.rms_rotation);
+        w.p_t = std::fmax(w.p_t, r.ptm_error.rms_translation);
+        w.p_r = std::fmax(w.p_r, r.ptm_error.rms_rotation);
+        w.km_t = std::fmax(w.km_t, r.estimator_error.max_translation);
+        w.km_r = std::fmax(w.km_r, r.estimator_error.max_rotation);
+        const double sp = ratio(r.peak_estimator_speed, r.peak_true_speed);
+        const double an = ratio(r.peak_estimator_angular_speed, r.peak_true_angular_speed);
+        w.sp_lo = std::fmin(w.sp_lo, sp);
+        w.sp_hi = std::fmax(w.sp_hi, sp);
+        w.an_lo = std::fmin(w.an_lo, an);
+        w.an_hi = std::fmax(w.an_hi, an);
+        w.w_sp = std::fmax(w.w_sp, ratio(r.max_patient_speed_estimate, r.peak_true_speed));
+        w.w_an = std::fmax(w.w_an, ratio(r.max_patient_angular_speed_estimate, r.peak_true_angular_speed));
+        w.nis_lo = std::fmin(w.nis_lo, r.mean_estimator_nis);
+        w.nis_hi = std::fmax(w.nis_hi, r.mean_estimator_nis);
+        ++w.n;
+      }
+      out << "| " << firmware::toString(rig) << " | " << fixed(v * 1e3, 1) << " | " << w.n << " | "
+          << fixed(w.k_t * 1e3, 3) << " / " << fixed(radToDeg(w.k_r), 3) << " | " << fixed(w.t_t * 1e3, 3) << " / "
+          << fixed(radToDeg(w.t_r), 3) << " | " << fixed(w.p_t * 1e3, 3) << " / " << fixed(radToDeg(w.p_r), 3) << " | "
+          << fixed(w.km_t * 1e3, 3) << " / " << fixed(radToDeg(w.km_r), 3) << " | " << fixed(w.sp_lo, 2) << "–"
+          << fixed(w.sp_hi, 2) << " | " << fixed(w.an_lo, 2) << "–" << fixed(w.an_hi, 2) << " | "
+          << fixed(w.w_sp, 2) << ", " << fixed(w.w_an, 2) << " | " << fixed(w.nis_lo, 2) << "–" << fixed(w.nis_hi, 2)
+          << " |\n";
+    }
+  }
+  out << "\nThe motion model's densities about their defaults (q_a " << PatientPoseEstimatorConfig{}.accel_density
+      << " m²/s³, q_alpha " << PatientPoseEstimatorConfig{}.angular_accel_density
+      << " rad²/s³), the design rig, the fastest speed, the first seed:\n\n";
+  out << "| q_a [m²/s³] | q_alpha [rad²/s³] | Kalman RMS [mm / deg] | Kalman max [mm / deg] "
+         "| peak speed, Kalman / true | peak angular speed, Kalman / true | mean NIS |\n";
+  out << "|---:|---:|---|---|---:|---:|---:|\n";
+  for (const EstimatorRow& row : rows) {
+    if (!row.sweep) continue;
+    const firmware::SimRunResult& r = row.run.result;
+    const PatientPoseEstimatorConfig& pc = row.run.config.pose_estimator;
+    out << "| " << pc.accel_density << " | " << pc.angular_accel_density << " | "
+        << fixed(r.estimator_error.rms_translation * 1e3, 3) << " / " << fixed(radToDeg(r.estimator_error.rms_rotation), 3)
+        << " | " << fixed(r.estimator_error.max_translation * 1e3, 3) << " / "
+        << fixed(radToDeg(r.estimator_error.max_rotation), 3) << " | "
+        << fixed(ratio(r.peak_estimator_speed, r.peak_true_speed), 2) << " | "
+        << fixed(ratio(r.peak_estimator_angular_speed, r.peak_true_angular_speed), 2) << " | "
+        << fixed(r.mean_estimator_nis, 2) << " |\n";
+  }
+}
+
 }  // namespace dentibot::experiments

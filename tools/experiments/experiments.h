@@ -196,4 +196,30 @@ extern const char* const kCalibrationCsvHeader;
 void writeCalibrationCsv(std::ostream& out, const std::vector<CalibrationRow>& rows);
 void writeCalibrationMarkdown(std::ostream& out, const std::vector<CalibrationRow>& rows);
 
+// ------------------------------------------------------------ estimator
+// The Kalman patient-pose estimator (control/patient_pose_estimator.h) in
+// the alignment scenario (scheme c, k_f = 0, the file 6 mm deep in A1, the
+// jaw on the slanted circle): its true error, the alpha-beta tracker's and
+// the raw PTM pose's, and the peak speeds true and estimated, for each speed
+// and seed on the rig built to its drawings and on the toleranced,
+// calibrated rig; then at the fastest speed, the first seed and the design
+// rig, a sweep of the motion model's two densities about their defaults.
+struct EstimatorOptions {
+  std::vector<double> speeds{0.0015, 0.0020, 0.0025};  // m/s
+  std::uint32_t first_seed = 1;
+  int seeds = 5;
+  double duration = 60.0;  // s per run
+  firmware::SensorRealism sensors = firmware::SensorRealism::kRealistic;
+};
+
+struct EstimatorRow {
+  bool sweep = false;  // a run of the density sweep
+  ClosedLoopRun run;
+};
+
+std::vector<EstimatorRow> runEstimator(const EstimatorOptions& options, const Progress& progress);
+extern const char* const kEstimatorCsvHeader;
+void writeEstimatorCsv(std::ostream& out, const std::vector<EstimatorRow>& rows);
+void writeEstimatorMarkdown(std::ostream& out, const std::vector<EstimatorRow>& rows);
+
 }  // namespace dentibot::experiments

@@ -37,6 +37,10 @@ const char* kCommands = R"(Commands:
   calibration   the rig's calibrations (TCP pivot, pots' jig, image registration, gravity)
                 on ten seeds from --seed: each one's error against the plant's truth, and
                 the alignment circle on the rig as drawn and as calibrated; calibration.csv, .md
+  estimator     the Kalman patient-pose estimator in the alignment scenario (scheme c,
+                A1, 6 mm) at 1.5, 2.0, 2.5 mm/s, seeds --seed .. +4, on the rig as drawn
+                and as calibrated, against the plant's truth beside the alpha-beta tracker
+                and the raw PTM pose; then a sweep of its motion model; estimator.csv, .md
   faults        a seeded campaign of --count faults injected at the device seams; faults.csv
                 (one row per fault), faults.md (per class)
   all           alignment, params, ptm-accuracy, preclinical and calibration into DIR
@@ -82,6 +86,7 @@ std::string commandLine(const Options& o, const std::string& cmd) {
   s << "dentibot-experiments " << cmd << " --out " << o.out;
   if (o.seed != 1) s << " --seed " << o.seed;
   if (o.sensors == firmware::SensorRealism::kIdeal) s << " --sensors ideal";
+  if (cmd == "estimator" && o.duration != 60.0) s << " --duration " << o.duration;
   if (cmd == "alignment") {
     if (o.duration != 60.0) s << " --duration " << o.duration;
     if (o.canal != nullptr) s << " --canal " << o.canal->name;
@@ -319,6 +324,32 @@ void faults(const Options& o) {
   writeFile(o, "faults.md", md.str());
 }
 
+void estimator(const Options& o) {
+  EstimatorOptions e;
+  e.first_seed = o.seed;
+  e.sensors = o.sensors;
+  e.duration = o.duration;
+  std::cout << "estimator: the patient-pose estimator against the truth, seeds " << e.first_seed << " to "
+            << e.first_seed + static_cast<std::uint32_t>(e.seeds) - 1 << "\n";
+  const std::vector<EstimatorRow> rows = runEstimator(e, printer());
+  std::ostringstream csv, md;
+  writeEstimatorCsv(csv, rows);
+  writeFile(o, "estimator.csv", csv.str());
+  md << "# The patient-pose estimator against the truth, simulated\n\n`" << commandLine(o, "estimator") << "`\n\n"
+     << "The alignment scenario (SPEC 11.3) with scheme (c), k_f = 0, the file 6 mm deep in A1, "
+     << (o.sensors == firmware::SensorRealism::kIdeal ? "ideal" : "realistic") << " sensors, " << e.duration
+     << " s per run. Each estimate of the tooth's pose in the world is seen from the file at the arm's pose as "
+        "the controller computes it (calibrated TCP and kinematics) and compared with the plant's true tooth in "
+        "{F}, from 2 s on (the start-up excluded): the Kalman estimator (control/patient_pose_estimator.h), the "
+        "alpha-beta tracker the loop uses (control/patient_pose_filter.h, theta 0.9) and the raw PTM pose. "
+        "Errors are norms (translation; rotation angle). Speeds: the tooth's in the world, true by differences of "
+        "the plant's pose over a tick, the Kalman estimate's velocity norm, and the supervisor's 1 s window "
+        "estimate (control/patient_speed_estimator.h); their peaks over the run. Rows: the worst of the seeds in "
+        "each column (ratios: lowest–highest).\n\n";
+  writeEstimatorMarkdown(md, rows);
+  writeFile(o, "estimator.md", md.str());
+}
+
 void calibration(const Options& o) {
   CalibrationSurveyOptions c;
   c.first_seed = o.seed;
@@ -344,14 +375,14 @@ int main(int argc, char** argv) {
   Options o;
   CLI::App app{"dentibot-experiments: the evaluation protocols of SPEC 11 in simulation (CSV, Markdown, PNG)",
                "dentibot-experiments"};
-  app.add_option("COMMAND", o.cmd, "alignment | params | ptm-accuracy | preclinical | calibration | faults | all")
+  app.add_option("COMMAND", o.cmd, "alignment | params | ptm-accuracy | preclinical | calibration | estimator | faults | all")
       ->required()
-      ->check(CLI::IsMember({"alignment", "params", "ptm-accuracy", "preclinical", "calibration", "faults", "all"}));
+      ->check(CLI::IsMember({"alignment", "params", "ptm-accuracy", "preclinical", "calibration", "estimator", "faults", "all"}));
   app.add_option("--out", o.out, "output folder (created)")->required();
   dentibot::cli::addSeed(app, o.seed);
   bool ideal = false;
   dentibot::cli::addSensors(app, ideal);
-  dentibot::cli::addDuration(app, o.duration, 3600.0)->description("alignment: simulated seconds per run");
+  dentibot::cli::addDuration(app, o.duration, 3600.0)->description("alignment, estimator: simulated seconds per run");
   std::string canal;
   app.add_option("--canal", canal, "alignment: the canal (default A1, the acrylic model)");
   double depth_m = 6e-3;
@@ -379,6 +410,7 @@ int main(int argc, char** argv) {
       if (o.cmd == "ptm-accuracy" || o.cmd == "all") ptmAccuracy(o);
       if (o.cmd == "preclinical" || o.cmd == "all") preclinical(o);
       if (o.cmd == "calibration" || o.cmd == "all") calibration(o);
+      if (o.cmd == "estimator") estimator(o);
       if (o.cmd == "faults") faults(o);
     } catch (const std::runtime_error& e) {
       failOutput(e.what());

@@ -14,6 +14,7 @@
 #include "dentibot/cli/options.h"
 #include "dentibot/control/spatial.h"
 #include "dentibot/firmware/canal_file.h"
+#include "dentibot/firmware/sim_metrics.h"
 #include "dentibot/firmware/sim_run.h"
 #include "dentibot/firmware/telemetry_publisher.h"
 #include "dentibot/sim/canal_model.h"
@@ -152,6 +153,23 @@ void writeSummary(std::FILE* csv, std::FILE* md, const firmware::SimRunConfig& c
                  r.ledge ? "yes" : "no", r.removed_volume * 1e9, r.max_abs_cutting_torque * 1e3);
     std::fprintf(f, "| max patient speed estimate (supervisor, %.1f s window) | %.3f mm/s, %.3f deg/s |\n", 1.0,
                  r.max_patient_speed_estimate * 1e3, control::radToDeg(r.max_patient_angular_speed_estimate));
+    if (r.estimate_ticks > 0) {
+      std::fprintf(f,
+                   "| true tooth-pose error of the estimates from %.0f s on (RMS / max): Kalman estimator | %.3f / %.3f mm, "
+                   "%.3f / %.3f deg |\n",
+                   firmware::SimMetrics::kEstimateSettle, r.estimator_error.rms_translation * 1e3,
+                   r.estimator_error.max_translation * 1e3, control::radToDeg(r.estimator_error.rms_rotation),
+                   control::radToDeg(r.estimator_error.max_rotation));
+      std::fprintf(f, "| ... alpha-beta tracker (what the loop uses) | %.3f / %.3f mm, %.3f / %.3f deg |\n",
+                   r.tracker_error.rms_translation * 1e3, r.tracker_error.max_translation * 1e3,
+                   control::radToDeg(r.tracker_error.rms_rotation), control::radToDeg(r.tracker_error.max_rotation));
+      std::fprintf(f, "| ... raw PTM pose | %.3f / %.3f mm, %.3f / %.3f deg |\n", r.ptm_error.rms_translation * 1e3,
+                   r.ptm_error.max_translation * 1e3, control::radToDeg(r.ptm_error.rms_rotation),
+                   control::radToDeg(r.ptm_error.max_rotation));
+      std::fprintf(f, "| peak patient speed, true / Kalman estimate | %.3f / %.3f mm/s, %.3f / %.3f deg/s (mean NIS %.2f) |\n",
+                   r.peak_true_speed * 1e3, r.peak_estimator_speed * 1e3, control::radToDeg(r.peak_true_angular_speed),
+                   control::radToDeg(r.peak_estimator_angular_speed), r.mean_estimator_nis);
+    }
     std::fprintf(f, "| executive | %u tick overruns, %u slips |\n", r.executive.tick_overruns, r.executive.slips);
     std::fprintf(f, "| wall clock | %.2f s (%.0f x real time) |\n", r.wall_seconds, sim_s / r.wall_seconds);
   }

@@ -109,7 +109,48 @@ void SimMetrics::observe(const ControllerRecord& r, const sim::Plant& plant, dou
   }
 }
 
+void SimMetrics::ErrorSums::add(const Vec6& e, PoseEstimateErrors* out) {
+  const double et = e.head<3>().norm(), er = e.tail<3>().norm();
+  t2 += et * et;
+  r2 += er * er;
+  out->max_translation = std::fmax(out->max_translation, et);
+  out->max_rotation = std::fmax(out->max_rotation, er);
+}
+
+void SimMetrics::ErrorSums::finish(std::uint64_t n, PoseEstimateErrors* out) const {
+  if (n == 0) return;
+  out->rms_translation = std::sqrt(t2 / static_cast<double>(n));
+  out->rms_rotation = std::sqrt(r2 / static_cast<double>(n));
+}
+
+void SimMetrics::observeEstimate(const ControllerApp::PatientEstimate& p, const sim::Plant& plant) {
+  const Transform truth_G = plant.trueToothInGround();
+  const bool have_last = have_last_truth_;
+  const Transform last = last_truth_G_;
+  have_last_truth_ = true;
+  last_truth_G_ = truth_G;
+  if (!p.valid || plant.time() < kEstimateSettle || !have_last) return;
+  const Transform T_F_P = plant.trueToothInFile();
+  const Transform F_inv = p.T_G_F.inverse();
+  estimator_sums_.add(toothPoseError(F_inv * p.T_G_P_estimator, T_F_P), &res_.estimator_error);
+  tracker_sums_.add(toothPoseError(F_inv * p.T_G_P_tracker, T_F_P), &res_.tracker_error);
+  ptm_sums_.add(toothPoseError(F_inv * p.T_G_P_ptm, T_F_P), &res_.ptm_error);
+  ++estimate_ticks_;
+  nis_sum_ += p.nis;
+  // The truth's speeds by the difference over one tick (its motion is smooth).
+  res_.peak_true_speed = std::fmax(res_.peak_true_speed, (truth_G.t - last.t).norm() / period_);
+  res_.peak_true_angular_speed =
+      std::fmax(res_.peak_true_angular_speed, rotationVector(truth_G.R * last.R.transpose()).norm() / period_);
+  res_.peak_estimator_speed = std::fmax(res_.peak_estimator_speed, p.v_G.norm());
+  res_.peak_estimator_angular_speed = std::fmax(res_.peak_estimator_angular_speed, p.w_G.norm());
+}
+
 void SimMetrics::finish(const sim::Plant& plant) {
+  estimator_sums_.finish(estimate_ticks_, &res_.estimator_error);
+  tracker_sums_.finish(estimate_ticks_, &res_.tracker_error);
+  ptm_sums_.finish(estimate_ticks_, &res_.ptm_error);
+  res_.estimate_ticks = estimate_ticks_;
+  if (estimate_ticks_ > 0) res_.mean_estimator_nis = nis_sum_ / static_cast<double>(estimate_ticks_);
   if (res_.ticks > 0) {
     res_.rms_translation_error = std::sqrt(sum_t2_ / static_cast<double>(res_.ticks));
     res_.rms_rotation_error = std::sqrt(sum_r2_ / static_cast<double>(res_.ticks));

@@ -118,6 +118,7 @@ SimRunResult runSimulation(const SimRunConfig& cfg) {
     if (!have) continue;
     if (cfg.telemetry != nullptr) cfg.telemetry->publish(r, rig.ring.dropped());
     metrics.observe(r, rig.plant, app.patientSpeed(), app.patientAngularSpeed());
+    metrics.observeEstimate(app.patientEstimate(), rig.plant);
     rig.observed_state = r.state;  // what the dentist sees on the GUI
     if (cfg.trace_csv != nullptr) {
       writeTraceRow(cfg.trace_csv, r, metrics.lastError(), exec.stats(), metrics.lastToothDisplacement(),

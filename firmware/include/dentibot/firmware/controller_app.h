@@ -30,6 +30,7 @@
 #include "dentibot/control/gravity_compensation.h"
 #include "dentibot/control/hybrid_controller.h"
 #include "dentibot/control/joint_command_sanitizer.h"
+#include "dentibot/control/patient_pose_estimator.h"
 #include "dentibot/control/patient_pose_filter.h"
 #include "dentibot/control/patient_speed_estimator.h"
 #include "dentibot/control/ptm.h"
@@ -80,6 +81,11 @@ struct ControllerConfig {
   // recomposed with the arm's (control/patient_pose_filter.h); theta 0: the
   // raw PTM pose, as published.
   control::PatientPoseFilterConfig pose_filter;
+  // The Kalman patient-pose estimator (control/patient_pose_estimator.h)
+  // runs beside that filter on every PTM solution: its pose and velocity
+  // are reported (patientEstimate, docs/pose-estimator.md), not yet used by
+  // the loop or the supervisor.
+  control::PatientPoseEstimatorConfig pose_estimator;
   // The procedure of SPEC 8: the state machine decides the mode (HRC:
   // admittance only; automatic: the hybrid controller with the desired
   // force along z), the file's rotation, and when p_d is recorded. Off: the
@@ -167,6 +173,18 @@ class ControllerApp {
   const fsm::ProcedureTimers& procedureTimers() const { return proc_.timers; }
   double patientSpeed() const { return est_.speed.linearSpeed(cfg_.params.inner_period); }
   double patientAngularSpeed() const { return est_.speed.angularSpeed(cfg_.params.inner_period); }
+  // The Kalman estimate of the tooth in the controller's world, and what
+  // the loop uses beside it, for comparison against the plant's truth.
+  struct PatientEstimate {
+    bool valid = false;                  // both the estimator and the tracker have a pose
+    control::Transform T_G_F;            // the file in the world at this tick (arm, calibrated TCP)
+    control::Transform T_G_P_estimator;  // the Kalman estimate
+    control::Transform T_G_P_tracker;    // the alpha-beta tracker's (what the loop uses)
+    control::Transform T_G_P_ptm;        // this tick's raw PTM pose in the world
+    control::Vec3 v_G = control::Vec3::Zero(), w_G = control::Vec3::Zero();  // the Kalman velocity
+    double nis = 0.0;                    // of its last update
+  };
+  const PatientEstimate& patientEstimate() const { return est_.patient; }
   std::uint32_t commandFailures() const { return safety_.command_failures; }
   bool internalError() const { return safety_.internal_error; }
 
@@ -218,6 +236,9 @@ class ControllerApp {
     control::StringLengths last_lengths = control::StringLengths::Zero();
     bool have_last_lengths = false;
     control::PatientPoseFilter pose_filter;
+    control::PatientPoseEstimator pose_estimator;
+    int ticks_since_pose = 0;          // inner ticks since the estimator's last measurement
+    PatientEstimate patient;
     control::PatientSpeedEstimator speed;
     bool have_pose = false;
     control::Transform T_F_P;          // the latest tooth pose in {F}
@@ -257,6 +278,8 @@ class ControllerApp {
 
   TickSamples sample();
   Estimate estimate(const TickSamples& s);
+  void updatePatientEstimate(const control::Transform& T_G_F, const control::Transform& T_G_P_tracker,
+                             const control::Transform& T_G_P_ptm);
   fsm::SupervisorVerdict supervise(const TickSamples& s, const Estimate& e, hal::TimeNs now);
   Decision stepProcedure(const TickSamples& s, const Estimate& e);
   void decide(const Decision& d);

@@ -35,6 +35,10 @@ class SimMetrics {
   // One tick: the record and the plant's truth now; patient speeds as the
   // controller estimates them.
   void observe(const ControllerRecord& r, const sim::Plant& plant, double patient_speed, double patient_angular_speed);
+  // The patient-pose estimates of this tick against the plant's truth (the
+  // tooth in {F}; the speeds in the world), from kEstimateSettle on.
+  static constexpr double kEstimateSettle = 2.0;  // s, the estimators' start-up
+  void observeEstimate(const ControllerApp::PatientEstimate& p, const sim::Plant& plant);
   // The run's figures (the caller adds what only it knows).
   SimRunResult& result() { return res_; }
   void finish(const sim::Plant& plant);
@@ -61,6 +65,16 @@ class SimMetrics {
   PathAlignment last_alignment_;
   std::array<double, 6> sum_axis2_{}, sum_abs_w_{};
   control::Vec6 last_error_ = control::Vec6::Zero();
+  struct ErrorSums {
+    double t2 = 0, r2 = 0;
+    void add(const control::Vec6& e, PoseEstimateErrors* out);
+    void finish(std::uint64_t n, PoseEstimateErrors* out) const;
+  };
+  ErrorSums estimator_sums_, tracker_sums_, ptm_sums_;
+  std::uint64_t estimate_ticks_ = 0;
+  double nis_sum_ = 0;
+  bool have_last_truth_ = false;
+  control::Transform last_truth_G_;
 };
 
 // The per-tick trace (deterministic: no wall-clock values in it). Its

@@ -109,6 +109,7 @@ struct SimRunConfig {
   bool patient_speed_check = false;
   bool admittance_deadband = true;         // false: the published admittance without the input dead-band
   double pose_filter_theta = 0.9;          // the patient-pose filter's smoothing (0: the raw PTM pose)
+  control::PatientPoseEstimatorConfig pose_estimator;  // the Kalman estimator beside it (reported only)
   bool lateral_gain_schedule = true;       // procedure: the depth-scheduled lateral admittance gain (off: published)
   double open_pot_at = -1.0;      // s: string pot open_pot_channel reads open from then on (-1: never)
   int open_pot_channel = 0;
@@ -151,6 +152,12 @@ struct CalibrationErrors {
   double registration_axis = 0.0;      // rad, the canal axis (z of {P})
   double registration_fre = 0.0;       // m
   double mount_angle = 0.0;        // rad, sensor mounting angle
+};
+// The true error of one tooth-pose estimate, the tooth in {F} as the
+// controller recomposes it from the estimate and its arm (sim_metrics.h).
+struct PoseEstimateErrors {
+  double rms_translation = 0, max_translation = 0;  // m
+  double rms_rotation = 0, max_rotation = 0;        // rad
 };
 struct SimRunResult {
   // The rig's calibrations before the run; a failed one stops the run
@@ -196,6 +203,15 @@ struct SimRunResult {
   std::array<double, 6> max_abs_wrench{};
   double max_free_air_force = 0;   // N, |compensated force in {F}| after 0.5 s
   double max_free_air_torque = 0;  // N*m
+  // The Kalman patient-pose estimator, the alpha-beta tracker the loop uses
+  // and the raw PTM pose, each against the truth, from 2 s on
+  // (SimMetrics::kEstimateSettle); the speeds of the tooth in the world,
+  // true and the estimator's, their peaks over the same span.
+  PoseEstimateErrors estimator_error, tracker_error, ptm_error;
+  std::uint64_t estimate_ticks = 0;
+  double mean_estimator_nis = 0;
+  double peak_true_speed = 0, peak_true_angular_speed = 0;            // m/s, rad/s
+  double peak_estimator_speed = 0, peak_estimator_angular_speed = 0;  // m/s, rad/s
   double max_patient_speed_estimate = 0;          // m/s, the supervisor's estimate over the run
   double max_patient_angular_speed_estimate = 0;  // rad/s
   std::uint64_t hrc_ticks = 0;                    // ticks with an HRC verdict

@@ -1,0 +1,113 @@
+// The tooth's pose and velocity in the world: a Kalman filter that fuses the
+// PTM's pose (T_B_A from the strings), the arm's kinematics (T_G_B from the
+// encoders, taken as exact) and a constant-velocity motion model of the jaw.
+//
+// State, in the ground frame {G}: the tooth's pose T_G_P = (R, t) and its
+// velocity (v, w), with an error state of 12
+//   delta = (dt, dtheta, dv, dw),   t = t^ + dt,  R = Exp(dtheta) R^,
+// (world-frame perturbations). Motion model: constant velocity driven by
+// white acceleration of spectral density q_a (translation) and q_alpha
+// (rotation), per axis
+//   Q = q [dt^3/3  dt^2/2; dt^2/2  dt].
+// Measurement: z = T_G_B * T_B_A(PTM) * T_A_P, residual
+//   y = (t_z - t^, Log(R_z R^^T)),   H = [I6 0].
+// Its covariance comes from the strings: each pot reads its length with a
+// variance sigma_l^2 (its resolution as uniform quantisation and its noise,
+// PatientPoseEstimatorConfig), and the PTM maps length errors to pose errors
+// through its Jacobian, dl = J_tw (dt_B, dtheta_B) (ptmTwistJacobian), so
+//   Sigma_B = sigma_l^2 (J_tw^T J_tw)^-1
+// for the left perturbation of T_B_A in {B}, carried to the tooth's origin
+// and into {G} by the fixed lever T_A_P and the arm's R_G_B
+// (toothPoseCovariance). Where the PTM is poorly conditioned (its rotation
+// about some axes) the measurement is weighed less, and the motion model
+// carries more of the estimate.
+//
+// The normalised innovation squared y^T S^-1 y (S = H P H^T + R_z) of each
+// update is kept: a chi-square variable with 6 degrees of freedom while the
+// jaw moves as the model says and the strings read as assumed.
+//
+// Fixed size, no heap, no exceptions. Units: m, rad, s.
+#pragma once
+
+#include <Eigen/Core>
+
+#include "dentibot/control/ptm.h"
+#include "dentibot/control/spatial.h"
+
+namespace dentibot::control {
+
+// dl_i / d(dt_B, dtheta_B) for the left perturbation T_B_A -> (Exp(dtheta) R,
+// t + dt): row i = [u_i^T, ((R a_i) x u_i)^T], u_i the unit vector from b_i
+// to the anchor point R a_i + t.
+PtmJacobian ptmTwistJacobian(const PtmGeometry& geometry, const Transform& T_B_A);
+
+// Covariance of the PTM's pose error (dt_B, dtheta_B) for independent string
+// errors of variance sigma_l^2 (first order): sigma_l^2 (J^T J)^-1. Returns
+// false (and leaves *covariance alone) where J is singular.
+bool ptmPoseCovariance(const PtmGeometry& geometry, const Transform& T_B_A, double sigma_l, Mat6* covariance);
+
+// That covariance carried to the tooth's origin (T_A_P) and into {G}
+// (R_G_B): the covariance of the world-frame error (dt, dtheta) of
+// T_G_P = T_G_B T_B_A T_A_P.
+Mat6 toothPoseCovariance(const Mat6& covariance_B, const Transform& T_G_B, const Transform& T_B_A,
+                         const Transform& T_A_P);
+
+struct PatientPoseEstimatorConfig {
+  // One string's length error: the pots' 0.2 mm resolution as uniform
+  // quantisation (0.2 / sqrt(12) = 0.058 mm) and their +-0.05 mm noise as
+  // uniform (0.05 / sqrt(3) = 0.029 mm), in quadrature: 0.065 mm.
+  double string_sigma = 0.065e-3;  // m
+  // The jaw's acceleration as white noise of density q = a^2 * 1 s, a the
+  // largest acceleration of the published motions (SPEC 11.3): on the
+  // slanted circle of 20 mm at 2.5 mm/s a = v^2 / R = 0.31 mm/s^2; the
+  // 5 deg sinusoids over the circle's 50 s period, a = A w^2 = 1.4e-3
+  // rad/s^2. Larger q follows faster changes of speed with more of the
+  // PTM's noise (docs/pose-estimator.md has the sweep); a jerk beyond the
+  // model is what the innovation shows.
+  double accel_density = 1.0e-7;          // m^2/s^3 ((0.31 mm/s^2)^2 * 1 s)
+  double angular_accel_density = 2.0e-6;  // rad^2/s^3 ((1.4e-3 rad/s^2)^2 * 1 s)
+  // The velocity's uncertainty at the first measurement: S3's speeds.
+  double initial_speed_sigma = 2.5e-3;            // m/s
+  double initial_angular_speed_sigma = 0.01745;   // rad/s
+};
+
+using Vec12 = Eigen::Matrix<double, 12, 1>;
+using Mat12 = Eigen::Matrix<double, 12, 12>;
+
+class PatientPoseEstimator {
+ public:
+  explicit PatientPoseEstimator(const PtmGeometry& geometry = ptmPublishedGeometry(), const Transform& T_A_P = {},
+                                const PatientPoseEstimatorConfig& config = {});
+
+  void reset() { initialised_ = false; }
+  // One PTM solution T_B_A, the PTM base's pose T_G_B from the arm, dt after
+  // the previous update (the first one initialises at rest). Returns false,
+  // leaving the estimate as predicted, where the measurement's covariance
+  // cannot be formed (a singular PTM Jacobian) or S is not positive
+  // definite.
+  bool update(const Transform& T_G_B, const Transform& T_B_A, double dt);
+
+  bool initialised() const { return initialised_; }
+  const Transform& pose() const { return T_G_P_; }          // T_G_P
+  const Vec3& linearVelocity() const { return v_; }         // m/s, of the tooth's origin, in {G}
+  const Vec3& angularVelocity() const { return w_; }        // rad/s, in {G}
+  const Mat12& covariance() const { return P_; }
+  double lastInnovationNis() const { return nis_; }         // y^T S^-1 y of the last update
+  const Mat6& lastMeasurementCovariance() const { return R_z_; }
+  const PatientPoseEstimatorConfig& config() const { return cfg_; }
+
+ private:
+  void predict(double dt);
+
+  PtmGeometry geometry_;
+  Transform T_A_P_;
+  PatientPoseEstimatorConfig cfg_;
+  Transform T_G_P_{};
+  Vec3 v_ = Vec3::Zero(), w_ = Vec3::Zero();
+  Mat12 P_ = Mat12::Identity();
+  Mat6 R_z_ = Mat6::Identity();
+  double nis_ = 0.0;
+  bool initialised_ = false;
+};
+
+}  // namespace dentibot::control

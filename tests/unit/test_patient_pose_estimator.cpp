@@ -1,0 +1,216 @@
+// The Kalman patient-pose estimator: its PTM Jacobian against finite
+// differences of the PTM's inverse kinematics, its measurement covariance
+// against Monte Carlo through the PTM's own forward solver and through the
+// composition with the arm and the tooth's lever, no lag on a constant
+// velocity, and consistency (NIS and NEES at their chi-square means) on a
+// jaw moving at constant velocity seen through noisy strings.
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <random>
+
+#include "dentibot/control/patient_pose_estimator.h"
+#include "dentibot/control/system_geometry.h"
+
+using namespace dentibot::control;
+
+namespace {
+
+// A PTM base somewhere in the world and a tooth 60 mm from the anchor: a
+// long enough lever for the rotation's error to show in the translation.
+Transform worldBase() { return Transform::fromParts(rotZ(0.4) * rotX(-0.3), Vec3(0.25, -0.1, 0.3)); }
+Transform toothInAnchor() { return Transform::fromParts(rotY(0.2), Vec3(0.01, -0.06, 0.02)); }
+
+Transform leftPerturbed(const Transform& T, const Vec6& d) {
+  return Transform::fromParts(rotationFromVector(d.tail<3>()) * T.R, T.t + d.head<3>());
+}
+
+Vec6 leftError(const Transform& T_est, const Transform& T_true) {
+  Vec6 e;
+  e.head<3>() = T_est.t - T_true.t;
+  e.tail<3>() = rotationVector(T_est.R * T_true.R.transpose());
+  return e;
+}
+
+PtmSolver publishedSolver() { return PtmSolver(ptmPublishedGeometry(), ptmPublishedStroke(), PtmSolverConfig{}); }
+
+}  // namespace
+
+TEST(PatientPoseEstimator, TwistJacobianIsTheInverseKinematicsDerivative) {
+  const PtmSolver ptm = publishedSolver();
+  const Transform T = Transform::fromParts(rotationFromVector(Vec3(0.05, -0.03, 0.08)) * ptmNominalPose().R,
+                                           ptmNominalPose().t + Vec3(2e-3, -3e-3, 1e-3));
+  const PtmJacobian J = ptmTwistJacobian(ptm.geometry(), T);
+  const double h = 1e-6;
+  for (int c = 0; c < 6; ++c) {
+    Vec6 d = Vec6::Zero();
+    d[c] = h;
+    const StringLengths fd = (ptm.inverseKinematics(leftPerturbed(T, d)) - ptm.inverseKinematics(leftPerturbed(T, -d))) / (2 * h);
+    for (int r = 0; r < kPtmStrings; ++r) EXPECT_NEAR(J(r, c), fd[r], 1e-7) << "row " << r << " column " << c;
+  }
+}
+
+TEST(PatientPoseEstimator, PtmCovarianceMatchesTheSolverUnderStringNoise) {
+  // Gaussian string errors through the PTM's Newton solver, the pose error
+  // as a left perturbation in {B}: its sample covariance against
+  // sigma^2 (J^T J)^-1.
+  const PtmSolver ptm = publishedSolver();
+  const Transform T = ptmNominalPose();
+  const double sigma = 0.065e-3;
+  Mat6 C;
+  ASSERT_TRUE(ptmPoseCovariance(ptm.geometry(), T, sigma, &C));
+  std::mt19937_64 rng(3);
+  std::normal_distribution<double> n(0.0, sigma);
+  const StringLengths l0 = ptm.inverseKinematics(T);
+  Mat6 sample = Mat6::Zero();
+  const int kSamples = 20000;
+  for (int k = 0; k < kSamples; ++k) {
+    StringLengths l = l0;
+    for (int i = 0; i < kPtmStrings; ++i) l[i] += n(rng);
+    const PtmSolution s = ptm.forwardKinematics(l, poseFromTransform(T));
+    ASSERT_TRUE(s.ok());
+    const Vec6 e = leftError(transformFromPose(s.pose), T);
+    sample += e * e.transpose();
+  }
+  sample /= kSamples;
+  for (int i = 0; i < 6; ++i) {
+    EXPECT_NEAR(std::sqrt(sample(i, i)), std::sqrt(C(i, i)), 0.03 * std::sqrt(C(i, i))) << "axis " << i;
+    for (int j = 0; j < i; ++j) {
+      const double rho = C(i, j) / std::sqrt(C(i, i) * C(j, j));
+      const double rho_s = sample(i, j) / std::sqrt(sample(i, i) * sample(j, j));
+      EXPECT_NEAR(rho_s, rho, 0.03) << "correlation " << i << ", " << j;
+    }
+  }
+}
+
+TEST(PatientPoseEstimator, ToothCovarianceCarriesTheLeverIntoTheWorld) {
+  // Samples of the PTM's error in {B}, composed with the arm and the lever:
+  // the world-frame error's covariance against toothPoseCovariance.
+  const PtmSolver ptm = publishedSolver();
+  const Transform T_B_A = ptmNominalPose(), T_G_B = worldBase(), T_A_P = toothInAnchor();
+  Mat6 C_B;
+  ASSERT_TRUE(ptmPoseCovariance(ptm.geometry(), T_B_A, 0.065e-3, &C_B));
+  const Mat6 C_G = toothPoseCovariance(C_B, T_G_B, T_B_A, T_A_P);
+  const Eigen::LLT<Mat6> chol(C_B);
+  ASSERT_EQ(chol.info(), Eigen::Success);
+  const Mat6 L = chol.matrixL();
+  std::mt19937_64 rng(5);
+  std::normal_distribution<double> n(0.0, 1.0);
+  const Transform truth = T_G_B * T_B_A * T_A_P;
+  Mat6 sample = Mat6::Zero();
+  const int kSamples = 20000;
+  for (int k = 0; k < kSamples; ++k) {
+    Vec6 u;
+    for (int i = 0; i < 6; ++i) u[i] = n(rng);
+    const Vec6 e = leftError(T_G_B * leftPerturbed(T_B_A, L * u) * T_A_P, truth);
+    sample += e * e.transpose();
+  }
+  sample /= kSamples;
+  for (int i = 0; i < 6; ++i) {
+    EXPECT_NEAR(std::sqrt(sample(i, i)), std::sqrt(C_G(i, i)), 0.03 * std::sqrt(C_G(i, i))) << "axis " << i;
+    for (int j = 0; j < i; ++j) {
+      EXPECT_NEAR(sample(i, j) / std::sqrt(sample(i, i) * sample(j, j)), C_G(i, j) / std::sqrt(C_G(i, i) * C_G(j, j)), 0.03);
+    }
+  }
+}
+
+TEST(PatientPoseEstimator, TheFirstMeasurementInitialisesAtRest) {
+  const PtmGeometry g = ptmPublishedGeometry();
+  PatientPoseEstimator est(g, toothInAnchor());
+  ASSERT_TRUE(est.update(worldBase(), ptmNominalPose(), 0.01));
+  const Transform z = worldBase() * ptmNominalPose() * toothInAnchor();
+  EXPECT_TRUE(est.pose().t.isApprox(z.t, 1e-15));
+  EXPECT_TRUE(est.pose().R.isApprox(z.R, 1e-15));
+  EXPECT_EQ(est.linearVelocity().norm(), 0.0);
+  Mat6 C_B;
+  ASSERT_TRUE(ptmPoseCovariance(g, ptmNominalPose(), est.config().string_sigma, &C_B));
+  const Mat6 R_z = toothPoseCovariance(C_B, worldBase(), ptmNominalPose(), toothInAnchor());
+  const Mat6 P0 = est.covariance().topLeftCorner<6, 6>();
+  EXPECT_TRUE(P0.isApprox(R_z, 1e-12));
+  EXPECT_NEAR(est.covariance()(6, 6), std::pow(est.config().initial_speed_sigma, 2), 1e-18);
+}
+
+TEST(PatientPoseEstimator, TracksAConstantVelocityWithoutLag) {
+  const PtmGeometry g = ptmPublishedGeometry();
+  PatientPoseEstimator est(g, toothInAnchor());
+  const Transform T_G_B = worldBase(), T_A_P = toothInAnchor();
+  const Vec3 v(2.5e-3, -1.0e-3, 0.5e-3);
+  const Vec3 w = Vec3(0.3, -0.2, 0.9).normalized() * degToRad(1.0);
+  const Transform P0 = T_G_B * ptmNominalPose() * T_A_P;
+  auto truthAt = [&](double t) { return Transform::fromParts(rotationFromVector(w * t) * P0.R, P0.t + v * t); };
+  const double dt = 0.01;
+  for (int k = 0; k <= 3000; ++k) {
+    const Transform T_B_A = T_G_B.inverse() * truthAt(k * dt) * T_A_P.inverse();
+    ASSERT_TRUE(est.update(T_G_B, T_B_A, dt));
+  }
+  const Transform truth = truthAt(3000 * dt);
+  EXPECT_LT((est.pose().t - truth.t).norm(), 1e-9);
+  EXPECT_LT(rotationVector(est.pose().R * truth.R.transpose()).norm(), 1e-8);
+  EXPECT_LT((est.linearVelocity() - v).norm(), 1e-8);
+  EXPECT_LT((est.angularVelocity() - w).norm(), 1e-7);
+}
+
+TEST(PatientPoseEstimator, ConsistentWithTheStringNoiseItAssumes) {
+  // A jaw at constant velocity (the model's own truth) seen through strings
+  // with Gaussian errors of the assumed sigma, solved by the PTM, the tooth
+  // where the system's geometry puts it: the
+  // innovations' NIS averages 6 and the estimate's NEES 12 (chi-square
+  // means), and the estimate is far better than one PTM solution.
+  const PtmSolver ptm = publishedSolver();
+  const Transform T_G_B = worldBase(), T_A_P = nominalSystemGeometry(0.006).T_A_P;
+  // A motion model forty times the default: the estimate's errors then
+  // decorrelate within a fraction of a second, so a minute of samples
+  // averages many independent ones.
+  PatientPoseEstimatorConfig cfg;
+  cfg.accel_density = 40 * cfg.accel_density;
+  cfg.angular_accel_density = 40 * cfg.angular_accel_density;
+  PatientPoseEstimator est(ptm.geometry(), T_A_P, cfg);
+  const double sigma = est.config().string_sigma;
+  std::mt19937_64 rng(11);
+  std::normal_distribution<double> n(0.0, sigma);
+  // Slow enough to stay within the pots' stroke over the run, centred on
+  // the nominal pose.
+  const Vec3 v(0.25e-3, 0.2e-3, -0.1e-3), w = Vec3(0.1, 0.7, -0.2).normalized() * degToRad(0.1);
+  const Transform P0 = T_G_B * ptmNominalPose() * T_A_P;
+  const double dt = 0.01;
+  double nis = 0, nees = 0, err2 = 0, raw2 = 0;
+  int count = 0;
+  PoseVector guess = poseFromTransform(ptmNominalPose());
+  for (int k = 0; k < 6000; ++k) {
+    const double t = (k - 3000) * dt;
+    const Transform truth = Transform::fromParts(rotationFromVector(w * t) * P0.R, P0.t + v * t);
+    const Transform T_B_A = T_G_B.inverse() * truth * T_A_P.inverse();
+    StringLengths l = ptm.inverseKinematics(T_B_A);
+    for (int i = 0; i < kPtmStrings; ++i) l[i] += n(rng);
+    const PtmSolution s = ptm.forwardKinematics(l, guess);
+    ASSERT_TRUE(s.ok());
+    guess = s.pose;
+    ASSERT_TRUE(est.update(T_G_B, transformFromPose(s.pose), dt));
+    if (k < 1000) continue;  // past the transient
+    Vec12 e;
+    e.head<6>() = leftError(est.pose(), truth);
+    e.segment<3>(6) = est.linearVelocity() - v;
+    e.segment<3>(9) = est.angularVelocity() - w;
+    const Vec6 e_pose = e.head<6>();
+    nees += e_pose.dot(est.covariance().topLeftCorner<6, 6>().ldlt().solve(e_pose));
+    nis += est.lastInnovationNis();
+    err2 += e.head<3>().squaredNorm();
+    raw2 += ((T_G_B * transformFromPose(s.pose) * T_A_P).t - truth.t).squaredNorm();
+    ++count;
+  }
+  EXPECT_NEAR(nis / count, 6.0, 0.3);
+  // The truth has no acceleration while the model allows some: the pose's
+  // error stays within what the filter claims (NEES at most its mean of 6).
+  EXPECT_LT(nees / count, 6.5);
+  EXPECT_GT(nees / count, 3.0);
+  EXPECT_LT(std::sqrt(err2 / count), 0.3 * std::sqrt(raw2 / count));
+}
+
+TEST(PatientPoseEstimator, ASingularPtmPoseIsRefusedAndOnlyPredicted) {
+  PtmGeometry g = ptmPublishedGeometry();
+  // All anchor points at one place: the rotation is unobservable.
+  for (auto& a : g.a_A) a = Vec3(0.0, 0.0, 0.05);
+  PatientPoseEstimator est(g, toothInAnchor());
+  EXPECT_FALSE(est.update(worldBase(), ptmNominalPose(), 0.01));
+  EXPECT_FALSE(est.initialised());
+}
