@@ -2,8 +2,9 @@
 // differences of the PTM's inverse kinematics, its measurement covariance
 // against Monte Carlo through the PTM's own forward solver and through the
 // composition with the arm and the tooth's lever, no lag on a constant
-// velocity, and consistency (NIS and NEES at their chi-square means) on a
-// jaw moving at constant velocity seen through noisy strings.
+// velocity, and consistency (the NIS at its chi-square mean, the pose's
+// NEES not above its own) on a jaw moving at constant velocity seen through
+// noisy strings.
 #include <gtest/gtest.h>
 
 #include <cmath>
@@ -153,9 +154,9 @@ TEST(PatientPoseEstimator, TracksAConstantVelocityWithoutLag) {
 TEST(PatientPoseEstimator, ConsistentWithTheStringNoiseItAssumes) {
   // A jaw at constant velocity (the model's own truth) seen through strings
   // with Gaussian errors of the assumed sigma, solved by the PTM, the tooth
-  // where the system's geometry puts it: the
-  // innovations' NIS averages 6 and the estimate's NEES 12 (chi-square
-  // means), and the estimate is far better than one PTM solution.
+  // where the system's geometry puts it: the innovations' NIS averages 6
+  // (its chi-square mean), the pose's NEES stays about or below its mean of
+  // 6, and the estimate is far better than one PTM solution.
   const PtmSolver ptm = publishedSolver();
   const Transform T_G_B = worldBase(), T_A_P = nominalSystemGeometry(0.006).T_A_P;
   // A motion model forty times the default: the estimate's errors then
@@ -187,12 +188,8 @@ TEST(PatientPoseEstimator, ConsistentWithTheStringNoiseItAssumes) {
     guess = s.pose;
     ASSERT_TRUE(est.update(T_G_B, transformFromPose(s.pose), dt));
     if (k < 1000) continue;  // past the transient
-    Vec12 e;
-    e.head<6>() = leftError(est.pose(), truth);
-    e.segment<3>(6) = est.linearVelocity() - v;
-    e.segment<3>(9) = est.angularVelocity() - w;
-    const Vec6 e_pose = e.head<6>();
-    nees += e_pose.dot(est.covariance().topLeftCorner<6, 6>().ldlt().solve(e_pose));
+    const Vec6 e = leftError(est.pose(), truth);
+    nees += e.dot(est.covariance().topLeftCorner<6, 6>().ldlt().solve(e));
     nis += est.lastInnovationNis();
     err2 += e.head<3>().squaredNorm();
     raw2 += ((T_G_B * transformFromPose(s.pose) * T_A_P).t - truth.t).squaredNorm();
@@ -200,13 +197,14 @@ TEST(PatientPoseEstimator, ConsistentWithTheStringNoiseItAssumes) {
   }
   EXPECT_NEAR(nis / count, 6.0, 0.3);
   // The truth has no acceleration while the model allows some: the pose's
-  // error stays within what the filter claims (NEES at most its mean of 6).
+  // error stays within what the filter claims (the NEES's mean, 6, with
+  // room for the samples' correlation).
   EXPECT_LT(nees / count, 6.5);
   EXPECT_GT(nees / count, 3.0);
   EXPECT_LT(std::sqrt(err2 / count), 0.3 * std::sqrt(raw2 / count));
 }
 
-TEST(PatientPoseEstimator, ASingularPtmPoseIsRefusedAndOnlyPredicted) {
+TEST(PatientPoseEstimator, ASingularPtmPoseIsRefused) {
   PtmGeometry g = ptmPublishedGeometry();
   // All anchor points at one place: the rotation is unobservable.
   for (auto& a : g.a_A) a = Vec3(0.0, 0.0, 0.05);

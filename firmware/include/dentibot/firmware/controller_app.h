@@ -176,7 +176,7 @@ class ControllerApp {
   // The Kalman estimate of the tooth in the controller's world, and what
   // the loop uses beside it, for comparison against the plant's truth.
   struct PatientEstimate {
-    bool valid = false;                  // both the estimator and the tracker have a pose
+    bool valid = false;                  // the estimator has had its first measurement
     control::Transform T_G_F;            // the file in the world at this tick (arm, calibrated TCP)
     control::Transform T_G_P_estimator;  // the Kalman estimate
     control::Transform T_G_P_tracker;    // the alpha-beta tracker's (what the loop uses)
