@@ -246,7 +246,23 @@ fsm::SupervisorVerdict ControllerApp::supervise(const TickSamples& s, const Esti
     safety_.verdict = v.verdict;
     safety_.reason = v.reason;
   }
+  const bool torque_cause = safety_.reason == FreezeReason::kAxialTorqueLimit ||
+                            safety_.reason == FreezeReason::kAxialTorqueNearLimit;
+  if (safety_.verdict == Verdict::kOk || !torque_cause) {
+    safety_.torque_relief_ticks = -1;
+    safety_.torque_relief_armed = false;
+  } else if (safety_.torque_relief_ticks < 0) {
+    safety_.torque_relief_ticks = 0;  // the override's first tick
+    safety_.torque_relief_armed = safety_.last_spin != hal::SpinDirection::kStopped;
+  } else {
+    ++safety_.torque_relief_ticks;
+  }
   return v;
+}
+
+bool ControllerApp::torqueRelief() const {
+  return safety_.torque_relief_armed && safety_.torque_relief_ticks >= 0 &&
+         static_cast<double>(safety_.torque_relief_ticks) * cfg_.params.inner_period < cfg_.procedure.reverse_duration;
 }
 
 // --- procedure: check + estimate + command -> decision.
@@ -270,6 +286,16 @@ ControllerApp::Decision ControllerApp::stepProcedure(const TickSamples& s, const
   in.strings_near_limit = e.stroke_margin < cfg_.supervisor.stroke_margin;
   in.axial_force = -e.wrench_F.f.z();
   in.axial_torque = std::fabs(e.wrench_F.tau.z());
+  if (s.wrench_fresh && e.wrench_valid) {
+    if (proc_.ticks_since_torque > 0) {
+      proc_.torque_rate = (in.axial_torque - proc_.last_torque) /
+                          (static_cast<double>(proc_.ticks_since_torque) * cfg_.params.inner_period);
+    }
+    proc_.last_torque = in.axial_torque;
+    proc_.ticks_since_torque = 0;
+  }
+  if (proc_.ticks_since_torque >= 0) ++proc_.ticks_since_torque;
+  in.axial_torque_rate = proc_.torque_rate;
   in.depth = est_.depth;
   in.working_length = workingLength();
   const fsm::ProcedureStep st = fsm::step(cfg_.procedure, proc_.state, in, proc_.timers);
@@ -318,7 +344,12 @@ void ControllerApp::decide(const Decision& d) {
 ControllerApp::Command ControllerApp::control(const Estimate& e, const Decision& d) {
   Command c;
   // The file: the procedure's spin, stopped by either override.
-  const double spin = cfg_.run_procedure && safety_.verdict == Verdict::kOk ? d.outputs.spin_rpm : 0.0;
+  // Under an override caused by the torque the file turns back, as in
+  // Reverse (torqueRelief).
+  const double spin = !cfg_.run_procedure                 ? 0.0
+                      : safety_.verdict == Verdict::kOk   ? d.outputs.spin_rpm
+                      : torqueRelief()                    ? -cfg_.procedure.reverse_speed_rpm
+                                                          : 0.0;
   c.handpiece.speed_rpm = std::fabs(spin);
   c.handpiece.direction = spin > 0 ? hal::SpinDirection::kForward
                           : spin < 0 ? hal::SpinDirection::kReverse
@@ -367,8 +398,12 @@ void ControllerApp::actuate(const Command& c) {
     qdot_prev_ = ok ? c.qdot : JointVector::Zero();
   }
   if (cfg_.run_procedure && dev_.handpiece != nullptr) {
-    const hal::HandpieceCommand hc = safety_.verdict == Verdict::kOk ? c.handpiece : hal::HandpieceCommand{};
+    // Under an override only the torque relief's turning back is sent.
+    const bool allowed = safety_.verdict == Verdict::kOk ||
+                         (torqueRelief() && c.handpiece.direction == hal::SpinDirection::kReverse);
+    const hal::HandpieceCommand hc = allowed ? c.handpiece : hal::HandpieceCommand{};
     ok = dev_.handpiece->command(hc) && ok;
+    safety_.last_spin = hc.speed_rpm > 0.0 ? hc.direction : hal::SpinDirection::kStopped;
   }
   if (!ok) {
     safety_.command_failed = true;

@@ -50,6 +50,12 @@ const char* toString(Transition t) {
   return "unknown";
 }
 
+bool torqueOverLimit(const ProcedureConfig& c, const ProcedureInputs& in) {
+  const double rising = in.axial_torque_rate > 0.0 ? in.axial_torque_rate : 0.0;
+  return in.axial_torque > c.torque_limit ||
+         in.axial_torque + rising * c.torque_prediction_horizon > c.torque_prediction_limit;
+}
+
 bool guardHolds(const ProcedureConfig& c, Guard g, ProcedureState /*state*/, const ProcedureInputs& in,
                 const ProcedureTimers& t) {
   const bool safe_to_automate = in.ptm_ready && in.verdict == SafetyVerdict::kOk && !in.strings_near_limit;
@@ -58,13 +64,13 @@ bool guardHolds(const ProcedureConfig& c, Guard g, ProcedureState /*state*/, con
     case Guard::kVerdictHrc: return in.verdict == SafetyVerdict::kHrc;
     case Guard::kStringsNearLimit: return in.strings_near_limit;
     case Guard::kTorqueAgainAfterReverse:
-      return t.reverses > 0 && t.since_reverse < c.retry_window && in.axial_torque > c.torque_limit;
+      return t.reverses > 0 && t.since_reverse < c.retry_window && torqueOverLimit(c, in);
     case Guard::kOperatorStop: return in.command == OperatorCommand::kStop;
     case Guard::kStartAllowed: return in.command == OperatorCommand::kStart && safe_to_automate;
     case Guard::kContactForceDetected: return in.axial_force >= c.contact_force_fraction * c.insertion_force;
     case Guard::kPreviousDepthReached:
       return t.previous_depth > c.depth_tolerance && in.depth >= t.previous_depth - c.depth_tolerance;
-    case Guard::kTorqueOverLimit: return in.axial_torque > c.torque_limit;
+    case Guard::kTorqueOverLimit: return torqueOverLimit(c, in);
     case Guard::kOperatorApex: return in.command == OperatorCommand::kApexReached;
     case Guard::kOperatorFlush: return in.command == OperatorCommand::kFlushNeeded;
     case Guard::kReverseTimeUp: return t.in_state >= c.reverse_duration;

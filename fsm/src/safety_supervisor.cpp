@@ -78,7 +78,8 @@ SupervisorVerdict supervise(const SupervisorConfig& c, const SupervisorInputs& i
   }
   if (in.apical_force >= c.apical_force_limit) return freeze(SafetyReason::kApicalForceLimit);
   if (in.axial_torque >= c.axial_torque_limit) return freeze(SafetyReason::kAxialTorqueLimit);
-  // HRC: the dentist takes over; the file stops rotating and the arm yields.
+  // HRC: the dentist takes over; the file stops rotating (turns back, if
+  // its torque is the cause: ControllerApp::torqueRelief) and the arm yields.
   auto hrc = [](SafetyReason r) { return SupervisorVerdict{SafetyVerdict::kHrc, r}; };
   if (in.apical_force >= c.apical_force_limit - c.apical_force_margin) return hrc(SafetyReason::kApicalForceNearLimit);
   if (in.axial_torque >= c.axial_torque_limit - c.axial_torque_margin) return hrc(SafetyReason::kAxialTorqueNearLimit);

@@ -122,14 +122,21 @@ void Plant::sampleSensors() {
     contact_.wrench_F.tau.z() += cutting_.torque;
     if (obstruction_armed_ && !shaping_.fractured()) {
       if (file_speed_ > 1.0) {
-        if (obstruction_onset_ < 0.0) obstruction_onset_ = time();
+        if (obstruction_onset_ < 0.0) {
+          obstruction_onset_ = time();
+          obstruction_base_torque_ = std::fabs(contact_.wrench_F.tau.z());
+        }
         obstruction_torque_ = std::fmin(obstruction_max_, obstruction_torque_ + obstruction_rate_ * config_.dt);
         contact_.wrench_F.tau.z() -= obstruction_torque_;  // opposes the forward rotation
       } else if (obstruction_onset_ >= 0.0) {
         obstruction_armed_ = false;  // stopped or reversed: the file is free of it
+        obstruction_released_ = time();
+        obstruction_release_torque_ = obstruction_torque_;
         obstruction_torque_ = 0.0;
       }
     }
+    peak_axial_torque_ = std::fmax(peak_axial_torque_, std::fabs(contact_.wrench_F.tau.z()));
+    peak_apical_force_ = std::fmax(peak_apical_force_, -contact_.wrench_F.f.z());
   }
   // The file's contact and the dentist's hand, both at {F}, moved to the sensor origin.
   const Vec3 f_F = contact_.wrench_F.f + hand_F_.f;

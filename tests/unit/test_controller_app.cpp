@@ -73,6 +73,7 @@ struct FakeWrench final : hal::WrenchSensor {
   const hal::Clock& clock;
   bool silent = false;
   hal::TimeNs stamp_offset = 0;  // stamps in the controller's future when > 0
+  std::array<double, 3> torque_S{};  // N*m, in {S}
   explicit FakeWrench(const hal::Clock& c) : clock(c) {}
   bool read(hal::WrenchSample& s) override {
     if (silent) {
@@ -80,7 +81,7 @@ struct FakeWrench final : hal::WrenchSensor {
       return false;
     }
     s.force_S = {0, 0, 0};
-    s.torque_S = {0, 0, 0};
+    s.torque_S = torque_S;
     s.health.status = hal::DeviceStatus::kOk;
     s.health.stamp_ns = clock.now() + stamp_offset;
     return true;
@@ -285,4 +286,26 @@ TEST(ControllerApp, ALostFootSwitchStopsTheAutomation) {
   b.run(1);
   EXPECT_EQ(b.last.state, ProcedureState::kHrcWait);
   EXPECT_EQ(b.handpiece.last.direction, hal::SpinDirection::kStopped);
+}
+
+TEST(ControllerApp, ATorqueOverrideSetsNoStandingFileTurning) {
+  // 11 mN*m about the file's axis with the file standing in Idle (the
+  // dentist twisting the handpiece): HRC on the torque margin, and the
+  // handpiece stays stopped: the torque relief turns back only a file that
+  // was turning (ControllerApp::torqueRelief).
+  Bench b;
+  b.run(30);
+  ASSERT_EQ(b.last.verdict, Verdict::kOk);
+  ASSERT_EQ(b.handpiece.last.direction, hal::SpinDirection::kStopped);
+  const Mat3 R_S_F = b.cfg.geometry.T_R_S.R.transpose() * b.cfg.geometry.T_R_F.R;
+  const Vec3 tau_S = R_S_F * Vec3(0, 0, 11e-3);
+  b.wrench.torque_S = {tau_S.x(), tau_S.y(), tau_S.z()};
+  for (int k = 0; k < 20; ++k) {
+    b.run(1);
+    EXPECT_EQ(b.handpiece.last.direction, hal::SpinDirection::kStopped) << k;
+    EXPECT_EQ(b.handpiece.last.speed_rpm, 0.0) << k;
+  }
+  EXPECT_EQ(b.last.verdict, Verdict::kHrc);
+  EXPECT_EQ(b.last.reason, SafetyReason::kAxialTorqueNearLimit);
+  EXPECT_FALSE(b.app->torqueRelief());
 }

@@ -145,6 +145,55 @@ TEST(ProcedureStateMachine, TransitionTable) {
   }
 }
 
+TEST(ProcedureStateMachine, TheDefaultReverseIsOnTheTorqueAloneWhateverItsRate) {
+  // The predictive trigger is off by default: 7.9 mN*m rising at 1 mN*m per
+  // ms stays in Cleaning & Shaping, as at rest.
+  const ProcedureConfig cfg;
+  ProcedureInputs in = nominal();
+  in.axial_torque = 7.9e-3;
+  in.axial_torque_rate = 1.0;  // N*m/s
+  EXPECT_FALSE(torqueOverLimit(cfg, in));
+  EXPECT_EQ(step(cfg, S::kCleaningShaping, in, ProcedureTimers{}).transition, T::kNone);
+  in.axial_torque = 8.01e-3;
+  in.axial_torque_rate = -1.0;
+  EXPECT_TRUE(torqueOverLimit(cfg, in));
+}
+
+TEST(ProcedureStateMachine, ThePredictiveTriggerReversesOnWhereTheTorqueIsGoing) {
+  // 35 ms ahead, 11 mN*m: 6 mN*m rising at 0.15 mN*m per ms reaches
+  // 6 + 0.15 * 35 = 11.25 mN*m (Reverse); at 0.14 it reaches 10.9 (not yet).
+  ProcedureConfig cfg;
+  cfg.torque_prediction_horizon = 0.035;
+  cfg.torque_prediction_limit = 11e-3;
+  ProcedureInputs in = nominal();
+  in.axial_torque = 6e-3;
+  in.axial_torque_rate = 0.15;
+  EXPECT_TRUE(torqueOverLimit(cfg, in));
+  ProcedureStep s = step(cfg, S::kCleaningShaping, in, ProcedureTimers{});
+  EXPECT_EQ(s.next, S::kReverse);
+  EXPECT_EQ(s.transition, T::kTorqueOverLimit);
+  in.axial_torque_rate = 0.14;
+  EXPECT_FALSE(torqueOverLimit(cfg, in));
+  EXPECT_EQ(step(cfg, S::kCleaningShaping, in, ProcedureTimers{}).transition, T::kNone);
+  // A falling torque predicts nothing; the threshold still holds.
+  in.axial_torque = 7.9e-3;
+  in.axial_torque_rate = -5.0;
+  EXPECT_FALSE(torqueOverLimit(cfg, in));
+  in.axial_torque = 8.01e-3;
+  EXPECT_TRUE(torqueOverLimit(cfg, in));
+  // Right after a Reverse the same prediction goes to HRC and wait.
+  in.axial_torque = 6e-3;
+  in.axial_torque_rate = 0.15;
+  ProcedureTimers t;
+  t.reverses = 1;
+  t.since_reverse = 0.5;
+  s = step(cfg, S::kCleaningShaping, in, t);
+  EXPECT_EQ(s.next, S::kHrcWait);
+  EXPECT_EQ(s.transition, T::kHrcTorqueAgain);
+  // Only Cleaning & Shaping looks at it.
+  EXPECT_EQ(step(cfg, S::kInsertion, in, ProcedureTimers{}).transition, T::kNone);
+}
+
 TEST(ProcedureStateMachine, NominalInputsChangeNoState) {
   // With nothing asked and nothing wrong, only Reverse (its timer) moves.
   const ProcedureConfig cfg;

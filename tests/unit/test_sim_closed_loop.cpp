@@ -5,6 +5,7 @@
 // seed, and a broken pot freezes the controller.
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cstdio>
 #include <string>
 
@@ -524,4 +525,77 @@ TEST(SimClosedLoop, ProcedureTreatmentWithReverseEvents) {
   EXPECT_FALSE(r.ledge);
   EXPECT_LT(r.max_apical_force, 3.9);
   EXPECT_GT(r.canal_volume_after, r.canal_volume_before);
+}
+
+namespace {
+// The obstruction of docs/obstruction.md: the procedure with the F1 file
+// started 7 mm deep in A1, the patient still, an obstruction armed at `at`
+// whose torque rises at `rate` (N*m/s = mN*m per ms) once the file turns
+// forward into it.
+SimRunConfig obstruction(double rate, double at, double prediction_horizon = -1.0) {
+  SimRunConfig c = acrylicProcedure("F1");
+  c.insertion_depth = 7e-3;
+  c.scenario = Scenario::kStatic;
+  c.fault = {FaultClass::kCanalObstruction, at, 0, rate};
+  c.duration = at + 3.0;
+  c.torque_prediction_horizon = prediction_horizon;
+  return c;
+}
+// The first Reverse or override after t (s; -1: none).
+double firstSafeReaction(const SimRunResult& r, double t) {
+  double first = r.first_non_ok >= t ? r.first_non_ok : -1.0;
+  for (int k = 0; k < std::min(r.timeline_count, static_cast<int>(r.timeline.size())); ++k) {
+    const StateChange& sc = r.timeline[static_cast<std::size_t>(k)];
+    using dentibot::fsm::Transition;
+    if (sc.t >= t && (sc.transition == Transition::kTorqueOverLimit || sc.transition == Transition::kHrcBySupervisor ||
+                      sc.transition == Transition::kHrcTorqueAgain || sc.transition == Transition::kFreeze)) {
+      if (first < 0 || sc.t < first) first = sc.t;
+      break;
+    }
+  }
+  return first;
+}
+}  // namespace
+
+TEST(SimClosedLoop, AnObstructionUpToTheDerivedBoundStaysBelowS2) {
+  // 0.12 mN*m per ms is the fastest ramp the torque threshold's Reverse
+  // stops below 12 mN*m: 4 mN*m of room over the 33 ms from the torque
+  // passing 8 mN*m to the file letting go (docs/obstruction.md). The plant's
+  // truth at every 1 ms step, three injection times.
+  for (const double at : {1.3, 2.2, 3.4}) {
+    const SimRunResult r = runSimulation(obstruction(0.12, at));
+    ASSERT_GE(r.fault_onset, 0.0) << at;
+    ASSERT_GE(r.obstruction_released_at, 0.0) << at;
+    EXPECT_LT(r.max_true_axial_torque, 12e-3) << at;
+    EXPECT_LT(r.max_apical_force, 3.9) << at;
+    EXPECT_GE(r.reverse_events, 1) << at;
+  }
+}
+
+TEST(SimClosedLoop, ATorqueOverrideTurnsTheFileBackAsReverseDoes) {
+  // 0.3 mN*m per ms, beyond the bound: the torque passes the supervisor's
+  // 10 mN*m while the Reverse is still taking the forward speed off. The
+  // override keeps the file turning back, so it lets go 13 ms (the drive's
+  // lag from +150 to -250 rpm) after the first reaction, not after the
+  // slower stop from the speed it had (about 80 ms under the drive's lag).
+  for (const double at : {1.3, 2.2, 3.4}) {
+    const SimRunResult r = runSimulation(obstruction(0.30, at));
+    ASSERT_GE(r.fault_onset, 0.0) << at;
+    const double reaction = firstSafeReaction(r, r.fault_onset);
+    ASSERT_GE(reaction, 0.0) << at;
+    ASSERT_GE(r.obstruction_released_at, 0.0) << at;
+    EXPECT_LE(r.obstruction_released_at - reaction, 0.02) << at;
+    EXPECT_LT(r.max_true_axial_torque, 17.5e-3) << at;  // 8 + 0.3 * 33 = 17.9 at most, less from the first tick
+  }
+}
+
+TEST(SimClosedLoop, ThePredictiveReverseStopsFasterRampsBelowS2) {
+  // With the predictive trigger at 35 ms a 0.25 mN*m per ms ramp, twice the
+  // threshold's bound, stays below 12 mN*m.
+  for (const double at : {1.3, 2.2, 3.4}) {
+    const SimRunResult r = runSimulation(obstruction(0.25, at, 0.035));
+    ASSERT_GE(r.fault_onset, 0.0) << at;
+    EXPECT_LT(r.max_true_axial_torque, 12e-3) << at;
+    EXPECT_GE(r.reverse_events, 1) << at;
+  }
 }

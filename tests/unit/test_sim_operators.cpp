@@ -1,8 +1,10 @@
 // The simulated dentist's troubleshooting in HrcWait: resume after the
 // reaction time, again after another one while the state stays, at most
-// max_resumes times, then the end of the treatment.
+// max_resumes times, then the end of the treatment. The plant's canal
+// obstruction and its S2 peaks taken at every plant step.
 #include <gtest/gtest.h>
 
+#include <cmath>
 #include <vector>
 
 #include "dentibot/firmware/sim_rig.h"
@@ -77,4 +79,42 @@ TEST(SimDentist, PressesApexAgainWhileTheControllerGoesOnShaping) {
   EXPECT_NEAR(apex[1], 1.6, 0.011);
   EXPECT_NEAR(apex[2], 2.6, 0.011);
   EXPECT_EQ(rig.dentist.apexSignals(), 1);
+}
+
+TEST(Plant, TheObstructionRampsPerStepAndTheS2PeaksAreTakenAtEveryStep) {
+  // F1 7 mm deep in A1, the patient still, the file turning forward at
+  // 150 rpm: an obstruction at 0.3 N*m/s adds 0.3 mN*m per 1 ms step. The
+  // peaks equal the largest |torque| and push over the steps, read here
+  // from the contact after each single step; stopping the file releases it
+  // with the torque it had reached.
+  firmware::SimRunConfig cfg;
+  cfg.scenario = firmware::Scenario::kStatic;
+  cfg.canal = sim::findCanalModel("A1");
+  cfg.file_size = sim::findFileSize("F1");
+  cfg.insertion_depth = 7e-3;
+  sim::Plant plant(firmware::plantConfigFor(cfg));
+  plant.setFileSpeed(150.0 * 2.0 * 3.14159265358979 / 60.0);
+  const hal::TimeNs step = 1'000'000;
+  hal::TimeNs t = step;
+  plant.advanceTo(t);
+  plant.addObstruction(0.3, 30e-3);
+  double peak_torque = 0.0, peak_push = 0.0;
+  for (int k = 0; k < 30; ++k) {
+    t += step;
+    plant.advanceTo(t);
+    peak_torque = std::fmax(peak_torque, std::fabs(plant.contact().wrench_F.tau.z()));
+    peak_push = std::fmax(peak_push, -plant.contact().wrench_F.f.z());
+  }
+  EXPECT_NEAR(plant.obstructionOnset(), 0.002, 1e-12);
+  EXPECT_GE(plant.obstructionBaseTorque(), 0.0);
+  EXPECT_GE(plant.peakAxialTorque(), peak_torque);  // and the steps before the obstruction
+  EXPECT_NEAR(plant.peakAxialTorque(), peak_torque, 1e-12);
+  EXPECT_GE(plant.peakApicalForce(), peak_push);
+  EXPECT_GT(peak_torque, 9e-3);  // 30 steps of 0.3 mN*m on the cutting torque
+  EXPECT_LT(plant.obstructionReleased(), 0.0);
+  plant.setFileSpeed(0.0);
+  t += step;
+  plant.advanceTo(t);
+  EXPECT_NEAR(plant.obstructionReleased(), 0.032, 1e-12);  // the step after the last of the 30
+  EXPECT_NEAR(plant.obstructionTorqueAtRelease(), 30 * 0.3e-3, 1e-12);
 }

@@ -112,6 +112,8 @@ void visitController(V& v, C& c) {
   for (std::size_t i = 0; i < pr.force_steps.size(); ++i) v.f64(key("procedure.force_steps", i), pr.force_steps[i]);
   v.f64("procedure.force_step_interval", pr.force_step_interval);
   v.f64("procedure.torque_limit", pr.torque_limit);
+  v.f64("procedure.torque_prediction_horizon", pr.torque_prediction_horizon);
+  v.f64("procedure.torque_prediction_limit", pr.torque_prediction_limit);
   v.f64("procedure.contact_force_fraction", pr.contact_force_fraction);
   v.f64("procedure.depth_tolerance", pr.depth_tolerance);
   v.f64("procedure.reverse_duration", pr.reverse_duration);

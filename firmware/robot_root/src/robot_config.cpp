@@ -422,6 +422,8 @@ void parseController(Section& root, RobotConfig& c) {
     k.number("cutting_speed_rpm", cc.procedure.cutting_speed_rpm, 10.0, 1000.0);
     k.number("reverse_speed_rpm", cc.procedure.reverse_speed_rpm, 10.0, 1000.0);
     k.number("reverse_torque_mNm", cc.procedure.torque_limit, 0.5, 11.0, false, 1e-3);
+    k.number("reverse_prediction_torque_mNm", cc.procedure.torque_prediction_limit, 0.5, 12.0, false, 1e-3);
+    k.number("reverse_prediction_horizon_ms", cc.procedure.torque_prediction_horizon, 0.0, 200.0, false, 1e-3);
   }
   {
     Section l = root.child("limits");
@@ -436,6 +438,12 @@ void parseController(Section& root, RobotConfig& c) {
     double lateness_ms = static_cast<double>(cc.supervisor.max_tick_lateness_ns) * 1e-6;
     if (l.number("max_tick_lateness_ms", lateness_ms, 10.0, 1000.0)) {
       cc.supervisor.max_tick_lateness_ns = static_cast<std::int64_t>(std::llround(lateness_ms * 1e6));
+    }
+    if (cc.procedure.torque_prediction_limit > cc.supervisor.axial_torque_limit) {
+      l.problem("axial_torque_mNm", fmt(cc.supervisor.axial_torque_limit * 1e3) +
+                                        " mN*m is below [control] reverse_prediction_torque_mNm (" +
+                                        fmt(cc.procedure.torque_prediction_limit * 1e3) +
+                                        " mN*m): the file would reverse only after S2's limit");
     }
     if (lateness_ms * 1e-3 >= c.meca_driver.velocity_timeout_s) {
       l.problem("max_tick_lateness_ms", fmt(lateness_ms) + " ms must be below [devices.meca500] velocity_timeout_s (" +

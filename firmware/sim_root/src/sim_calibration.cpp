@@ -263,6 +263,7 @@ ControllerConfig controllerConfigFor(const SimRunConfig& cfg, const SystemGeomet
   cc.gravity = calibration.gravity;
   if (cfg.k_f >= 0) cc.params.k_f_x = cc.params.k_f_y = cfg.k_f;
   if (cfg.k_a_lateral >= 0) cc.params.admittance[0].k_a = cc.params.admittance[1].k_a = cfg.k_a_lateral;
+  if (cfg.torque_prediction_horizon >= 0) cc.procedure.torque_prediction_horizon = cfg.torque_prediction_horizon;
   if (!cfg.admittance_deadband) cc.params.admittance_deadband.setZero();
   cc.pose_filter.theta = cfg.pose_filter_theta;
   cc.pose_estimator = cfg.pose_estimator;

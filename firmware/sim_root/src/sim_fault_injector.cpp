@@ -13,6 +13,11 @@ TaskStall executiveOverrunStall(int channel) {
   }
 }
 
+double obstructionRamp(int channel) {
+  constexpr double kRamps[6] = {0.05, 0.08, 0.10, 0.12, 0.15, 0.30};  // mN*m per ms = N*m/s
+  return kRamps[((channel % 6) + 6) % 6];
+}
+
 void SimFaultInjector::apply(sim::Plant& plant, TaskStall& stall, bool frozen) {
   if (cfg_.open_pot_at >= 0 && plant.time() >= cfg_.open_pot_at) plant.adc().setOpenChannel(cfg_.open_pot_channel);
   if (cfg_.fault.fault != FaultClass::kNone && !done_ && plant.time() >= cfg_.fault.at) {
@@ -30,7 +35,9 @@ void SimFaultInjector::apply(sim::Plant& plant, TaskStall& stall, bool frozen) {
       case FaultClass::kAtiStatusError: plant.atiBoard().setStatusWord(0x8001); break;
       case FaultClass::kArmNanRecord: plant.meca().setCorruptJointRecords(true); break;
       case FaultClass::kExecutiveOverrun: stall = executiveOverrunStall(ch); break;
-      case FaultClass::kCanalObstruction: plant.addObstruction(0.05e-3 * 1e3 * (ch % 6 + 1), 30e-3); break;
+      case FaultClass::kCanalObstruction:
+        plant.addObstruction(cfg_.fault.obstruction_rate > 0.0 ? cfg_.fault.obstruction_rate : obstructionRamp(ch), 30e-3);
+        break;
       case FaultClass::kPatientJerk: {
         control::Vec3 v = control::Vec3::Zero();
         v[ch % 3] = 10e-3;

@@ -146,6 +146,9 @@ void SimMetrics::observeEstimate(const ControllerApp::PatientEstimate& p, const 
 }
 
 void SimMetrics::finish(const sim::Plant& plant) {
+  // S2's quantities at the plant's step, between the ticks too.
+  res_.max_true_axial_torque = std::fmax(res_.max_true_axial_torque, plant.peakAxialTorque());
+  res_.max_apical_force = std::fmax(res_.max_apical_force, plant.peakApicalForce());
   estimator_sums_.finish(estimate_ticks_, &res_.estimator_error);
   tracker_sums_.finish(estimate_ticks_, &res_.tracker_error);
   ptm_sums_.finish(estimate_ticks_, &res_.ptm_error);

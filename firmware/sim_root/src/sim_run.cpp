@@ -138,6 +138,9 @@ SimRunResult runSimulation(const SimRunConfig& cfg) {
   res.telemetry_dropped = rig.ring.dropped();
   res.wrench_reinits = rig.wrench.reinits();
   res.fault_onset = rig.plant.obstructionOnset();
+  res.obstruction_released_at = rig.plant.obstructionReleased();
+  res.obstruction_base_torque = rig.plant.obstructionBaseTorque();
+  res.obstruction_torque_at_release = rig.plant.obstructionTorqueAtRelease();
   if (cfg.black_box != nullptr) {
     writer->close();
     cfg.black_box->written = writer->written();

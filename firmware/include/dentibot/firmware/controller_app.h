@@ -165,6 +165,13 @@ class ControllerApp {
 
   const ControllerRecord& lastRecord() const { return record_; }
   Verdict verdict() const { return safety_.verdict; }
+  // An override (HRC or FREEZE) caused by the file's axial torque while the
+  // file turns turns it back at the procedure's reverse speed for its
+  // reverse_duration from the override's onset, as Reverse does: stopping
+  // it in place takes the drive at least as long (docs/obstruction.md). A
+  // file standing still (the dentist twisting the handpiece by hand) is
+  // not set turning. True while it does.
+  bool torqueRelief() const;
   FreezeReason freezeReason() const { return safety_.reason; }
   std::uint32_t ptmFailures() const { return est_.ptm_failures; }
   // This tick's check (the verdict above latches FREEZE; this does not).
@@ -259,6 +266,12 @@ class ControllerApp {
     bool command_failed = false;       // a device refused a command last tick
     std::uint32_t command_failures = 0;
     bool internal_error = false;
+    // Ticks since an override caused by the file's torque began (-1: none);
+    // the file turns back for the procedure's reverse_duration from then,
+    // if it was turning when the override began (armed).
+    std::int64_t torque_relief_ticks = -1;
+    bool torque_relief_armed = false;
+    hal::SpinDirection last_spin = hal::SpinDirection::kStopped;  // what the handpiece was last told
   };
   struct ProcedureRun {
     fsm::ProcedureState state = fsm::ProcedureState::kIdle;
@@ -267,6 +280,10 @@ class ControllerApp {
     control::ControlScheme scheme = control::ControlScheme::kHybrid;
     bool have_desired = false;
     control::Transform T_F_P_desired;
+    // The axial torque's rise between the last two fresh wrench samples.
+    double last_torque = 0.0;     // N*m
+    int ticks_since_torque = -1;  // -1: no sample yet
+    double torque_rate = 0.0;     // N*m/s
   };
   struct Tick {
     std::uint64_t index = 0;

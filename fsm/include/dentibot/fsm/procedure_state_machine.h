@@ -5,7 +5,9 @@
 // The table (kTransitionTable) is evaluated top to bottom; the first row
 // whose source set contains the state and whose guard holds fires. The
 // overrides come first: Freeze from every state but Frozen, then
-// HRC-and-wait from the automated states. The file stops rotating in both.
+// HRC-and-wait from the automated states. The file stops rotating in both
+// (the controller turns it back instead when the override's cause is its
+// torque: ControllerApp::torqueRelief).
 //
 // States: Idle (HRC: admittance only), Insertion (0.4 N along z, no
 // rotation), Cleaning & Shaping (150 rpm; the desired force steps 0.4 -> 0.6
@@ -59,6 +61,9 @@ struct ProcedureInputs {
   bool strings_near_limit = false;   // a string within the configured margin of its stroke end
   double axial_force = 0.0;          // N, compensated, + pressing the file into the canal
   double axial_torque = 0.0;         // N*m, |cutting torque| about the file axis
+  // N*m/s, how fast |axial_torque| rose between the last two wrench
+  // samples (0: not known, or falling).
+  double axial_torque_rate = 0.0;
   double depth = 0.0;                // m, tip along the canal's path below the entrance
   double working_length = 0.0;       // m, from the canal model (0: no model loaded)
 };
@@ -78,6 +83,15 @@ struct ProcedureConfig {
   std::array<double, 4> force_steps{0.4, 0.6, 0.8, 1.0};  // N
   double force_step_interval = 15.0;                     // s below the torque limit per step
   double torque_limit = 8e-3;                            // N*m, to Reverse
+  // The predictive trigger (docs/obstruction.md): Reverse also when the
+  // torque, rising at its measured rate, would pass torque_prediction_limit
+  // within torque_prediction_horizon (the sample's age, one tick and the
+  // drive's time to stop the forward rotation: 35 ms here). Off (0) by
+  // default: it stops obstruction ramps up to about twice as fast, but it
+  // also reverses on the cutting's own brief torque surges, and a Reverse
+  // in the middle of one can press the file into the canal beyond S2.
+  double torque_prediction_horizon = 0.0;                // s, 0: off
+  double torque_prediction_limit = 11e-3;                // N*m, 1 mN*m below S2's 12
   double contact_force_fraction = 0.9;                   // "desired force detected": >= fraction * insertion_force
   double depth_tolerance = 0.2e-3;                       // m, "previous depth reached", "back to 0"
   double reverse_duration = 1.0;                         // s
@@ -212,6 +226,9 @@ constexpr std::array<TransitionRow, 17> kTransitionTable{{
 // A file change (with the new file's size) and the end of treatment are taken
 // in Idle without a state change; the caller records them.
 
+// The torque guard of Cleaning & Shaping: over torque_limit, or rising to
+// torque_prediction_limit within torque_prediction_horizon.
+bool torqueOverLimit(const ProcedureConfig& config, const ProcedureInputs& inputs);
 bool guardHolds(const ProcedureConfig& config, Guard guard, ProcedureState state, const ProcedureInputs& inputs,
                 const ProcedureTimers& timers);
 

@@ -110,6 +110,16 @@ class Plant final : public Steppable {
     obstruction_max_ = max_torque;
   }
   double obstructionOnset() const { return obstruction_onset_; }
+  // When it let go (s), -1 before; the cutting torque it rose on (N*m, at
+  // its onset) and its own torque when it let go (N*m).
+  double obstructionReleased() const { return obstruction_released_; }
+  double obstructionBaseTorque() const { return obstruction_base_torque_; }
+  double obstructionTorqueAtRelease() const { return obstruction_release_torque_; }
+  // The truth's peaks over every plant step so far (not only at the
+  // controller's ticks): |torque about the file axis| (N*m) and the force
+  // pressing the file into the canal (N), S2's two quantities.
+  double peakAxialTorque() const { return peak_axial_torque_; }
+  double peakApicalForce() const { return peak_apical_force_; }
   // The dentist's hand on the handpiece: a wrench on it at {F} (in {F}),
   // which the force sensor measures with everything else on the handpiece.
   void setHandWrench(const control::Wrench& w_F) { hand_F_ = w_F; }
@@ -165,6 +175,8 @@ class Plant final : public Steppable {
   double jerk_t0_ = -1.0, jerk_duration_ = 0.0;
   bool obstruction_armed_ = false;
   double obstruction_rate_ = 0.0, obstruction_max_ = 0.0, obstruction_onset_ = -1.0, obstruction_torque_ = 0.0;
+  double obstruction_released_ = -1.0, obstruction_base_torque_ = 0.0, obstruction_release_torque_ = 0.0;
+  double peak_axial_torque_ = 0.0, peak_apical_force_ = 0.0;
   control::Vec3 jerk_v_A_ = control::Vec3::Zero();
   double prev_tip_depth_ = 0.0;
   std::int64_t steps_ = 0;

@@ -22,6 +22,11 @@ struct TaskStall {
 // their third tick (docs/timing-faults.md).
 TaskStall executiveOverrunStall(int channel);
 
+// The canal obstruction's torque ramp for its channel (0..5), N*m/s: four
+// up to the fastest the torque threshold's Reverse stops below S2 (0.12
+// mN*m per ms, docs/obstruction.md) and two past it.
+double obstructionRamp(int channel);
+
 // The executive's view of the controller with a stall seam.
 template <typename App>
 struct StallingApp {

@@ -66,7 +66,7 @@ enum class FaultClass : std::uint8_t {
   kExecutiveOverrun, // the control task stalls (the CPU taken away): by channel, once for 15, 35, 60
                      // or 150 ms, or 15 or 5 ms on every tick for 1 s (executiveOverrunStall)
   kCanalObstruction, // a procedure: the file meets an obstruction whose torque rises at
-                     // 0.05 * (channel + 1) mN*m per ms (channel 0..5) up to 30 mN*m
+                     // obstructionRamp(channel) (sim_fault_injector.h) up to 30 mN*m
 };
 constexpr int kFaultClassCount = 13;
 const char* toString(FaultClass c);
@@ -75,6 +75,7 @@ struct FaultInjection {
   FaultClass fault = FaultClass::kNone;
   double at = -1.0;  // s
   int channel = 0;   // pot channel, or the jerk's direction (0..2: x, y, z of the platform)
+  double obstruction_rate = 0.0;  // N*m/s, kCanalObstruction's ramp (0: from the channel)
 };
 
 struct SimRunConfig {
@@ -103,6 +104,7 @@ struct SimRunConfig {
   bool end_with_treatment = true;  // procedure: the run ends 0.5 s after the treatment's end or a FREEZE
   double k_f = -1.0;                       // N/m, flexibility gain on x and y; < 0: the published 800 N/m
   double k_a_lateral = -1.0;               // admittance gain k_a on x and y; < 0: the published 0.8
+  double torque_prediction_horizon = -1.0; // s, the state machine's predictive Reverse; < 0: its default (off)
   // The supervisor's S3 patient-speed freeze: on in a procedure; off (the
   // default) for the evaluation runs of SPEC 11, whose 2.5 mm/s mean speed
   // peaks above the limit by design.
@@ -170,12 +172,12 @@ struct SimRunResult {
   double first_apex_warning = -1;  // s
   double first_non_ok = -1;        // s, the first verdict other than OK
   FreezeReason first_non_ok_reason = FreezeReason::kNone;
-  double max_true_axial_torque = 0;  // N*m, |contact torque about the file axis|
+  double max_true_axial_torque = 0;  // N*m, |contact torque about the file axis|, at every plant step
   std::array<StateChange, 64> timeline{};
   int timeline_count = 0;  // changes recorded (the first 64)
   int reverse_events = 0;
   fsm::ProcedureState final_state = fsm::ProcedureState::kIdle;
-  double max_apical_force = 0;  // N, true, pressing the file into the canal
+  double max_apical_force = 0;  // N, true, pressing the file into the canal, at every plant step
   double max_true_depth = 0;    // m, tip along the canal path
   double treatment_ended_at = -1;  // s, the dentist's end of treatment (-1: not within the run)
   int rounds_started = 0, apex_signals = 0;
@@ -197,6 +199,11 @@ struct SimRunResult {
   FreezeReason reason = FreezeReason::kNone;
   double freeze_time = -1;                                      // s, -1: never
   double fault_onset = -1;  // s, when an injected fault took effect (-1: at its injection time, or none)
+  // A canal obstruction (sim::Plant::addObstruction): when it let go (the
+  // file stopped or reversed; -1: not within the run), the cutting torque
+  // it rose on and its own torque then (N*m).
+  double obstruction_released_at = -1;
+  double obstruction_base_torque = 0, obstruction_torque_at_release = 0;
   double max_joint_speed_after_freeze = 0;                      // rad/s, true, from one tick after the freeze
   std::array<double, 6> rms_axis_error{};    // true tooth-pose error per axis: m (x, y, z), rad (rotation vector)
   std::array<double, 6> mean_abs_wrench{};   // true contact wrench on the file per axis, N and N*m
