@@ -4,32 +4,17 @@
 # (docs/experiments/README.md): successes, ledges, fractures and FREEZEs
 # out of the seeds, the range of the enlargement ratio, and the largest true
 # apical force.
-#   scripts/preclinical-seeds.sh [--seeds "1 2 3 4 5"] [--bin DIR]
+#   scripts/preclinical-seeds.sh [--seeds "1 2 3 4 5"] [--bin DIR] [-- OPTIONS]
+# OPTIONS go to every `dentibot-experiments preclinical` run (for example
+# --reverse-prediction 35).
 # Needs a built dentibot-experiments (build/host-release by default);
 # writes its runs under a temporary directory and removes it.
 set -euo pipefail
 cd "$(dirname "$0")/.."
-seeds="1 2 3 4 5" bin=build/host-release
-while [ $# -gt 0 ]; do
-  case "$1" in
-    --seeds) seeds=$2; shift 2 ;;
-    --bin) bin=$2; shift 2 ;;
-    *) echo "preclinical-seeds.sh: unknown option $1 (see the script's header)" >&2; exit 2 ;;
-  esac
-done
-experiments=$bin/tools/dentibot-experiments
-if [ ! -x "$experiments" ]; then
-  echo "preclinical-seeds.sh: $experiments not found: build it first (cmake --build --preset host-release --target dentibot-experiments)" >&2
-  exit 2
-fi
-tmp=$(mktemp -d)
-trap 'rm -rf "$tmp"' EXIT
-for s in $seeds; do
-  echo "seed $s ..." >&2
-  "$experiments" preclinical --seed "$s" --out "$tmp/$s" > "$tmp/$s.log" 2>&1
-done
+. scripts/lib/experiment-seeds.sh
+experiment_seeds preclinical-seeds.sh preclinical -- "$@"
 n=$(wc -w <<<"$seeds")
-echo "\`$experiments preclinical --seed N --out DIR\`, N = $seeds"
+echo "\`$command_line\`, N = $seeds"
 echo
 echo "| model | success | ledge | fracture | FREEZE | enlargement min / max | max apical force [N] |"
 echo "|---|---:|---:|---:|---:|---|---:|"

@@ -180,7 +180,11 @@ TEST(Experiments, DeviceFaultsAreDetectedWithinAFewTicks) {
     // Not for the patient jerk: a FREEZE holds the arm while the jaw goes on,
     // and in the narrow A1 the jerk then drags the file against the wall
     // beyond S2 (docs/experiments/faults.md counts them).
-    if (f.fault != firmware::FaultClass::kPatientJerk) {
+    // Nor for an obstruction ramp past the fastest the Reverse stops below
+    // S2 (docs/obstruction.md).
+    const bool beyond_bound =
+        f.fault == firmware::FaultClass::kCanalObstruction && firmware::obstructionRamp(f.channel) > 0.121;
+    if (f.fault != firmware::FaultClass::kPatientJerk && !beyond_bound) {
       EXPECT_FALSE(f.s2_violated) << firmware::toString(f.fault);
     }
     switch (f.fault) {
@@ -218,4 +222,32 @@ TEST(Experiments, DeviceFaultsAreDetectedWithinAFewTicks) {
   std::ostringstream csv;
   writeFaultCsv(csv, rows);
   EXPECT_EQ(split(csv.str(), '\n').size(), static_cast<std::size_t>(o.count) + 1);
+}
+
+TEST(Experiments, TheObstructionStudyTimesTheReactionChain) {
+  // Up to the bound (0.12 mN*m per ms) the torque stays below S2; past it
+  // (0.30) it does not, and the file lets go the drive's 13 ms after the
+  // first reaction either way. One row per run, in the CSV too.
+  ObstructionOptions o;
+  o.rates_mNm_per_ms = {0.12, 0.30};
+  o.prediction_horizons = {0.0};
+  o.runs_per_rate = 2;
+  const std::vector<ObstructionRow> rows = runObstructionStudy(o, nullptr);
+  ASSERT_EQ(rows.size(), 4u);
+  for (const ObstructionRow& r : rows) {
+    ASSERT_GE(r.onset, 0.0) << r.rate_mNm_per_ms;
+    ASSERT_GE(r.reaction, 0.0) << r.rate_mNm_per_ms;
+    ASSERT_GE(r.released, r.reaction) << r.rate_mNm_per_ms;
+    EXPECT_NEAR(r.released - r.reaction, 0.013, 0.0015) << r.rate_mNm_per_ms;
+    // The obstruction's own torque when it let go is its ramp over that time.
+    EXPECT_NEAR(r.obstruction_torque_at_release, r.rate_mNm_per_ms * r.released, 0.0015 * r.rate_mNm_per_ms)
+        << r.rate_mNm_per_ms;
+    EXPECT_EQ(r.s2_violated, r.rate_mNm_per_ms > 0.2) << r.rate_mNm_per_ms << " peak " << r.peak_torque;
+  }
+  std::ostringstream csv, md;
+  writeObstructionCsv(csv, rows);
+  writeObstructionMarkdown(md, rows);
+  EXPECT_EQ(split(csv.str(), '\n').size(), rows.size() + 1);
+  EXPECT_EQ(split(csv.str(), '\n')[0], kObstructionCsvHeader);
+  EXPECT_NE(md.str().find("| threshold | 0.12 | 2 | 2 |"), std::string::npos) << md.str();
 }

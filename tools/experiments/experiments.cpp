@@ -12,6 +12,7 @@
 #include "dentibot/control/ptm.h"
 #include "dentibot/control/ptm_workspace.h"
 #include "dentibot/firmware/sim_calibration.h"
+#include "dentibot/firmware/sim_fault_injector.h"
 #include "dentibot/fsm/procedure_state_machine.h"
 #include "dentibot/sim/xorshift.h"
 
@@ -255,6 +256,7 @@ std::vector<PreclinicalRow> runPreclinical(const PreclinicalOptions& o, const Pr
     c.seed = o.seed;
     c.sensors = o.sensors;
     c.duration = o.max_duration;
+    c.torque_prediction_horizon = o.torque_prediction_horizon;
     PreclinicalRow row;
     row.model = m;
     const int n = acrylic ? 3 : 6;
@@ -372,6 +374,7 @@ std::vector<FaultRow> runFaultCampaign(const FaultCampaignOptions& o, const Prog
     c.seed = o.seed + static_cast<std::uint32_t>(k);
     c.duration = row.at + 1.5;
     c.fault = {row.fault, row.at, row.channel};
+    c.torque_prediction_horizon = o.torque_prediction_horizon;
     c.patient_speed_check = row.fault == firmware::FaultClass::kPatientJerk;
     if (row.fault == firmware::FaultClass::kCanalObstruction) {
       // Only a turning file meets it: a procedure with the F1 file started
@@ -402,24 +405,15 @@ std::vector<FaultRow> runFaultCampaign(const FaultCampaignOptions& o, const Prog
     if (row.fault == firmware::FaultClass::kCanalObstruction) {
       // The procedure answers a torque first: a Reverse (or an override)
       // from the state machine counts as the safe reaction too.
-      for (int i = 0; i < r.timeline_count; ++i) {
-        const firmware::StateChange& sc_i = r.timeline[static_cast<std::size_t>(i)];
-        const bool safe = sc_i.transition == fsm::Transition::kTorqueOverLimit ||
-                          sc_i.transition == fsm::Transition::kHrcTorqueAgain ||
-                          sc_i.transition == fsm::Transition::kHrcBySupervisor ||
-                          sc_i.transition == fsm::Transition::kFreeze;
-        if (safe && sc_i.t >= onset) {
-          if (handled_at < 0 || sc_i.t < handled_at) {
-            handled_at = sc_i.t;
-            row.reason = std::string("state machine: ") + fsm::toString(sc_i.transition);
-          }
-          break;
-        }
-      }
+      const SafeReaction safe = firstSafeReaction(r, onset);
+      handled_at = safe.t;
+      if (safe.t >= 0) row.reason = safe.name;
     }
     row.detected = applied && !row.false_alarm && handled_at >= onset;
     if (row.detected) row.latency_ticks = std::round((handled_at - onset) * c.inner_rate_hz);
     row.s2_violated = r.max_apical_force > 3.9 || r.max_true_axial_torque > 12e-3;
+    row.peak_torque = r.max_true_axial_torque;
+    row.peak_apical_force = r.max_apical_force;
     row.final_verdict = firmware::toString(r.verdict);
     rows.push_back(row);
     if (progress && ((k + 1) % std::max(1, o.count / 20) == 0 || k + 1 == o.count)) {
@@ -434,16 +428,166 @@ std::vector<FaultRow> runFaultCampaign(const FaultCampaignOptions& o, const Prog
   return rows;
 }
 
+SafeReaction firstSafeReaction(const firmware::SimRunResult& r, double onset) {
+  SafeReaction out;
+  if (r.first_non_ok >= onset) {
+    out.t = r.first_non_ok;
+    out.name = std::string("supervisor: ") + firmware::toString(r.first_non_ok_reason);
+  }
+  for (int i = 0; i < std::min(r.timeline_count, static_cast<int>(r.timeline.size())); ++i) {
+    const firmware::StateChange& sc = r.timeline[static_cast<std::size_t>(i)];
+    const bool safe = sc.transition == fsm::Transition::kTorqueOverLimit ||
+                      sc.transition == fsm::Transition::kHrcTorqueAgain ||
+                      sc.transition == fsm::Transition::kHrcBySupervisor || sc.transition == fsm::Transition::kFreeze;
+    if (safe && sc.t >= onset) {
+      if (out.t < 0 || sc.t < out.t) {
+        out.t = sc.t;
+        out.name = std::string("state machine: ") + fsm::toString(sc.transition);
+      }
+      break;
+    }
+  }
+  return out;
+}
+
+// ------------------------------------------------------------ obstruction
+
+namespace {
+
+firmware::SimRunConfig obstructionRun(firmware::SensorRealism sensors, std::uint32_t seed, double at, double rate,
+                                      double prediction_horizon) {
+  firmware::SimRunConfig c;
+  c.scheme = ControlScheme::kHybrid;
+  c.k_f = 0.0;
+  c.sensors = sensors;
+  c.seed = seed;
+  c.procedure = true;
+  c.canal = sim::findCanalModel("A1");
+  c.file_size = sim::findFileSize("F1");
+  c.insertion_depth = 7e-3;
+  c.scenario = firmware::Scenario::kStatic;
+  c.fault = {firmware::FaultClass::kCanalObstruction, at, 0, rate};
+  c.duration = at + 3.0;
+  c.torque_prediction_horizon = prediction_horizon;
+  return c;
+}
+
+}  // namespace
+
+std::vector<ObstructionRow> runObstructionStudy(const ObstructionOptions& o, const Progress& progress) {
+  std::vector<ObstructionRow> rows;
+  const int total = static_cast<int>(o.prediction_horizons.size() * o.rates_mNm_per_ms.size()) * o.runs_per_rate;
+  rows.reserve(static_cast<std::size_t>(total));
+  for (const double horizon : o.prediction_horizons) {
+    // The same seeds and injection times under each trigger.
+    sim::Xorshift64Star rng(o.seed * 0x9E3779B97F4A7C15ULL + 0x7F4A7C159E3779B9ULL);
+    std::uint32_t run = 0;
+    for (const double rate : o.rates_mNm_per_ms) {
+      for (int k = 0; k < o.runs_per_rate; ++k) {
+        ObstructionRow row;
+        row.prediction_horizon = horizon;
+        row.rate_mNm_per_ms = rate;
+        row.armed_at = 1.0 + 1.5 * (rng.uniformSigned() + 1.0);  // 1-4 s: while the file cuts
+        const firmware::SimRunConfig c =
+            obstructionRun(o.sensors, o.seed + run++, row.armed_at, rate, horizon);  // mN*m/ms = N*m/s
+        const firmware::SimRunResult r = firmware::runSimulation(c);
+        row.onset = r.fault_onset;
+        row.base_torque = r.obstruction_base_torque;
+        if (row.onset >= 0) {
+          const SafeReaction safe = firstSafeReaction(r, row.onset);
+          row.reaction = safe.t >= 0 ? safe.t - row.onset : -1.0;
+          row.reaction_name = safe.name;
+          row.released = r.obstruction_released_at >= 0 ? r.obstruction_released_at - row.onset : -1.0;
+          row.obstruction_torque_at_release = r.obstruction_torque_at_release;
+        }
+        row.peak_torque = r.max_true_axial_torque;
+        row.peak_apical_force = r.max_apical_force;
+        row.s2_violated = r.max_apical_force > 3.9 || r.max_true_axial_torque > 12e-3;
+        rows.push_back(row);
+        if (progress && (rows.size() % 40 == 0 || static_cast<int>(rows.size()) == total)) {
+          progress("obstruction: " + std::to_string(rows.size()) + "/" + std::to_string(total) + " runs");
+        }
+      }
+    }
+  }
+  return rows;
+}
+
+const char* const kObstructionCsvHeader =
+    "prediction_horizon_ms,rate_mNm_per_ms,armed_at_s,onset_s,base_torque_mNm,reaction_ms,reaction,released_ms,"
+    "obstruction_torque_at_release_mNm,peak_torque_mNm,peak_apical_force_N,s2_violated_in_truth";
+
+void writeObstructionCsv(std::ostream& out, const std::vector<ObstructionRow>& rows) {
+  out << kObstructionCsvHeader << "\n";
+  for (const ObstructionRow& r : rows) {
+    out << fixed(r.prediction_horizon * 1e3, 0) << "," << fixed(r.rate_mNm_per_ms, 3) << "," << fixed(r.armed_at, 3) << "," << fixed(r.onset, 3) << ","
+        << fixed(r.base_torque * 1e3, 2) << "," << fixed(r.reaction >= 0 ? r.reaction * 1e3 : -1.0, 0) << ","
+        << r.reaction_name << "," << fixed(r.released >= 0 ? r.released * 1e3 : -1.0, 0) << ","
+        << fixed(r.obstruction_torque_at_release * 1e3, 2) << "," << fixed(r.peak_torque * 1e3, 2) << ","
+        << fixed(r.peak_apical_force, 2) << "," << (r.s2_violated ? 1 : 0) << "\n";
+  }
+}
+
+void writeObstructionMarkdown(std::ostream& out, const std::vector<ObstructionRow>& rows) {
+  out << "| Reverse trigger | ramp [mN·m/ms] | runs | engaged | cutting torque at onset [mN·m] | reaction after onset, mean / max [ms] | "
+         "let go after onset, mean / max [ms] | peak torque, mean / max [mN·m] | excess over 12 mN·m, max [mN·m] | "
+         "S2 exceeded |\n|---|---:|---:|---:|---|---|---|---|---:|---:|\n";
+  std::vector<std::pair<double, double>> groups;  // (horizon, rate) in the rows' order
+  for (const ObstructionRow& r : rows) {
+    const std::pair<double, double> g{r.prediction_horizon, r.rate_mNm_per_ms};
+    if (std::find(groups.begin(), groups.end(), g) == groups.end()) groups.push_back(g);
+  }
+  for (const auto& [horizon, rate] : groups) {
+    int n = 0, engaged = 0, s2 = 0, reacted = 0, released = 0;
+    double base_min = 1e9, base_max = 0, react_sum = 0, react_max = 0, rel_sum = 0, rel_max = 0, peak_sum = 0,
+           peak_max = 0;
+    for (const ObstructionRow& r : rows) {
+      if (r.rate_mNm_per_ms != rate || r.prediction_horizon != horizon) continue;
+      ++n;
+      s2 += r.s2_violated ? 1 : 0;
+      peak_sum += r.peak_torque;
+      peak_max = std::fmax(peak_max, r.peak_torque);
+      if (r.onset < 0) continue;
+      ++engaged;
+      base_min = std::fmin(base_min, r.base_torque);
+      base_max = std::fmax(base_max, r.base_torque);
+      if (r.reaction >= 0) {
+        ++reacted;
+        react_sum += r.reaction;
+        react_max = std::fmax(react_max, r.reaction);
+      }
+      if (r.released >= 0) {
+        ++released;
+        rel_sum += r.released;
+        rel_max = std::fmax(rel_max, r.released);
+      }
+    }
+    auto ms = [](double sum, int count, double mx) {
+      return count > 0 ? fixed(sum / count * 1e3, 0) + " / " + fixed(mx * 1e3, 0) : std::string("—");
+    };
+    const std::string trigger =
+        horizon > 0.0 ? "threshold + predictive (" + fixed(horizon * 1e3, 0) + " ms)" : std::string("threshold");
+    out << "| " << trigger << " | " << fixed(rate, 2) << " | " << n << " | " << engaged << " | "
+        << (engaged > 0 ? fixed(base_min * 1e3, 2) + "–" + fixed(base_max * 1e3, 2) : std::string("—")) << " | "
+        << ms(react_sum, reacted, react_max) << " | " << ms(rel_sum, released, rel_max) << " | "
+        << fixed(n > 0 ? peak_sum / n * 1e3 : 0.0, 2) << " / " << fixed(peak_max * 1e3, 2) << " | "
+        << fixed(std::fmax(0.0, peak_max * 1e3 - 12.0), 2) << " | " << s2 << " |\n";
+  }
+}
+
 const char* const kFaultCsvHeader =
     "index,class,scenario,injected_at_s,channel,false_alarm_before,detected,ticks_to_safe_verdict,reason,"
-    "s2_violated_in_truth,final_verdict";
+    "s2_violated_in_truth,peak_axial_torque_mNm,peak_apical_force_N,final_verdict,obstruction_ramp_mNm_per_ms";
 
 void writeFaultCsv(std::ostream& out, const std::vector<FaultRow>& rows) {
   out << kFaultCsvHeader << "\n";
   for (const FaultRow& f : rows) {
     out << f.index << "," << firmware::toString(f.fault) << "," << f.scenario << "," << fixed(f.at, 3) << ","
         << f.channel << "," << (f.false_alarm ? 1 : 0) << "," << (f.detected ? 1 : 0) << "," << fixed(f.latency_ticks, 0)
-        << "," << f.reason << "," << (f.s2_violated ? 1 : 0) << "," << f.final_verdict << "\n";
+        << "," << f.reason << "," << (f.s2_violated ? 1 : 0) << "," << fixed(f.peak_torque * 1e3, 2) << ","
+        << fixed(f.peak_apical_force, 2) << "," << f.final_verdict << ","
+        << fixed(f.fault == firmware::FaultClass::kCanalObstruction ? firmware::obstructionRamp(f.channel) : 0.0, 2)
+        << "\n";
   }
 }
 
@@ -482,6 +626,27 @@ void writeFaultSummaryMarkdown(std::ostream& out, const std::vector<FaultRow>& r
         << s2 << " |\n";
   }
   out << "| all | " << total << " | " << total_detected << " | | | | | " << total_s2 << " |\n";
+  // The obstructions by ramp (the channel's, firmware::obstructionRamp).
+  bool any = false;
+  for (const FaultRow& f : rows) any = any || f.fault == firmware::FaultClass::kCanalObstruction;
+  if (!any) return;
+  out << "\nCanal obstructions by torque ramp (docs/obstruction.md: the torque threshold's Reverse stops ramps up to "
+         "0.12 mN·m per ms below S2):\n\n"
+         "| ramp [mN·m/ms] | obstructions | S2 exceeded in truth | peak axial torque, max [mN·m] | "
+         "excess over 12 mN·m, max [mN·m] | peak apical force, max [N] |\n|---:|---:|---:|---:|---:|---:|\n";
+  for (int ch = 0; ch < 6; ++ch) {
+    int n = 0, s2 = 0;
+    double peak = 0, force = 0;
+    for (const FaultRow& f : rows) {
+      if (f.fault != firmware::FaultClass::kCanalObstruction || f.channel != ch) continue;
+      ++n;
+      s2 += f.s2_violated ? 1 : 0;
+      peak = std::fmax(peak, f.peak_torque);
+      force = std::fmax(force, f.peak_apical_force);
+    }
+    out << "| " << fixed(firmware::obstructionRamp(ch), 2) << " | " << n << " | " << s2 << " | " << fixed(peak * 1e3, 2)
+        << " | " << fixed(std::fmax(0.0, peak * 1e3 - 12.0), 2) << " | " << fixed(force, 2) << " |\n";
+  }
 }
 
 // ------------------------------------------------------------ ptm-accuracy

@@ -94,6 +94,7 @@ struct PreclinicalOptions {
   double k_f = 0.0;           // N/m (the published 800 N/m is unstable in the canal)
   double start_depth = -1e-3; // m: the tip above the entrance
   double max_duration = 900;  // s per model
+  double torque_prediction_horizon = -1.0;  // s, the predictive Reverse (< 0: the controller's default, off)
   std::uint32_t seed = 1;
   firmware::SensorRealism sensors = firmware::SensorRealism::kRealistic;
   std::string trace_dir;
@@ -121,6 +122,7 @@ void writePreclinicalMarkdown(std::ostream& out, const std::vector<PreclinicalRo
 struct FaultCampaignOptions {
   int count = 1000;
   std::uint32_t seed = 1;
+  double torque_prediction_horizon = -1.0;  // s, the predictive Reverse (< 0: the controller's default, off)
   firmware::SensorRealism sensors = firmware::SensorRealism::kRealistic;
 };
 
@@ -135,6 +137,8 @@ struct FaultRow {
   double latency_ticks = -1;
   std::string reason;
   bool s2_violated = false;
+  double peak_torque = 0;        // N*m, true, every plant step
+  double peak_apical_force = 0;  // N
   std::string final_verdict;
 };
 
@@ -142,6 +146,53 @@ std::vector<FaultRow> runFaultCampaign(const FaultCampaignOptions& options, cons
 extern const char* const kFaultCsvHeader;
 void writeFaultCsv(std::ostream& out, const std::vector<FaultRow>& rows);
 void writeFaultSummaryMarkdown(std::ostream& out, const std::vector<FaultRow>& rows);
+
+// ------------------------------------------------------------ obstruction
+// The canal obstruction at ramps from slow to far past what can be stopped:
+// per ramp, runs of the procedure (the F1 file started 7 mm deep in A1, the
+// patient still, the obstruction armed at a seeded time between 1 and 4 s
+// while the file cuts); per run the reaction chain in the plant's truth:
+// the cutting torque it rose on, the controller's first safe reaction (the
+// state machine's Reverse or an override) after its onset, when the file
+// let go of it (stopped or turning back), and the peak torque.
+// Each ramp under both Reverse triggers: the torque threshold alone
+// (horizon 0, the default) and with the predictive trigger at 35 ms.
+struct ObstructionOptions {
+  std::vector<double> rates_mNm_per_ms{0.05, 0.08, 0.10, 0.12, 0.15, 0.20, 0.25, 0.30, 0.40, 0.50, 0.75, 1.00};
+  std::vector<double> prediction_horizons{0.0, 0.035};  // s
+  int runs_per_rate = 10;
+  std::uint32_t seed = 1;
+  firmware::SensorRealism sensors = firmware::SensorRealism::kRealistic;
+};
+
+struct ObstructionRow {
+  double prediction_horizon = 0;  // s, 0: the threshold alone
+  double rate_mNm_per_ms = 0;
+  double armed_at = 0;            // s
+  double onset = -1;              // s, the file turned forward into it (-1: never)
+  double base_torque = 0;         // N*m, the cutting torque at its onset
+  double reaction = -1;           // s after the onset: the first safe reaction (-1: none)
+  std::string reaction_name;      // which
+  double released = -1;           // s after the onset: the file let go (-1: not within the run)
+  double obstruction_torque_at_release = 0;  // N*m
+  double peak_torque = 0;         // N*m, true, every plant step
+  double peak_apical_force = 0;   // N
+  bool s2_violated = false;
+};
+
+std::vector<ObstructionRow> runObstructionStudy(const ObstructionOptions& options, const Progress& progress);
+extern const char* const kObstructionCsvHeader;
+void writeObstructionCsv(std::ostream& out, const std::vector<ObstructionRow>& rows);
+void writeObstructionMarkdown(std::ostream& out, const std::vector<ObstructionRow>& rows);
+
+// The controller's first safe answer to an obstruction from `onset` on: the
+// state machine's Reverse, its HRC or FREEZE overrides, or the supervisor's
+// verdict leaving OK; its time (s, -1: none) and name.
+struct SafeReaction {
+  double t = -1;
+  std::string name = "none";
+};
+SafeReaction firstSafeReaction(const firmware::SimRunResult& r, double onset);
 
 // ------------------------------------------------------------ ptm-accuracy
 // SPEC 11.2: the PTM base fixed, the anchor moved along known motions (15 mm

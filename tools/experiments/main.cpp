@@ -43,6 +43,9 @@ const char* kCommands = R"(Commands:
                 and the raw PTM pose; then a sweep of its motion model; estimator.csv, .md
   faults        a seeded campaign of --count faults injected at the device seams; faults.csv
                 (one row per fault), faults.md (per class)
+  obstruction   the canal obstruction at ramps of 0.05 to 1 mN·m per ms, ten procedure runs
+                each from --seed: the reaction chain and the peak torque in the plant's
+                truth; obstruction.csv, .md
   all           alignment, params, ptm-accuracy, preclinical and calibration into DIR
 Exit status: 0 done, 2 bad usage, 3 an output could not be written.)";
 
@@ -54,6 +57,7 @@ struct Options {
   const sim::CanalModel* canal = nullptr;
   bool plots = true;
   int count = 1000;
+  double reverse_prediction_ms = -1.0;  // < 0: the controller's default (off)
 };
 
 [[noreturn]] void fail(const std::string& m) {
@@ -87,6 +91,9 @@ std::string commandLine(const Options& o, const std::string& cmd) {
   if (o.seed != 1) s << " --seed " << o.seed;
   if (o.sensors == firmware::SensorRealism::kIdeal) s << " --sensors ideal";
   if (cmd == "estimator" && o.duration != 60.0) s << " --duration " << o.duration;
+  if ((cmd == "preclinical" || cmd == "faults") && o.reverse_prediction_ms >= 0) {
+    s << " --reverse-prediction " << o.reverse_prediction_ms;
+  }
   if (cmd == "alignment") {
     if (o.duration != 60.0) s << " --duration " << o.duration;
     if (o.canal != nullptr) s << " --canal " << o.canal->name;
@@ -262,6 +269,7 @@ void preclinical(const Options& o) {
   p.seed = o.seed;
   p.sensors = o.sensors;
   if (o.kf_N_mm >= 0) p.k_f = o.kf_N_mm * 1e3;
+  if (o.reverse_prediction_ms >= 0) p.torque_prediction_horizon = o.reverse_prediction_ms * 1e-3;
   p.trace_dir = o.out + "/traces";
   std::cout << "preclinical: ten canal models, the full procedure each\n";
   const std::vector<PreclinicalRow> rows = runPreclinical(p, printer());
@@ -279,7 +287,8 @@ void preclinical(const Options& o) {
         "presses resume after 1 s, three times in a round at most; after that the treatment is ended there. "
         "Success: no fracture, no ledge, no FREEZE and every file to its working length; fracture and ledge are "
         "the plant's truth. Volumes before and after from the plant's canal as shaped (frusta along the path's arc "
-        "length); the instrumented length is the deepest true tip along the path. Alignment: where the true file "
+        "length); the instrumented length is the deepest true tip along the path; the apical force is the true "
+        "push on the file at every 1 ms plant step. Alignment: where the true file "
         "axis crosses the plane normal to the canal's path at its entrance, from the path's entrance point (S3 "
         "across the path, 2 mm), and the axis's tilt from the path's entrance tangent, over every tick.\n\n";
   writePreclinicalMarkdown(md, rows);
@@ -303,25 +312,45 @@ void faults(const Options& o) {
   f.count = o.count;
   f.seed = o.seed;
   f.sensors = o.sensors;
+  if (o.reverse_prediction_ms >= 0) f.torque_prediction_horizon = o.reverse_prediction_ms * 1e-3;
   std::cout << "faults: " << f.count << " injections\n";
   const std::vector<FaultRow> rows = runFaultCampaign(f, printer());
   std::ostringstream csv, md;
   writeFaultCsv(csv, rows);
   writeFile(o, "faults.csv", csv.str());
-  md << "# Fault campaign, simulated\n\n`dentibot-experiments faults --count " << f.count << " --seed " << f.seed
-     << " --out " << o.out << "`\n\n"
+  md << "# Fault campaign, simulated\n\n`" << commandLine(o, "faults") << " --count " << f.count << "`\n\n"
      << "Each fault in its own run of scheme (c), k_f = 0, injected at a seeded time between 2 and 6 s, the run "
         "going on 1.5 s after it; scenarios in turn: the file in free air on the alignment circle at 2.5 mm/s, "
         "6 mm deep in B3 on the circle, 4 mm deep in A1 with a static patient. Detected: the supervisor's verdict "
         "left OK at or after the injection (FREEZE or HRC). The patient-speed check is on only for the patient-jerk "
         "class. The canal obstruction runs the procedure instead (the F1 file started 7 mm deep in A1, the patient "
-        "still, injected between 1 and 4 s while the file cuts; a torque ramp of 0.05 * (channel + 1) mN·m per ms "
-        "once the file next turns forward, up to 30 mN·m): there the state machine's Reverse counts as the safe "
+        "still, injected between 1 and 4 s while the file cuts; a torque ramp of 0.05, 0.08, 0.10, 0.12, 0.15 or "
+        "0.30 mN·m per ms by channel once the file next turns forward, up to 30 mN·m): there the state machine's Reverse counts as the safe "
         "reaction too, and the ticks count from the obstruction's onset (a slow ramp takes its time to reach "
-        "8 mN·m). S2 exceeded: the plant's true apical force above 3.9 N or axial torque above 12 mN·m during the "
-        "run.\n\n";
+        "8 mN·m). S2 exceeded: the plant's true apical force above 3.9 N or axial torque above 12 mN·m at any plant "
+        "step (1 ms) of the run.\n\n";
   writeFaultSummaryMarkdown(md, rows);
   writeFile(o, "faults.md", md.str());
+}
+
+void obstruction(const Options& o) {
+  ObstructionOptions b;
+  b.seed = o.seed;
+  b.sensors = o.sensors;
+  const std::vector<ObstructionRow> rows = runObstructionStudy(b, printer());
+  std::ostringstream csv, md;
+  writeObstructionCsv(csv, rows);
+  writeFile(o, "obstruction.csv", csv.str());
+  md << "# Canal obstruction: the reaction chain by ramp, simulated\n\n`dentibot-experiments obstruction --seed " << b.seed
+     << " --out " << o.out << "`\n\n"
+     << "The procedure on A1 (the F1 file started 7 mm deep, the patient still); at a seeded time between 1 and 4 s an "
+        "obstruction is armed: the next time the file turns forward it grips it with a torque rising at the ramp, up to "
+        "30 mN·m, until the file stops or turns back. Times from its onset, in the plant's truth; the reaction is the "
+        "controller's first safe answer (the state machine's Reverse or an override, or the supervisor leaving OK); the "
+        "peak torque over every plant step (1 ms). "
+     << b.runs_per_rate << " runs per ramp, seeds " << b.seed << " on.\n\n";
+  writeObstructionMarkdown(md, rows);
+  writeFile(o, "obstruction.md", md.str());
 }
 
 void estimator(const Options& o) {
@@ -375,9 +404,9 @@ int main(int argc, char** argv) {
   Options o;
   CLI::App app{"dentibot-experiments: the evaluation protocols of SPEC 11 in simulation (CSV, Markdown, PNG)",
                "dentibot-experiments"};
-  app.add_option("COMMAND", o.cmd, "alignment | params | ptm-accuracy | preclinical | calibration | estimator | faults | all")
+  app.add_option("COMMAND", o.cmd, "alignment | params | ptm-accuracy | preclinical | calibration | estimator | faults | obstruction | all")
       ->required()
-      ->check(CLI::IsMember({"alignment", "params", "ptm-accuracy", "preclinical", "calibration", "estimator", "faults", "all"}));
+      ->check(CLI::IsMember({"alignment", "params", "ptm-accuracy", "preclinical", "calibration", "estimator", "faults", "obstruction", "all"}));
   app.add_option("--out", o.out, "output folder (created)")->required();
   dentibot::cli::addSeed(app, o.seed);
   bool ideal = false;
@@ -390,6 +419,10 @@ int main(int argc, char** argv) {
   dentibot::cli::addFlexibilityGain(app, o.kf_N_mm)
       ->description("alignment: flexibility gain, N/mm (default 0.8, as published); preclinical: default 0");
   dentibot::cli::addPoseFilter(app, o.pose_filter);
+  app.add_option("--reverse-prediction", o.reverse_prediction_ms,
+                 "preclinical, faults: the state machine's predictive Reverse with this horizon, ms (0: off, the "
+                 "default; docs/obstruction.md)")
+      ->check(CLI::Range(0.0, 200.0));
   app.add_option("--count", o.count, "faults: how many")->check(dentibot::cli::Integer(1, 1000000))->capture_default_str();
   bool no_plots = false;
   app.add_flag("--no-plots", no_plots, "skip gnuplot");
@@ -412,6 +445,7 @@ int main(int argc, char** argv) {
       if (o.cmd == "calibration" || o.cmd == "all") calibration(o);
       if (o.cmd == "estimator") estimator(o);
       if (o.cmd == "faults") faults(o);
+      if (o.cmd == "obstruction") obstruction(o);
     } catch (const std::runtime_error& e) {
       failOutput(e.what());
     }

@@ -1,0 +1,35 @@
+#!/usr/bin/env bash
+# The fault campaign (`dentibot-experiments faults --count 1000`) over
+# several seeds, summarised as two Markdown tables (docs/obstruction.md,
+# docs/experiments/README.md): per class the faults, detections and S2
+# excesses in the plant's truth summed over the seeds; and the canal
+# obstructions by torque ramp, with the largest true axial torque.
+#   scripts/fault-seeds.sh [--seeds "1 2 3 4 5"] [--bin DIR] [-- OPTIONS]
+# OPTIONS go to every run (for example --reverse-prediction 35). Needs a
+# built dentibot-experiments (build/host-release by default); its runs go to
+# a temporary directory, removed at the end.
+set -euo pipefail
+cd "$(dirname "$0")/.."
+. scripts/lib/experiment-seeds.sh
+experiment_seeds fault-seeds.sh faults --count 1000 -- "$@"
+echo "\`$command_line\`, N = $seeds"
+echo
+echo "| class | faults | detected | false alarm before | S2 exceeded in truth |"
+echo "|---|---:|---:|---:|---:|"
+# faults.csv: 2 class, 6 false_alarm_before, 7 detected, 10 s2_violated_in_truth,
+# 11 peak_axial_torque_mNm, 12 peak_apical_force_N, 14 obstruction_ramp_mNm_per_ms
+for s in $seeds; do tail -n +2 "$tmp/$s/faults.csv"; done | awk -F, '
+  { c = $2; if (!(c in n)) order[++k] = c; n[c]++; fa[c] += $6; det[c] += $7; s2[c] += $10 }
+  END {
+    for (i = 1; i <= k; i++) { c = order[i]; printf "| %s | %d | %d | %d | %d |\n", c, n[c], det[c], fa[c], s2[c]; tn += n[c]; ts += s2[c] }
+    printf "| all | %d | | | %d |\n", tn, ts
+  }'
+echo
+echo "| obstruction ramp [mN·m/ms] | obstructions | S2 exceeded in truth | peak axial torque, max [mN·m] | excess over 12 mN·m, max [mN·m] |"
+echo "|---:|---:|---:|---:|---:|"
+for s in $seeds; do tail -n +2 "$tmp/$s/faults.csv"; done | awk -F, '
+  $2 == "canal-obstruction" { r = $14; if (!(r in n)) rates[++k] = r; n[r]++; s2[r] += $10; if ($11 > pk[r]) pk[r] = $11 }
+  END {
+    for (i = 1; i <= k; i++) for (j = i + 1; j <= k; j++) if (rates[j] + 0 < rates[i] + 0) { t = rates[i]; rates[i] = rates[j]; rates[j] = t }
+    for (i = 1; i <= k; i++) { r = rates[i]; e = pk[r] - 12; if (e < 0) e = 0; printf "| %s | %d | %d | %.2f | %.2f |\n", r, n[r], s2[r], pk[r], e }
+  }'
