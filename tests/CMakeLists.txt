@@ -52,8 +52,15 @@ dentibot_host_target(dentibot_unit_tests)
 # in the debug build; the sanitizer and emulated target runs leave them
 # out); "spawns" marks tests that start other programs of the build (an
 # emulated target run cannot exec a second target binary).
-gtest_discover_tests(dentibot_unit_tests DISCOVERY_TIMEOUT 60 TEST_FILTER "-SimClosedLoop.*")
+# "sanitizer-slow": Monte Carlo checks of pure arithmetic (thousands of PTM
+# solves or filter steps), 17-30 s each under the sanitizers, where the
+# estimator's and the filter's other tests run the same code.
+set(DENTIBOT_UNIT_MONTE_CARLO
+  "PatientPoseEstimator.PtmCovarianceMatchesTheSolverUnderStringNoise:PatientPoseEstimator.ConsistentWithTheStringNoiseItAssumes:PatientPoseFilter.NoiseVarianceFollowsTheClosedForm")
+gtest_discover_tests(dentibot_unit_tests DISCOVERY_TIMEOUT 60 TEST_FILTER "-SimClosedLoop.*:${DENTIBOT_UNIT_MONTE_CARLO}")
 gtest_discover_tests(dentibot_unit_tests DISCOVERY_TIMEOUT 60 TEST_FILTER "SimClosedLoop.*" PROPERTIES LABELS long)
+gtest_discover_tests(dentibot_unit_tests DISCOVERY_TIMEOUT 60 TEST_FILTER "${DENTIBOT_UNIT_MONTE_CARLO}"
+  PROPERTIES LABELS sanitizer-slow)
 
 # The robot's composition root: configuration, watchdog, RT set-up.
 add_executable(dentibot_robot_tests unit/test_robot_config.cpp unit/test_watchdog.cpp)
