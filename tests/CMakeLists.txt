@@ -194,6 +194,7 @@ set_tests_properties(dentibot_program dentibot_sim_program PROPERTIES LABELS spa
 if(DENTIBOT_BUILD_TOOLS AND DENTIBOT_BUILD_ANALYSIS_TOOLS)
   add_executable(dentibot_tool_tests unit/test_ptm_analysis.cpp unit/test_experiments.cpp)
   target_link_libraries(dentibot_tool_tests PRIVATE dentibot_ptm_analysis dentibot_experiments GTest::gtest_main)
+  target_include_directories(dentibot_tool_tests PRIVATE support)
   dentibot_host_target(dentibot_tool_tests)
   gtest_discover_tests(dentibot_tool_tests DISCOVERY_TIMEOUT 60 PROPERTIES LABELS long)
 endif()

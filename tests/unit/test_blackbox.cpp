@@ -11,6 +11,7 @@
 #include <chrono>
 #include <cstdio>
 #include <cstring>
+#include <filesystem>
 #include <fstream>
 #include <random>
 #include <set>
@@ -25,6 +26,7 @@
 #include "dentibot/firmware/blackbox/recorder.h"
 #include "dentibot/firmware/blackbox/replay.h"
 #include "recorded_procedure.h"
+#include "temp_dir.h"
 #include "dentibot/firmware/sim_run.h"
 #include "dentibot/sim/canal_model.h"
 
@@ -32,12 +34,6 @@ using namespace dentibot;
 using namespace dentibot::firmware::blackbox;
 
 namespace {
-
-std::string tempDir() {
-  char tmpl[] = "/tmp/dentibot-blackbox-XXXXXX";
-  const char* d = mkdtemp(tmpl);
-  return d != nullptr ? d : "/tmp";
-}
 
 std::vector<std::uint8_t> readAll(const std::string& path) {
   std::ifstream f(path, std::ios::binary);
@@ -204,7 +200,8 @@ TEST(BlackBoxConfiguration, RefusesWhatItCannotReadNamingTheKey) {
 }
 
 TEST(BlackBoxFile, ACutFileIsReadToItsLastWholeRecordAtEveryByte) {
-  const std::string dir = tempDir();
+  const test_support::TempDir tmp("blackbox");
+  const std::string dir = tmp.path();
   const std::string path = dir + "/whole.dbbx";
   {
     BlackBoxWriter w;
@@ -253,7 +250,8 @@ TEST(BlackBoxFile, ACutFileIsReadToItsLastWholeRecordAtEveryByte) {
 }
 
 TEST(BlackBoxFile, ACorruptRecordIsCountedAndSkippedAndTheGapReported) {
-  const std::string dir = tempDir();
+  const test_support::TempDir tmp("blackbox");
+  const std::string dir = tmp.path();
   const std::string path = dir + "/bad.dbbx";
   {
     BlackBoxWriter w;
@@ -281,7 +279,8 @@ TEST(BlackBoxFile, ACorruptRecordIsCountedAndSkippedAndTheGapReported) {
 }
 
 TEST(BlackBoxFile, RefusesWhatIsNotABlackBox) {
-  const std::string dir = tempDir();
+  const test_support::TempDir tmp("blackbox");
+  const std::string dir = tmp.path();
   const std::string path = dir + "/text.dbbx";
   std::vector<std::uint8_t> text(200, 'x');
   writeAll(path, text, text.size());
@@ -304,7 +303,8 @@ struct StallOutcome {
 };
 
 StallOutcome stallWriter(double hz, double seconds, std::chrono::milliseconds stall) {
-  const std::string dir = tempDir();
+  const test_support::TempDir tmp("blackbox");
+  const std::string dir = tmp.path();
   const std::string fifo = dir + "/disk.fifo";
   EXPECT_EQ(mkfifo(fifo.c_str(), 0600), 0);
   const int rfd = ::open(fifo.c_str(), O_RDONLY | O_NONBLOCK);
@@ -413,7 +413,8 @@ void rewriteTick(const std::string& path, std::uint64_t k, F change) {
 }  // namespace
 
 TEST(BlackBoxReplay, ASixtySecondProcedureIsReproducedBitForBit) {
-  const std::string dir = tempDir();
+  const test_support::TempDir tmp("blackbox");
+  const std::string dir = tmp.path();
   firmware::SimBlackBox bb;
   const firmware::SimRunResult run = recordProcedure(dir + "/run.dbbx", 60.0, bb);
   ASSERT_TRUE(bb.opened) << bb.error;
@@ -432,7 +433,8 @@ TEST(BlackBoxReplay, ASixtySecondProcedureIsReproducedBitForBit) {
 // The observer sees each tick's published record as the controller published
 // it: its state, verdict, depth and wrench are those the file recorded.
 TEST(BlackBoxReplay, TheObserverSeesEveryTicksPublishedRecord) {
-  const std::string dir = tempDir();
+  const test_support::TempDir tmp("blackbox");
+  const std::string dir = tmp.path();
   firmware::SimBlackBox bb;
   const firmware::SimRunResult run = recordProcedure(dir + "/run.dbbx", 3.0, bb);
   ASSERT_TRUE(bb.opened) << bb.error;
@@ -455,7 +457,8 @@ TEST(BlackBoxReplay, TheObserverSeesEveryTicksPublishedRecord) {
 }
 
 TEST(BlackBoxReplay, AChangedInputIsFoundAtItsTick) {
-  const std::string dir = tempDir();
+  const test_support::TempDir tmp("blackbox");
+  const std::string dir = tmp.path();
   firmware::SimBlackBox bb;
   (void)recordProcedure(dir + "/run.dbbx", 12.0, bb);
   ASSERT_TRUE(bb.opened) << bb.error;
@@ -471,7 +474,8 @@ TEST(BlackBoxReplay, AChangedInputIsFoundAtItsTick) {
 }
 
 TEST(BlackBoxReplay, AChangedOutputIsFoundAtItsTick) {
-  const std::string dir = tempDir();
+  const test_support::TempDir tmp("blackbox");
+  const std::string dir = tmp.path();
   firmware::SimBlackBox bb;
   (void)recordProcedure(dir + "/run.dbbx", 12.0, bb);
   ASSERT_TRUE(bb.opened) << bb.error;
@@ -485,7 +489,8 @@ TEST(BlackBoxReplay, AChangedOutputIsFoundAtItsTick) {
 }
 
 TEST(BlackBoxReplay, StopsAtACorruptRecordHavingReproducedEverythingBefore) {
-  const std::string dir = tempDir();
+  const test_support::TempDir tmp("blackbox");
+  const std::string dir = tmp.path();
   firmware::SimBlackBox bb;
   (void)recordProcedure(dir + "/run.dbbx", 5.0, bb);
   ASSERT_TRUE(bb.opened) << bb.error;
@@ -504,7 +509,8 @@ TEST(BlackBoxReplay, StopsAtACorruptRecordHavingReproducedEverythingBefore) {
 }
 
 TEST(BlackBoxReplay, ARecordCutByAPowerLossReplaysToItsLastWholeTick) {
-  const std::string dir = tempDir();
+  const test_support::TempDir tmp("blackbox");
+  const std::string dir = tmp.path();
   firmware::SimBlackBox bb;
   (void)recordProcedure(dir + "/run.dbbx", 5.0, bb);
   ASSERT_TRUE(bb.opened) << bb.error;
@@ -516,4 +522,19 @@ TEST(BlackBoxReplay, ARecordCutByAPowerLossReplaysToItsLastWholeTick) {
   EXPECT_EQ(r.outcome, ReplayOutcome::kMatched);
   EXPECT_EQ(r.ticks, 399u);
   EXPECT_EQ(r.read.trailing_bytes, tickRecordSize() - 77);
+}
+
+TEST(TestSupport, ATempDirGoesWithEverythingInIt) {
+  // The tests' scratch directories (black boxes of several MB each) leave
+  // nothing behind in /tmp.
+  std::string path;
+  {
+    const test_support::TempDir d("tempdir");
+    path = d.path();
+    ASSERT_FALSE(path.empty());
+    std::filesystem::create_directories(path + "/a/b");
+    std::ofstream(path + "/a/b/file.dbbx") << "bytes";
+    ASSERT_TRUE(std::filesystem::exists(path + "/a/b/file.dbbx"));
+  }
+  EXPECT_FALSE(std::filesystem::exists(path));
 }

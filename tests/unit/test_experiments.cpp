@@ -14,16 +14,12 @@
 #include "dentibot/firmware/sim_fault_injector.h"
 #include "dentibot/firmware/sim_metrics.h"
 #include "experiments.h"
+#include "temp_dir.h"
 
 using namespace dentibot;
 using namespace dentibot::experiments;
 
 namespace {
-std::string tempDir() {
-  char tmpl[] = "/tmp/dentibot-experiments-XXXXXX";
-  const char* d = mkdtemp(tmpl);
-  return d != nullptr ? d : "/tmp";
-}
 
 std::vector<std::string> split(const std::string& s, char sep) {
   std::vector<std::string> out;
@@ -37,7 +33,8 @@ std::vector<std::string> split(const std::string& s, char sep) {
 TEST(Experiments, AlignmentCsvHasOneRowPerSchemeAndSpeedWithTheAgreedColumns) {
   AlignmentOptions o;
   o.duration = 1.0;
-  o.trace_dir = tempDir();
+  const test_support::TempDir traces("experiments");
+  o.trace_dir = traces.path();
   const std::vector<ClosedLoopRun> runs = runAlignment(o, nullptr);
   ASSERT_EQ(runs.size(), 9u);
   // As published, the file sits in the acrylic canal model.

@@ -20,6 +20,7 @@
 #include "dentibot/gui/supervision_status.h"
 #include "dentibot/sim/canal_model.h"
 #include "recorded_procedure.h"
+#include "temp_dir.h"
 
 using namespace dentibot;
 using namespace dentibot::gui;
@@ -27,17 +28,17 @@ namespace telemetry = dentibot::firmware::telemetry;
 
 namespace {
 
-std::string tempDir() {
-  char tmpl[] = "/tmp/dentibot-gui-XXXXXX";
-  const char* d = mkdtemp(tmpl);
-  return d != nullptr ? d : "/tmp";
+// The recordings of this test program, removed when it exits.
+const test_support::TempDir& recordings() {
+  static const test_support::TempDir dir("gui");
+  return dir;
 }
 
 // A procedure of `seconds` in the simulator, recorded into a black box.
 std::string recordProcedure(double seconds) {
   static int n = 0;
   firmware::SimBlackBox bb;
-  (void)test::recordProcedure(tempDir() + "/run" + std::to_string(n++) + ".dbbx", seconds, bb, "test_gui_model");
+  (void)test::recordProcedure(recordings().file("run" + std::to_string(n++) + ".dbbx"), seconds, bb, "test_gui_model");
   EXPECT_TRUE(bb.opened) << bb.error;
   return bb.path;
 }

@@ -18,6 +18,7 @@
 #include "dentibot/control/twist_mapping.h"
 #include "dentibot/firmware/sim_run.h"
 #include "allocation_counter.h"
+#include "temp_dir.h"
 
 
 using namespace dentibot::control;
@@ -143,10 +144,10 @@ TEST(NoAllocation, RecordingTheBlackBoxAllocatesNothingPerTick) {
     cfg.duration = seconds;
     cfg.canal = dentibot::sim::findCanalModel("A1");
     cfg.insertion_depth = -1e-3;
-    char dir[] = "/tmp/dentibot-noalloc-XXXXXX";
-    EXPECT_NE(mkdtemp(dir), nullptr);
+    const dentibot::test_support::TempDir dir("noalloc");
+    EXPECT_FALSE(dir.path().empty());
     dentibot::firmware::SimBlackBox bb;
-    bb.path = std::string(dir) + "/" + name;
+    bb.path = dir.file(name);
     bb.producer = "test_no_allocation";
     cfg.black_box = &bb;
     const long before = dentibot::test_support::heapAllocations();
