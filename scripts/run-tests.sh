@@ -5,7 +5,8 @@
 #                   round of dentibot run against dentibot-plant (label
 #                   "wire"), then every other test, the qemu guests' SocketCAN
 #                   and PREEMPT_RT suites included (tests/vcan)
-#   host-asan       address + undefined-behaviour sanitizers at -O0, without
+#   host-asan       address + undefined-behaviour sanitizers at -O0 (line tables
+#                   only, -g1: their reports still name file and line), without
 #                   the long closed-loop runs (labels "long", "sanitizer-slow")
 #   fuzz            each libFuzzer target for 8 s (scripts/run-fuzz.sh, docs/fuzzing.md)
 #   aarch64, armhf  the whole product cross-compiled, its unit tests under
