@@ -15,6 +15,8 @@ check "hex integer" 2 "--seed: \"0x10\" is not a decimal integer" "$bin" sim --s
 check "fraction for an integer" 2 "--seed: \"1.7\" is not a decimal integer" "$bin" sim --seed 1.7
 check "seed beyond 32 bits" 2 "--seed: 4294967296 is out of range \[0, 4294967295\]" "$bin" sim --seed 4294967296
 check "largest seed" 0 "seed 4294967295" "$bin" sim --seed 4294967295 --duration 0.2
+check "reverse prediction out of range" 2 "--reverse-prediction: 250 is out of range \[0, 200\]" "$bin" sim --reverse-prediction 250
+check "reverse prediction" 0 "state timeline" "$bin" sim --procedure --canal A1 --reverse-prediction 35 --duration 2
 check "depth out of range" 2 "--depth: 20 is out of range \[-5, 15\]" "$bin" sim --depth 20
 check "unknown option" 2 "--bogus" "$bin" sim --bogus 1
 check "unknown canal" 2 "unknown canal model \"Z9\"" "$bin" sim --canal Z9

@@ -57,7 +57,7 @@ struct Options {
   const sim::CanalModel* canal = nullptr;
   bool plots = true;
   int count = 1000;
-  double reverse_prediction_ms = -1.0;  // < 0: the controller's default (off)
+  double reverse_prediction_s = -1.0;  // < 0: the controller's default (off)
 };
 
 [[noreturn]] void fail(const std::string& m) {
@@ -91,8 +91,8 @@ std::string commandLine(const Options& o, const std::string& cmd) {
   if (o.seed != 1) s << " --seed " << o.seed;
   if (o.sensors == firmware::SensorRealism::kIdeal) s << " --sensors ideal";
   if (cmd == "estimator" && o.duration != 60.0) s << " --duration " << o.duration;
-  if ((cmd == "preclinical" || cmd == "faults") && o.reverse_prediction_ms >= 0) {
-    s << " --reverse-prediction " << o.reverse_prediction_ms;
+  if ((cmd == "preclinical" || cmd == "faults") && o.reverse_prediction_s >= 0) {
+    s << " --reverse-prediction " << o.reverse_prediction_s * 1e3;
   }
   if (cmd == "alignment") {
     if (o.duration != 60.0) s << " --duration " << o.duration;
@@ -269,7 +269,7 @@ void preclinical(const Options& o) {
   p.seed = o.seed;
   p.sensors = o.sensors;
   if (o.kf_N_mm >= 0) p.k_f = o.kf_N_mm * 1e3;
-  if (o.reverse_prediction_ms >= 0) p.torque_prediction_horizon = o.reverse_prediction_ms * 1e-3;
+  if (o.reverse_prediction_s >= 0) p.torque_prediction_horizon = o.reverse_prediction_s;
   p.trace_dir = o.out + "/traces";
   std::cout << "preclinical: ten canal models, the full procedure each\n";
   const std::vector<PreclinicalRow> rows = runPreclinical(p, printer());
@@ -312,7 +312,7 @@ void faults(const Options& o) {
   f.count = o.count;
   f.seed = o.seed;
   f.sensors = o.sensors;
-  if (o.reverse_prediction_ms >= 0) f.torque_prediction_horizon = o.reverse_prediction_ms * 1e-3;
+  if (o.reverse_prediction_s >= 0) f.torque_prediction_horizon = o.reverse_prediction_s;
   std::cout << "faults: " << f.count << " injections\n";
   const std::vector<FaultRow> rows = runFaultCampaign(f, printer());
   std::ostringstream csv, md;
@@ -419,10 +419,9 @@ int main(int argc, char** argv) {
   dentibot::cli::addFlexibilityGain(app, o.kf_N_mm)
       ->description("alignment: flexibility gain, N/mm (default 0.8, as published); preclinical: default 0");
   dentibot::cli::addPoseFilter(app, o.pose_filter);
-  app.add_option("--reverse-prediction", o.reverse_prediction_ms,
-                 "preclinical, faults: the state machine's predictive Reverse with this horizon, ms (0: off, the "
-                 "default; docs/obstruction.md)")
-      ->check(CLI::Range(0.0, 200.0));
+  dentibot::cli::addReversePrediction(app, o.reverse_prediction_s)
+      ->description("preclinical, faults: the state machine's predictive Reverse with this horizon, ms (0: off, the "
+                    "default; docs/obstruction.md)");
   app.add_option("--count", o.count, "faults: how many")->check(dentibot::cli::Integer(1, 1000000))->capture_default_str();
   bool no_plots = false;
   app.add_flag("--no-plots", no_plots, "skip gnuplot");

@@ -97,6 +97,15 @@ CLI::Option* addPoseFilter(CLI::App& app, double& theta) {
       ->check(CLI::IsMember({"off"}) | Number(0.0, 0.999));
 }
 
+CLI::Option* addReversePrediction(CLI::App& app, double& horizon_s) {
+  return app
+      .add_option_function<double>(
+          "--reverse-prediction", [&horizon_s](double ms) { horizon_s = ms * 1e-3; },
+          "procedure: the state machine's predictive Reverse with this horizon, ms (0: off, the default;\n"
+          "docs/obstruction.md)")
+      ->check(Number(0.0, 200.0));
+}
+
 CLI::Option* addSensors(CLI::App& app, bool& ideal) {
   return app
       .add_option_function<std::string>(

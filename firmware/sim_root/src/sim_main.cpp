@@ -226,6 +226,7 @@ int main(int argc, char** argv) {
       ->check(CLI::IsMember({"resin", "dentin"}))
       ->capture_default_str();
   cli::addPoseFilter(app, cfg.pose_filter_theta);
+  cli::addReversePrediction(app, cfg.torque_prediction_horizon);
   cli::addOnOff(app, "--deadband", cfg.admittance_deadband, "admittance input dead-band (off: the published filter alone)");
   cli::addOnOff(app, "--speed-check", cfg.patient_speed_check,
                 "the supervisor's S3 patient-speed freeze (off by default: the SPEC 11 runs' 2.5 mm/s mean speed peaks above it)");

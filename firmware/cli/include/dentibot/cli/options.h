@@ -25,6 +25,7 @@ CLI::Option* addInsertionDepth(CLI::App& app, double& depth_m);           // --d
 CLI::Option* addInnerRate(CLI::App& app, double& hz);                     // --inner-hz 100|1000
 CLI::Option* addFlexibilityGain(CLI::App& app, double& kf_N_per_mm);        // --kf N_PER_MM, [0, 10]; < 0 stays "published"
 CLI::Option* addPoseFilter(CLI::App& app, double& theta);                  // --pose-filter T in [0, 0.999] | off (0)
+CLI::Option* addReversePrediction(CLI::App& app, double& horizon_s);       // --reverse-prediction MS, [0, 200]; < 0 stays "default"
 CLI::Option* addSensors(CLI::App& app, bool& ideal);                       // --sensors realistic | ideal
 CLI::Option* addRig(CLI::App& app, bool& design);                          // --rig toleranced | design
 CLI::Option* addOnOff(CLI::App& app, const std::string& name, bool& value, const std::string& help);
