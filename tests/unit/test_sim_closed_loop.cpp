@@ -541,20 +541,6 @@ SimRunConfig obstruction(double rate, double at, double prediction_horizon = -1.
   c.torque_prediction_horizon = prediction_horizon;
   return c;
 }
-// The first Reverse or override after t (s; -1: none).
-double firstSafeReaction(const SimRunResult& r, double t) {
-  double first = r.first_non_ok >= t ? r.first_non_ok : -1.0;
-  for (int k = 0; k < std::min(r.timeline_count, static_cast<int>(r.timeline.size())); ++k) {
-    const StateChange& sc = r.timeline[static_cast<std::size_t>(k)];
-    using dentibot::fsm::Transition;
-    if (sc.t >= t && (sc.transition == Transition::kTorqueOverLimit || sc.transition == Transition::kHrcBySupervisor ||
-                      sc.transition == Transition::kHrcTorqueAgain || sc.transition == Transition::kFreeze)) {
-      if (first < 0 || sc.t < first) first = sc.t;
-      break;
-    }
-  }
-  return first;
-}
 }  // namespace
 
 TEST(SimClosedLoop, AnObstructionUpToTheDerivedBoundStaysBelowS2) {
@@ -581,7 +567,7 @@ TEST(SimClosedLoop, ATorqueOverrideTurnsTheFileBackAsReverseDoes) {
   for (const double at : {1.3, 2.2, 3.4}) {
     const SimRunResult r = runSimulation(obstruction(0.30, at));
     ASSERT_GE(r.fault_onset, 0.0) << at;
-    const double reaction = firstSafeReaction(r, r.fault_onset);
+    const double reaction = firstSafeReaction(r, r.fault_onset).t;
     ASSERT_GE(reaction, 0.0) << at;
     ASSERT_GE(r.obstruction_released_at, 0.0) << at;
     EXPECT_LE(r.obstruction_released_at - reaction, 0.02) << at;

@@ -13,6 +13,7 @@
 #include "dentibot/control/ptm_workspace.h"
 #include "dentibot/firmware/sim_calibration.h"
 #include "dentibot/firmware/sim_fault_injector.h"
+#include "dentibot/firmware/sim_metrics.h"
 #include "dentibot/fsm/procedure_state_machine.h"
 #include "dentibot/sim/xorshift.h"
 
@@ -55,6 +56,13 @@ void closeTrace(std::FILE* f, const std::string& path) {
   if (write_error || !closed) throw std::runtime_error(path + ": " + std::strerror(write_error ? err : errno));
 }
 
+
+// Who answered, for the tables.
+std::string reactionName(const firmware::SafeReaction& s) {
+  if (s.t < 0) return "none";
+  return s.by_state_machine ? std::string("state machine: ") + fsm::toString(s.transition)
+                            : std::string("supervisor: ") + firmware::toString(s.reason);
+}
 }  // namespace
 
 ClosedLoopRun runClosedLoop(const std::string& label, const firmware::SimRunConfig& config,
@@ -405,9 +413,9 @@ std::vector<FaultRow> runFaultCampaign(const FaultCampaignOptions& o, const Prog
     if (row.fault == firmware::FaultClass::kCanalObstruction) {
       // The procedure answers a torque first: a Reverse (or an override)
       // from the state machine counts as the safe reaction too.
-      const SafeReaction safe = firstSafeReaction(r, onset);
+      const firmware::SafeReaction safe = firmware::firstSafeReaction(r, onset);
       handled_at = safe.t;
-      if (safe.t >= 0) row.reason = safe.name;
+      if (safe.t >= 0) row.reason = reactionName(safe);
     }
     row.detected = applied && !row.false_alarm && handled_at >= onset;
     if (row.detected) row.latency_ticks = std::round((handled_at - onset) * c.inner_rate_hz);
@@ -428,27 +436,6 @@ std::vector<FaultRow> runFaultCampaign(const FaultCampaignOptions& o, const Prog
   return rows;
 }
 
-SafeReaction firstSafeReaction(const firmware::SimRunResult& r, double onset) {
-  SafeReaction out;
-  if (r.first_non_ok >= onset) {
-    out.t = r.first_non_ok;
-    out.name = std::string("supervisor: ") + firmware::toString(r.first_non_ok_reason);
-  }
-  for (int i = 0; i < std::min(r.timeline_count, static_cast<int>(r.timeline.size())); ++i) {
-    const firmware::StateChange& sc = r.timeline[static_cast<std::size_t>(i)];
-    const bool safe = sc.transition == fsm::Transition::kTorqueOverLimit ||
-                      sc.transition == fsm::Transition::kHrcTorqueAgain ||
-                      sc.transition == fsm::Transition::kHrcBySupervisor || sc.transition == fsm::Transition::kFreeze;
-    if (safe && sc.t >= onset) {
-      if (out.t < 0 || sc.t < out.t) {
-        out.t = sc.t;
-        out.name = std::string("state machine: ") + fsm::toString(sc.transition);
-      }
-      break;
-    }
-  }
-  return out;
-}
 
 // ------------------------------------------------------------ obstruction
 
@@ -494,9 +481,9 @@ std::vector<ObstructionRow> runObstructionStudy(const ObstructionOptions& o, con
         row.onset = r.fault_onset;
         row.base_torque = r.obstruction_base_torque;
         if (row.onset >= 0) {
-          const SafeReaction safe = firstSafeReaction(r, row.onset);
+          const firmware::SafeReaction safe = firmware::firstSafeReaction(r, row.onset);
           row.reaction = safe.t >= 0 ? safe.t - row.onset : -1.0;
-          row.reaction_name = safe.name;
+          row.reaction_name = reactionName(safe);
           row.released = r.obstruction_released_at >= 0 ? r.obstruction_released_at - row.onset : -1.0;
           row.obstruction_torque_at_release = r.obstruction_torque_at_release;
         }

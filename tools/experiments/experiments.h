@@ -185,14 +185,6 @@ extern const char* const kObstructionCsvHeader;
 void writeObstructionCsv(std::ostream& out, const std::vector<ObstructionRow>& rows);
 void writeObstructionMarkdown(std::ostream& out, const std::vector<ObstructionRow>& rows);
 
-// The controller's first safe answer to an obstruction from `onset` on: the
-// state machine's Reverse, its HRC or FREEZE overrides, or the supervisor's
-// verdict leaving OK; its time (s, -1: none) and name.
-struct SafeReaction {
-  double t = -1;
-  std::string name = "none";
-};
-SafeReaction firstSafeReaction(const firmware::SimRunResult& r, double onset);
 
 // ------------------------------------------------------------ ptm-accuracy
 // SPEC 11.2: the PTM base fixed, the anchor moved along known motions (15 mm

@@ -1,5 +1,6 @@
 #include "dentibot/firmware/sim_metrics.h"
 
+#include <algorithm>
 #include <cmath>
 
 namespace dentibot::firmware {
@@ -17,6 +18,31 @@ PathAlignment pathAlignment(const CanalModel& canal, const Transform& T_P_F) {
   a.offset = (p - c0).norm();
   a.tilt = std::atan2(d.cross(t0).norm(), along);
   return a;
+}
+
+SafeReaction firstSafeReaction(const SimRunResult& r, double t) {
+  SafeReaction out;
+  if (r.first_non_ok >= t) {
+    out.t = r.first_non_ok;
+    out.reason = r.first_non_ok_reason;
+  }
+  const int n = std::min(r.timeline_count, static_cast<int>(r.timeline.size()));
+  for (int i = 0; i < n; ++i) {
+    const StateChange& sc = r.timeline[static_cast<std::size_t>(i)];
+    const bool safe = sc.transition == fsm::Transition::kTorqueOverLimit ||
+                      sc.transition == fsm::Transition::kHrcTorqueAgain ||
+                      sc.transition == fsm::Transition::kHrcBySupervisor || sc.transition == fsm::Transition::kFreeze;
+    if (safe && sc.t >= t) {
+      if (out.t < 0 || sc.t < out.t) {
+        out = SafeReaction{};
+        out.t = sc.t;
+        out.by_state_machine = true;
+        out.transition = sc.transition;
+      }
+      break;
+    }
+  }
+  return out;
 }
 
 SimMetrics::SimMetrics(const SimRunConfig& config, const sim::Plant& plant, double period)

@@ -28,6 +28,18 @@ struct PathAlignment {
 };
 PathAlignment pathAlignment(const control::CanalModel& canal, const control::Transform& T_P_F);
 
+// A run's first safe answer from t (s) on: the state machine's Reverse or
+// its HRC or FREEZE override, or the supervisor's verdict leaving OK,
+// whichever came first (t = -1: none) — what the fault campaign and the
+// obstruction study count as the reaction to a fault.
+struct SafeReaction {
+  double t = -1.0;
+  bool by_state_machine = false;
+  fsm::Transition transition = fsm::Transition::kNone;  // by_state_machine
+  FreezeReason reason = FreezeReason::kNone;             // otherwise
+};
+SafeReaction firstSafeReaction(const SimRunResult& r, double t);
+
 class SimMetrics {
  public:
   SimMetrics(const SimRunConfig& config, const sim::Plant& plant, double period);
