@@ -43,6 +43,13 @@ add_subdirectory(drivers)
 add_subdirectory(sim)
 add_subdirectory(firmware)
 
+# Counts operator new (tools/common/heap_counter.h) in the binaries that
+# link it: the zero-allocation tests, bench_sim and dentibot-experiments'
+# soak. Never in a product binary.
+add_library(dentibot_heap_counter OBJECT tools/common/heap_counter.cpp)
+target_include_directories(dentibot_heap_counter PUBLIC tools/common)
+dentibot_host_target(dentibot_heap_counter)
+
 if(DENTIBOT_BUILD_TOOLS)
   add_subdirectory(tools)
   add_subdirectory(gui)

@@ -213,13 +213,14 @@ if(DENTIBOT_BUILD_TOOLS AND DENTIBOT_BUILD_ANALYSIS_TOOLS AND DENTIBOT_BUILD_CT_
 endif()
 
 # Allocation counting replaces the global operator new: its own binary.
-# Counts operator new for the zero-allocation tests and bench_sim.
-add_library(dentibot_allocation_counter OBJECT support/allocation_counter.cpp)
-target_include_directories(dentibot_allocation_counter PUBLIC support)
-dentibot_host_target(dentibot_allocation_counter)
-
 add_executable(dentibot_no_allocation_tests unit/test_no_allocation.cpp)
-target_link_libraries(dentibot_no_allocation_tests PRIVATE dentibot_allocation_counter dentibot::control dentibot::sim_root
+target_include_directories(dentibot_no_allocation_tests PRIVATE support)
+if(TARGET dentibot_experiments)
+  # The soak's allocation count (dentibot-experiments soak).
+  target_link_libraries(dentibot_no_allocation_tests PRIVATE dentibot_experiments)
+  target_compile_definitions(dentibot_no_allocation_tests PRIVATE DENTIBOT_HAVE_EXPERIMENTS)
+endif()
+target_link_libraries(dentibot_no_allocation_tests PRIVATE dentibot_heap_counter dentibot::control dentibot::sim_root
                       GTest::gtest_main)
 dentibot_host_target(dentibot_no_allocation_tests)
 if(NOT DENTIBOT_SANITIZE)
@@ -242,7 +243,7 @@ if(DENTIBOT_BUILD_BENCHMARKS)
   target_compile_options(bench_control PRIVATE -Wall -Wextra)
 
   add_executable(bench_sim bench/bench_sim.cpp)
-  target_link_libraries(bench_sim PRIVATE dentibot_allocation_counter dentibot::sim_root benchmark::benchmark)
+  target_link_libraries(bench_sim PRIVATE dentibot_heap_counter dentibot::sim_root benchmark::benchmark)
   target_compile_options(bench_sim PRIVATE -Wall -Wextra)
 
   add_executable(bench_blackbox bench/bench_blackbox.cpp)

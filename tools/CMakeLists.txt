@@ -48,6 +48,11 @@ endif()
 
 add_executable(dentibot-experiments experiments/main.cpp)
 target_link_libraries(dentibot-experiments PRIVATE dentibot_experiments dentibot_report_output dentibot_cli)
+if(NOT DENTIBOT_SANITIZE)
+  # The soak counts operator new; a sanitizer's runtime replaces it itself.
+  target_link_libraries(dentibot-experiments PRIVATE dentibot_heap_counter)
+  target_compile_definitions(dentibot-experiments PRIVATE DENTIBOT_HEAP_COUNTER)
+endif()
 dentibot_host_target(dentibot-experiments)
 install(TARGETS dentibot-experiments RUNTIME DESTINATION bin)
 

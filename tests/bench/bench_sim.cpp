@@ -1,10 +1,10 @@
 // bench_sim: simulated seconds per wall-clock second of the alignment
 // scenario (controller under the executive + plant at 1 kHz), one core, and
 // the heap allocations made during each 60 s run (the loop must make none:
-// tests/support/allocation_counter.cpp counts every operator new).
+// tools/common/heap_counter.cpp counts every operator new).
 #include <benchmark/benchmark.h>
 
-#include "allocation_counter.h"
+#include "heap_counter.h"
 #include "dentibot/firmware/sim_run.h"
 
 
@@ -17,9 +17,9 @@ void BM_AlignmentScenario60s(benchmark::State& st) {
   double sim_s = 0;
   long allocations = 0;
   for (auto _ : st) {
-    const long before = dentibot::test_support::heapAllocations();
+    const long before = dentibot::tools::heapAllocations();
     const auto r = dentibot::firmware::runSimulation(cfg);
-    allocations += dentibot::test_support::heapAllocations() - before;
+    allocations += dentibot::tools::heapAllocations() - before;
     benchmark::DoNotOptimize(r.rms_translation_error);
     sim_s += 60.0;
   }

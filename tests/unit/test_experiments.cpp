@@ -248,3 +248,71 @@ TEST(Experiments, TheObstructionStudyTimesTheReactionChain) {
   EXPECT_EQ(split(csv.str(), '\n')[0], kObstructionCsvHeader);
   EXPECT_NE(md.str().find("| threshold | 0.12 | 2 | 2 |"), std::string::npos) << md.str();
 }
+
+// The soak's bookkeeping: the continuous run's hours hold every tick; the
+// procedures are the shortest prefix in index order whose simulated time
+// covers the target, the same ones whatever the number of threads; the
+// first one run again comes out the same; without a counter the heap
+// figures say "not counted" (-1), never 0.
+TEST(Experiments, TheSoakCoversItsHoursWithTheSameTreatmentsWhateverTheThreads) {
+  SoakOptions o;
+  o.hours = 0.01;  // 36 s: one treatment covers it
+  o.threads = 1;
+  const SoakResult one = runSoak(o, nullptr);
+  o.threads = 2;
+  const SoakResult two = runSoak(o, nullptr);
+  for (const SoakResult* s : {&one, &two}) {
+    ASSERT_EQ(s->hours.size(), 1u);
+    EXPECT_EQ(s->hours[0].ticks, 3600u);
+    EXPECT_EQ(s->continuous.ticks, 3600u);
+    EXPECT_EQ(s->hours[0].heap_allocations, -1);
+    EXPECT_FALSE(s->heap_counted);
+    ASSERT_FALSE(s->procedures.empty());
+    double before_last = 0;
+    for (std::size_t i = 0; i + 1 < s->procedures.size(); ++i) before_last += s->procedures[i].simulated;
+    EXPECT_LT(before_last, 36.0);
+    EXPECT_GE(before_last + s->procedures.back().simulated, 36.0);
+    for (std::size_t i = 0; i < s->procedures.size(); ++i) {
+      const SoakProcedure& p = s->procedures[i];
+      EXPECT_EQ(p.index, static_cast<int>(i));
+      EXPECT_EQ(p.span.ticks, p.result.ticks);
+      EXPECT_EQ(p.span.heap_allocations, -1);
+      EXPECT_GE(p.speed, 1.5e-3);
+      EXPECT_LE(p.speed, 2.5e-3);
+      EXPECT_EQ(p.file_count, p.model[0] == 'A' ? 3 : 6);
+      // Every task of every tick was timed.
+      std::uint64_t runs = 0;
+      for (const std::uint64_t n : p.span.cpu_histogram) runs += n;
+      std::uint64_t executive_runs = 0;
+      for (const firmware::TaskStats& t : p.result.executive.tasks) executive_runs += t.runs;
+      EXPECT_EQ(runs, executive_runs);
+    }
+    EXPECT_TRUE(s->repeat_identical) << s->repeat_difference;
+  }
+  ASSERT_EQ(one.procedures.size(), two.procedures.size());
+  for (std::size_t i = 0; i < one.procedures.size(); ++i) {
+    EXPECT_EQ(one.procedures[i].model, two.procedures[i].model);
+    EXPECT_EQ(one.procedures[i].seed, two.procedures[i].seed);
+    EXPECT_EQ(one.procedures[i].result.ticks, two.procedures[i].result.ticks);
+    EXPECT_EQ(one.procedures[i].result.max_apical_force, two.procedures[i].result.max_apical_force);
+  }
+  EXPECT_EQ(one.hours[0].rms_translation, two.hours[0].rms_translation);
+  std::ostringstream md;
+  writeSoakMarkdown(md, one);
+  EXPECT_NE(md.str().find("| heap allocations from the first tick to the last | not counted | not counted |"), std::string::npos);
+}
+
+// The command the soak prints for a treatment that did not succeed names
+// its model, files, motion, speed (to the hundredth of mm/s it was drawn
+// at) and seed, with the pre-clinical evaluation's k_f, start and limit.
+TEST(Experiments, ASoakTreatmentNamesTheCommandThatRerunsIt) {
+  SoakProcedure p;
+  p.model = "B3";
+  p.files = "SX S1 S2 F1 F2 F3";
+  p.motion = "random";
+  p.speed = 2.13e-3;
+  p.seed = 42;
+  EXPECT_EQ(soakProcedureCommand(p),
+            "dentibot sim --procedure --canal B3 --file SX,S1,S2,F1,F2,F3 --scenario random --speed 2.13 --kf 0 "
+            "--depth -1 --duration 900 --seed 42");
+}

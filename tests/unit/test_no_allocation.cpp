@@ -8,6 +8,8 @@
 #include <cstdlib>
 #include <new>
 #include <string>
+#include <thread>
+#include <vector>
 
 #include "dentibot/control/file_flexibility.h"
 #include "dentibot/control/gravity_compensation.h"
@@ -17,7 +19,10 @@
 #include "dentibot/control/tcp_calibration.h"
 #include "dentibot/control/twist_mapping.h"
 #include "dentibot/firmware/sim_run.h"
-#include "allocation_counter.h"
+#include "heap_counter.h"
+#ifdef DENTIBOT_HAVE_EXPERIMENTS
+#include "experiments.h"
+#endif
 #include "temp_dir.h"
 
 
@@ -38,9 +43,9 @@ template <typename F>
 long allocationsDuring(F&& f) {
   const int calls = callCount();
   Eigen::internal::set_is_malloc_allowed(false);
-  const long before = dentibot::test_support::heapAllocations();
+  const long before = dentibot::tools::heapAllocations();
   for (int i = 0; i < calls; ++i) f(i);
-  const long after = dentibot::test_support::heapAllocations();
+  const long after = dentibot::tools::heapAllocations();
   Eigen::internal::set_is_malloc_allowed(true);
   return after - before;
 }
@@ -51,10 +56,10 @@ volatile double g_sink = 0.0;  // keeps the optimiser from removing the calls
 
 TEST(NoAllocation, CounterSeesAnAllocation) {
   // The counter itself works: a std::vector growth is counted.
-  const long before = dentibot::test_support::heapAllocations();
+  const long before = dentibot::tools::heapAllocations();
   std::vector<int> v(100);
   g_sink = v[0];
-  EXPECT_GT(dentibot::test_support::heapAllocations(), before);
+  EXPECT_GT(dentibot::tools::heapAllocations(), before);
 }
 
 TEST(NoAllocation, ArmKinematicsAndTwistMapping) {
@@ -129,9 +134,9 @@ TEST(NoAllocation, WholeSimulatedRunThroughTheExecutive) {
   // Controller, executive, HAL devices, plant: 10 simulated seconds, no files.
   dentibot::firmware::SimRunConfig cfg;
   cfg.duration = 10.0;
-  const long before = dentibot::test_support::heapAllocations();
+  const long before = dentibot::tools::heapAllocations();
   const auto r = dentibot::firmware::runSimulation(cfg);
-  EXPECT_EQ(dentibot::test_support::heapAllocations() - before, 0);
+  EXPECT_EQ(dentibot::tools::heapAllocations() - before, 0);
   EXPECT_EQ(r.ticks, 1000u);
 }
 
@@ -150,9 +155,9 @@ TEST(NoAllocation, RecordingTheBlackBoxAllocatesNothingPerTick) {
     bb.path = dir.file(name);
     bb.producer = "test_no_allocation";
     cfg.black_box = &bb;
-    const long before = dentibot::test_support::heapAllocations();
+    const long before = dentibot::tools::heapAllocations();
     const auto r = dentibot::firmware::runSimulation(cfg);
-    const long n = dentibot::test_support::heapAllocations() - before;
+    const long n = dentibot::tools::heapAllocations() - before;
     EXPECT_TRUE(bb.opened) << bb.error;
     EXPECT_EQ(bb.written, r.ticks);
     return n;
@@ -172,8 +177,60 @@ TEST(NoAllocation, SimulatedProcedureWithTheStateMachine) {
   cfg.canal = dentibot::sim::findCanalModel("A1");
   cfg.file_size = dentibot::sim::findFileSize("F3");
   cfg.insertion_depth = -1e-3;
-  const long before = dentibot::test_support::heapAllocations();
+  const long before = dentibot::tools::heapAllocations();
   const auto r = dentibot::firmware::runSimulation(cfg);
-  EXPECT_EQ(dentibot::test_support::heapAllocations() - before, 0);
+  EXPECT_EQ(dentibot::tools::heapAllocations() - before, 0);
   EXPECT_GE(r.timeline_count, 2);  // it started and met the canal
 }
+
+// The thread's own count (the soak's runs share the process): an
+// allocation in another thread moves the process's count, not this one's.
+TEST(NoAllocation, TheThreadsCountIsItsOwn) {
+  const long mine = dentibot::tools::threadHeapAllocations();
+  const long all = dentibot::tools::heapAllocations();
+  std::thread t([] {
+    std::vector<int> v(100);
+    g_sink = v[0];
+  });
+  t.join();
+  EXPECT_EQ(dentibot::tools::threadHeapAllocations(), mine + 1);  // the thread's own state, made by this thread
+  EXPECT_GE(dentibot::tools::heapAllocations(), all + 2);
+}
+
+#ifdef DENTIBOT_HAVE_EXPERIMENTS
+// The soak with the counter: nothing allocated from the first tick to the
+// last, hour by hour of the continuous run and in every treatment; and an
+// allocation inside the loop is seen (an observer of its own that
+// allocates on every tick).
+TEST(NoAllocation, TheSoakAllocatesNothingAfterStartUp) {
+  dentibot::experiments::SoakOptions o;
+  o.hours = 0.01;
+  o.threads = 1;
+  o.thread_heap_allocations = &dentibot::tools::threadHeapAllocations;
+  const dentibot::experiments::SoakResult s = dentibot::experiments::runSoak(o, nullptr);
+  EXPECT_TRUE(s.heap_counted);
+  ASSERT_EQ(s.hours.size(), 1u);
+  EXPECT_EQ(s.hours[0].heap_allocations, 0);
+  ASSERT_FALSE(s.procedures.empty());
+  for (const auto& p : s.procedures) EXPECT_EQ(p.span.heap_allocations, 0) << p.index;
+
+  struct Allocating final : dentibot::firmware::SimRunObserver {
+    long before = 0, after = 0;
+    std::uint64_t ticks = 0;
+    void started() override { before = dentibot::tools::threadHeapAllocations(); }
+    void task(dentibot::firmware::TaskId, std::int64_t) override {}
+    void tick(const dentibot::firmware::ControllerRecord&, const Vec6&) override {
+      ++ticks;
+      std::vector<int> v(3);
+      g_sink = v[0];
+    }
+    void finished() override { after = dentibot::tools::threadHeapAllocations(); }
+  } allocating;
+  dentibot::firmware::SimRunConfig c;
+  c.duration = 0.5;
+  c.observer = &allocating;
+  dentibot::firmware::runSimulation(c);
+  EXPECT_EQ(allocating.ticks, 50u);
+  EXPECT_EQ(allocating.after - allocating.before, 50);
+}
+#endif

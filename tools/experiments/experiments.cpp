@@ -7,7 +7,11 @@
 #include <cstdio>
 #include <iomanip>
 #include <algorithm>
+#include <chrono>
+#include <mutex>
+#include <numeric>
 #include <sstream>
+#include <thread>
 
 #include "dentibot/control/ptm.h"
 #include "dentibot/control/ptm_workspace.h"
@@ -243,70 +247,95 @@ void writeParamsMarkdown(std::ostream& out, const std::vector<ParamsRun>& runs) 
 
 // ------------------------------------------------------------ preclinical
 
+namespace {
+
+// The published sequences (SPEC 11.4): SX first for the coronal part (to
+// two thirds of the canal length), then the shapers S1 and S2 and the
+// finishers to the working length.
+const char* const kAcrylicFiles[] = {"SX", "S1", "S2"};
+const char* const kResinFiles[] = {"SX", "S1", "S2", "F1", "F2", "F3"};
+const char* const kPreclinicalModels[] = {"A1", "A2", "A3", "A4", "A5", "B1", "B2", "B3", "B4", "B5"};
+
+// One model's treatment as the pre-clinical evaluation runs it, with the
+// files named in `files` (space-separated); the caller sets the patient.
+firmware::SimRunConfig treatmentConfig(const char* model, const PreclinicalOptions& o, std::string& files, int& file_count) {
+  const bool acrylic = model[0] == 'A';
+  firmware::SimRunConfig c;
+  c.procedure = true;
+  c.scenario = firmware::Scenario::kAlignmentCircle;
+  c.patient_speed = o.speed;
+  c.canal = sim::findCanalModel(model);
+  c.insertion_depth = o.start_depth;
+  c.k_f = o.k_f;
+  c.seed = o.seed;
+  c.sensors = o.sensors;
+  c.duration = o.max_duration;
+  c.torque_prediction_horizon = o.torque_prediction_horizon;
+  file_count = acrylic ? 3 : 6;
+  files.clear();
+  for (int i = 0; i < file_count; ++i) {
+    const char* name = acrylic ? kAcrylicFiles[i] : kResinFiles[i];
+    c.dentist.files[static_cast<std::size_t>(i)] = sim::findFileSize(name);
+    files += (i > 0 ? " " : "") + std::string(name);
+  }
+  c.dentist.file_count = file_count;
+  return c;
+}
+
+// Success (no fracture, no ledge, no FREEZE, every file to its working
+// length, the treatment ended) and every event of the run in time order:
+// ledge, FREEZE, fracture (a fracture after the FREEZE: the jaw moving on
+// against the halted arm).
+bool treatmentSucceeded(const firmware::SimRunResult& r, int file_count) {
+  return !r.file_fractured && !r.ledge && r.verdict != firmware::Verdict::kFreeze && r.apex_signals == file_count &&
+         r.treatment_ended_at >= 0;
+}
+
+std::string treatmentOutcome(const firmware::SimRunResult& r) {
+  struct Event {
+    double t;
+    std::string text;
+  };
+  std::vector<Event> events;
+  if (r.ledge) events.push_back({r.ledge_time, "ledge at " + fixed(r.ledge_time, 1) + " s"});
+  if (r.verdict == firmware::Verdict::kFreeze) {
+    events.push_back({r.freeze_time, std::string("FREEZE at ") + fixed(r.freeze_time, 1) + " s (" +
+                                         firmware::toString(r.reason) + ")"});
+  }
+  if (r.file_fractured) {
+    events.push_back({r.fracture_time, "file fractured at " + fixed(r.fracture_time, 1) + " s" +
+                                           (r.freeze_time >= 0 && r.fracture_time > r.freeze_time ? ", after the FREEZE" : "")});
+  }
+  std::stable_sort(events.begin(), events.end(), [](const Event& a, const Event& b) { return a.t < b.t; });
+  std::string outcome;
+  for (const Event& e : events) outcome += (outcome.empty() ? "" : "; ") + e.text;
+  if (events.empty()) {
+    outcome = r.treatment_ended_at >= 0 ? "treatment ended at " + fixed(r.treatment_ended_at, 1) + " s"
+                                        : "still " + std::string(fsm::toString(r.final_state)) + " at the time limit";
+  }
+  return outcome;
+}
+
+}  // namespace
+
 std::vector<PreclinicalRow> runPreclinical(const PreclinicalOptions& o, const Progress& progress) {
   std::vector<PreclinicalRow> rows;
-  // The published sequences (SPEC 11.4): SX first for the coronal part (to
-  // two thirds of the canal length), then the shapers S1 and S2 and the
-  // finishers to the working length.
-  const char* a_files[] = {"SX", "S1", "S2"};
-  const char* b_files[] = {"SX", "S1", "S2", "F1", "F2", "F3"};
-  const char* models[] = {"A1", "A2", "A3", "A4", "A5", "B1", "B2", "B3", "B4", "B5"};
   int k = 0;
-  for (const char* m : models) {
-    const bool acrylic = m[0] == 'A';
-    firmware::SimRunConfig c;
-    c.procedure = true;
-    c.scenario = firmware::Scenario::kAlignmentCircle;
-    c.patient_speed = o.speed;
-    c.canal = sim::findCanalModel(m);
-    c.insertion_depth = o.start_depth;
-    c.k_f = o.k_f;
-    c.seed = o.seed;
-    c.sensors = o.sensors;
-    c.duration = o.max_duration;
-    c.torque_prediction_horizon = o.torque_prediction_horizon;
+  for (const char* m : kPreclinicalModels) {
     PreclinicalRow row;
     row.model = m;
-    const int n = acrylic ? 3 : 6;
-    for (int i = 0; i < n; ++i) {
-      const char* name = acrylic ? a_files[i] : b_files[i];
-      c.dentist.files[static_cast<std::size_t>(i)] = sim::findFileSize(name);
-      row.files += (i > 0 ? " " : "") + std::string(name);
-    }
-    c.dentist.file_count = n;
-    row.file_count = n;
+    const firmware::SimRunConfig c = treatmentConfig(m, o, row.files, row.file_count);
     const std::string label = std::string("preclinical_") + m;
     row.run = runClosedLoop(label, c, tracePath(o.trace_dir, label));
     const firmware::SimRunResult& r = row.run.result;
-    row.success = !r.file_fractured && !r.ledge && r.verdict != firmware::Verdict::kFreeze && r.apex_signals == n &&
-                  r.treatment_ended_at >= 0;
-    // Every event of the run in time order: ledge, FREEZE, fracture (a
-    // fracture after the FREEZE: the jaw moving on against the halted arm).
-    struct Event {
-      double t;
-      std::string text;
-    };
-    std::vector<Event> events;
-    if (r.ledge) events.push_back({r.ledge_time, "ledge at " + fixed(r.ledge_time, 1) + " s"});
-    if (r.verdict == firmware::Verdict::kFreeze) {
-      events.push_back({r.freeze_time, std::string("FREEZE at ") + fixed(r.freeze_time, 1) + " s (" +
-                                           firmware::toString(r.reason) + ")"});
-    }
-    if (r.file_fractured) {
-      events.push_back({r.fracture_time, "file fractured at " + fixed(r.fracture_time, 1) + " s" +
-                                             (r.freeze_time >= 0 && r.fracture_time > r.freeze_time ? ", after the FREEZE" : "")});
-    }
-    std::stable_sort(events.begin(), events.end(), [](const Event& a, const Event& b) { return a.t < b.t; });
-    for (const Event& e : events) row.outcome += (row.outcome.empty() ? "" : "; ") + e.text;
-    if (events.empty()) {
-      row.outcome = r.treatment_ended_at >= 0 ? "treatment ended at " + fixed(r.treatment_ended_at, 1) + " s"
-                                              : "still " + std::string(fsm::toString(r.final_state)) + " at the time limit";
-    }
+    row.success = treatmentSucceeded(r, row.file_count);
+    row.outcome = treatmentOutcome(r);
     rows.push_back(row);
     ++k;
     if (progress) {
       progress("[" + std::to_string(k) + "/10] " + row.model + " (" + row.files + "): " +
-               std::to_string(r.apex_signals) + "/" + std::to_string(n) + " files to their working length, " + row.outcome);
+               std::to_string(r.apex_signals) + "/" + std::to_string(row.file_count) + " files to their working length, " +
+               row.outcome);
     }
   }
   return rows;
@@ -1017,6 +1046,468 @@ void writeEstimatorMarkdown(std::ostream& out, const std::vector<EstimatorRow>& 
         << fixed(ratio(r.peak_estimator_speed, r.peak_true_speed), 2) << " | "
         << fixed(ratio(r.peak_estimator_angular_speed, r.peak_true_angular_speed), 2) << " | "
         << fixed(r.mean_estimator_nis, 2) << " |\n";
+  }
+}
+
+
+// ------------------------------------------------------------ soak
+
+namespace {
+
+// Gathers a run's spans from inside its loop: no allocation, no lock (one
+// observer per run, on the run's thread).
+class SoakObserver final : public firmware::SimRunObserver {
+ public:
+  // span_seconds: the length of a span; spans: as many as the run can fill.
+  SoakObserver(double span_seconds, std::size_t spans, long (*heap)()) : span_s_(span_seconds), heap_(heap), spans_(spans) {
+    for (std::size_t i = 0; i < spans_.size(); ++i) {
+      spans_[i].from = static_cast<double>(i) * span_s_;
+      spans_[i].to = spans_[i].from;
+    }
+  }
+  void started() override {
+    if (heap_ != nullptr) mark_ = heap_();
+  }
+  void task(firmware::TaskId id, std::int64_t cpu_ns) override {
+    SoakSpan& s = spans_[current_];
+    const auto i = static_cast<std::size_t>(id);
+    if (cpu_ns > s.max_task_cpu_ns[i]) s.max_task_cpu_ns[i] = cpu_ns;
+    if (cpu_ns > largest_[current_]) {
+      largest_[current_] = cpu_ns;
+      s.max_task_cpu_at = last_t_;
+    }
+    if (cpu_ns > firmware::kTaskTable[i].budget_ns) ++s.over_budget[i];
+    std::size_t bin = 0;
+    while (bin < SoakSpan::kCpuBinEdges_us.size() && static_cast<double>(cpu_ns) * 1e-3 >= SoakSpan::kCpuBinEdges_us[bin]) ++bin;
+    ++s.cpu_histogram[bin];
+  }
+  void tick(const firmware::ControllerRecord& r, const control::Vec6& e) override {
+    const double t = static_cast<double>(r.t_ns) * 1e-9;
+    std::size_t k = span_s_ > 0 ? static_cast<std::size_t>(t / span_s_) : 0;
+    if (k >= spans_.size()) k = spans_.size() - 1;
+    if (k != current_) {
+      closeHeap();
+      current_ = k;
+    }
+    SoakSpan& s = spans_[current_];
+    ++s.ticks;
+    s.to = t;
+    last_t_ = t;  // the next tick's tasks are timed after this record
+    const double et = e.head<3>().norm(), er = e.tail<3>().norm();
+    sums_[current_].t2 += et * et;
+    sums_[current_].r2 += er * er;
+    s.max_translation = std::max(s.max_translation, et);
+    s.max_rotation = std::max(s.max_rotation, er);
+    if (r.ptm_status != 0) ++s.ptm_failed_ticks;
+    s.max_ptm_iterations = std::max(s.max_ptm_iterations, static_cast<int>(r.ptm_iterations));
+    if (r.verdict != firmware::Verdict::kOk) ++s.non_ok_ticks;
+    s.max_force = std::max(s.max_force, r.wrench_F.head<3>().norm());
+    s.max_p_adm = std::max(s.max_p_adm, r.p_adm.head<3>().norm());
+  }
+  void finished() override { closeHeap(); }
+
+  // The spans that saw ticks, their RMS figures made.
+  std::vector<SoakSpan> spans() const {
+    std::vector<SoakSpan> out;
+    for (std::size_t i = 0; i < spans_.size(); ++i) {
+      if (spans_[i].ticks == 0) continue;
+      SoakSpan s = spans_[i];
+      const double n = static_cast<double>(s.ticks);
+      s.rms_translation = std::sqrt(sums_[i].t2 / n);
+      s.rms_rotation = std::sqrt(sums_[i].r2 / n);
+      out.push_back(s);
+    }
+    return out;
+  }
+
+ private:
+  void closeHeap() {
+    if (heap_ == nullptr) return;
+    const long now = heap_();
+    spans_[current_].heap_allocations = (spans_[current_].heap_allocations < 0 ? 0 : spans_[current_].heap_allocations) + now - mark_;
+    mark_ = now;
+  }
+  struct Sums {
+    double t2 = 0, r2 = 0;
+  };
+  double span_s_;
+  long (*heap_)();
+  std::vector<SoakSpan> spans_;
+  std::vector<Sums> sums_ = std::vector<Sums>(spans_.size());
+  std::vector<std::int64_t> largest_ = std::vector<std::int64_t>(spans_.size(), 0);
+  double last_t_ = 0;  // s, the last record's (0 before the first)
+  std::size_t current_ = 0;
+  long mark_ = 0;
+};
+
+constexpr double kSoakMaxTreatment = 900.0;  // s, as the pre-clinical evaluation
+
+// The index-th randomized treatment of the soak (deterministic in seed and index).
+SoakProcedure soakProcedure(std::uint32_t seed, int index, firmware::SensorRealism sensors, firmware::SimRunConfig& config) {
+  sim::Xorshift64Star rng(0x5eed0000ULL + static_cast<std::uint64_t>(seed) * 1000003ULL + static_cast<std::uint64_t>(index));
+  for (int i = 0; i < 4; ++i) rng.next();  // nearby states: let them part first
+  SoakProcedure p;
+  p.index = index;
+  const int m = std::min(9, static_cast<int>(rng.uniformOpen() * 10.0));
+  p.model = kPreclinicalModels[m];
+  const bool circle = rng.uniformOpen() < 0.5;
+  p.motion = circle ? "circle" : "random";
+  // Whole hundredths of mm/s, so that the command line carries it exactly.
+  p.speed = std::round(150.0 + rng.uniformOpen() * 100.0) * 1e-5;
+  p.seed = static_cast<std::uint32_t>(rng.next() & 0x7fffffffU);
+  PreclinicalOptions o;
+  o.speed = p.speed;
+  o.seed = p.seed;
+  o.sensors = sensors;
+  o.max_duration = kSoakMaxTreatment;
+  config = treatmentConfig(p.model.c_str(), o, p.files, p.file_count);
+  config.scenario = circle ? firmware::Scenario::kAlignmentCircle : firmware::Scenario::kRandom;
+  return p;
+}
+
+// Where two runs of the same configuration differ (empty: nowhere).
+std::string resultDifference(const firmware::SimRunResult& a, const firmware::SimRunResult& b) {
+  if (a.ticks != b.ticks) return "ticks " + std::to_string(a.ticks) + " / " + std::to_string(b.ticks);
+  if (a.final_state != b.final_state) return "final state";
+  if (a.verdict != b.verdict || a.reason != b.reason) return "verdict";
+  if (a.timeline_count != b.timeline_count) return "state changes";
+  if (a.reverse_events != b.reverse_events) return "Reverse events";
+  if (a.max_apical_force != b.max_apical_force) return "max apical force";
+  if (a.max_true_axial_torque != b.max_true_axial_torque) return "max axial torque";
+  if (a.canal_volume_after != b.canal_volume_after) return "volume after";
+  if (a.shaped_radius != b.shaped_radius) return "shaped radius";
+  if (a.rms_translation_error != b.rms_translation_error) return "tracking error";
+  if (a.mean_estimator_nis != b.mean_estimator_nis) return "estimator NIS";
+  return std::string();
+}
+
+}  // namespace
+
+std::string soakProcedureCommand(const SoakProcedure& p) {
+  std::string files = p.files;
+  std::replace(files.begin(), files.end(), ' ', ',');
+  return "dentibot sim --procedure --canal " + p.model + " --file " + files + " --scenario " +
+         (p.motion == "circle" ? "alignment" : "random") + " --speed " + fixed(p.speed * 1e3, 2) +
+         " --kf 0 --depth -1 --duration " + fixed(kSoakMaxTreatment, 0) + " --seed " + std::to_string(p.seed);
+}
+
+SoakResult runSoak(const SoakOptions& o, const Progress& progress) {
+  const auto wall0 = std::chrono::steady_clock::now();
+  SoakResult soak;
+  soak.heap_counted = o.thread_heap_allocations != nullptr;
+  const double target = o.hours * 3600.0;
+  std::mutex mutex;  // guards what follows
+  std::vector<SoakProcedure> done;
+  int next_index = 0;
+  double prefix_time = 0;  // simulated time of the procedures 0 .. prefix_count - 1, all finished
+  int prefix_count = 0;
+  bool continuous_taken = false;
+  auto report = [&](const std::string& line) {
+    if (progress) progress(line);
+  };
+  auto worker = [&]() {
+    for (;;) {
+      int index = -1;
+      {
+        std::lock_guard<std::mutex> lock(mutex);
+        if (!continuous_taken) {
+          continuous_taken = true;
+        } else {
+          // Finished procedures in index order cover the target: no more.
+          std::sort(done.begin(), done.end(), [](const SoakProcedure& a, const SoakProcedure& b) { return a.index < b.index; });
+          while (prefix_count < static_cast<int>(done.size()) && done[static_cast<std::size_t>(prefix_count)].index == prefix_count) {
+            prefix_time += done[static_cast<std::size_t>(prefix_count)].simulated;
+            ++prefix_count;
+          }
+          if (prefix_time >= target) return;
+          index = next_index++;
+        }
+      }
+      if (index < 0) {
+        firmware::SimRunConfig c;
+        c.scenario = firmware::Scenario::kRandom;
+        c.scheme = control::ControlScheme::kHybrid;
+        c.patient_speed = 2.5e-3;
+        c.duration = target;
+        c.seed = o.seed;
+        c.sensors = o.sensors;
+        SoakObserver observer(3600.0, static_cast<std::size_t>(std::ceil(o.hours)) + 1, o.thread_heap_allocations);
+        c.observer = &observer;
+        firmware::SimRunResult r = firmware::runSimulation(c);
+        std::vector<SoakSpan> hours = observer.spans();
+        std::lock_guard<std::mutex> lock(mutex);
+        soak.continuous = r;
+        soak.hours = std::move(hours);
+        report("continuous: " + fixed(o.hours, 2) + " h of tracking in " + fixed(r.wall_seconds, 0) + " s");
+        continue;
+      }
+      firmware::SimRunConfig c;
+      SoakProcedure p = soakProcedure(o.seed, index, o.sensors, c);
+      SoakObserver observer(0.0, 1, o.thread_heap_allocations);
+      c.observer = &observer;
+      p.result = firmware::runSimulation(c);
+      const std::vector<SoakSpan> spans = observer.spans();
+      if (!spans.empty()) p.span = spans.front();
+      p.simulated = static_cast<double>(p.result.ticks) / c.inner_rate_hz;
+      p.success = treatmentSucceeded(p.result, p.file_count);
+      p.outcome = treatmentOutcome(p.result);
+      std::lock_guard<std::mutex> lock(mutex);
+      report("[" + std::to_string(index + 1) + "] " + p.model + " " + p.motion + " " + fixed(p.speed * 1e3, 2) +
+             " mm/s seed " + std::to_string(p.seed) + ": " + p.outcome);
+      done.push_back(std::move(p));
+    }
+  };
+  std::vector<std::thread> threads;
+  for (int i = 0; i < std::max(1, o.threads); ++i) threads.emplace_back(worker);
+  for (std::thread& t : threads) t.join();
+  // The shortest prefix in index order that covers the target: the same
+  // set of procedures whatever the threads' timing.
+  std::sort(done.begin(), done.end(), [](const SoakProcedure& a, const SoakProcedure& b) { return a.index < b.index; });
+  double sum = 0;
+  for (SoakProcedure& p : done) {
+    if (sum >= target) break;
+    sum += p.simulated;
+    soak.procedures.push_back(std::move(p));
+  }
+  if (!soak.procedures.empty()) {
+    firmware::SimRunConfig c;
+    soakProcedure(o.seed, 0, o.sensors, c);
+    const firmware::SimRunResult again = firmware::runSimulation(c);
+    soak.repeat_difference = resultDifference(soak.procedures.front().result, again);
+    soak.repeat_identical = soak.repeat_difference.empty();
+    report(std::string("the first procedure again: ") + (soak.repeat_identical ? "the same bit for bit" : "differs in " + soak.repeat_difference));
+  }
+  soak.wall_seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - wall0).count();
+  return soak;
+}
+
+namespace {
+
+// The largest CPU time of any task in the span and which task it was.
+std::string largestTask(const SoakSpan& s) {
+  std::size_t k = 0;
+  for (std::size_t i = 1; i < s.max_task_cpu_ns.size(); ++i) {
+    if (s.max_task_cpu_ns[i] > s.max_task_cpu_ns[k]) k = i;
+  }
+  return fixed(static_cast<double>(s.max_task_cpu_ns[k]) * 1e-3, 1) + " µs (" + firmware::kTaskTable[k].name + ")";
+}
+
+std::uint64_t overBudget(const SoakSpan& s) {
+  std::uint64_t n = 0;
+  for (const std::uint64_t v : s.over_budget) n += v;
+  return n;
+}
+
+std::uint32_t executiveOverruns(const firmware::ExecutiveStats& e) {
+  std::uint32_t n = e.tick_overruns + e.slips + e.skipped;
+  for (const firmware::TaskStats& t : e.tasks) n += t.overruns;
+  return n;
+}
+
+std::string heapCell(long n) { return n < 0 ? "not counted" : std::to_string(n); }
+
+// Over several spans: the sum of the heap counts (-1 when not counted).
+long heapSum(const std::vector<const SoakSpan*>& spans) {
+  long n = 0;
+  for (const SoakSpan* s : spans) {
+    if (s->heap_allocations < 0) return -1;
+    n += s->heap_allocations;
+  }
+  return n;
+}
+
+// Least-squares slope of y over x.
+double slope(const std::vector<double>& x, const std::vector<double>& y) {
+  const double n = static_cast<double>(x.size());
+  if (x.size() < 2) return 0.0;
+  double sx = 0, sy = 0, sxx = 0, sxy = 0;
+  for (std::size_t i = 0; i < x.size(); ++i) {
+    sx += x[i];
+    sy += y[i];
+    sxx += x[i] * x[i];
+    sxy += x[i] * y[i];
+  }
+  const double d = n * sxx - sx * sx;
+  return d != 0 ? (n * sxy - sx * sy) / d : 0.0;
+}
+
+}  // namespace
+
+const char* const kSoakHoursCsvHeader =
+    "hour,ticks,rms_translation_mm,max_translation_mm,rms_rotation_deg,max_rotation_deg,ptm_failed_ticks,"
+    "max_ptm_iterations,non_ok_ticks,max_force_N,max_p_adm_mm,max_cpu_sample_us,max_cpu_estimate_us,"
+    "max_cpu_supervise_us,max_cpu_procedure_us,max_cpu_decide_us,max_cpu_control_us,max_cpu_actuate_us,"
+    "max_cpu_publish_us,task_runs_over_budget,heap_allocations";
+
+void writeSoakHoursCsv(std::ostream& out, const SoakResult& soak) {
+  out << kSoakHoursCsvHeader << "\n";
+  for (std::size_t h = 0; h < soak.hours.size(); ++h) {
+    const SoakSpan& s = soak.hours[h];
+    out << h + 1 << "," << s.ticks << "," << fixed(s.rms_translation * 1e3, 4) << "," << fixed(s.max_translation * 1e3, 4)
+        << "," << fixed(radToDeg(s.rms_rotation), 4) << "," << fixed(radToDeg(s.max_rotation), 4) << ","
+        << s.ptm_failed_ticks << "," << s.max_ptm_iterations << "," << s.non_ok_ticks << "," << fixed(s.max_force, 4)
+        << "," << fixed(s.max_p_adm * 1e3, 4);
+    for (const std::int64_t ns : s.max_task_cpu_ns) out << "," << fixed(static_cast<double>(ns) * 1e-3, 1);
+    out << "," << overBudget(s) << "," << s.heap_allocations << "\n";
+  }
+}
+
+const char* const kSoakProceduresCsvHeader =
+    "index,model,files,motion,speed_mm_s,seed,simulated_s,success,file_fractured,ledge,verdict,reason,"
+    "max_axial_torque_mNm,max_apical_force_N,reverse_events,files_to_apex,enlargement_ratio,ticks,"
+    "max_task_cpu_us,max_task_cpu_after_s,task_runs_over_budget,executive_overruns,heap_allocations,ptm_failed_ticks,outcome";
+
+void writeSoakProceduresCsv(std::ostream& out, const SoakResult& soak) {
+  out << kSoakProceduresCsvHeader << "\n";
+  for (const SoakProcedure& p : soak.procedures) {
+    const firmware::SimRunResult& r = p.result;
+    std::int64_t cpu = 0;
+    for (const std::int64_t ns : p.span.max_task_cpu_ns) cpu = std::max(cpu, ns);
+    out << p.index << "," << p.model << "," << p.files << "," << p.motion << "," << fixed(p.speed * 1e3, 2) << ","
+        << p.seed << "," << fixed(p.simulated, 2) << "," << (p.success ? 1 : 0) << "," << (r.file_fractured ? 1 : 0)
+        << "," << (r.ledge ? 1 : 0) << "," << firmware::toString(r.verdict) << "," << firmware::toString(r.reason) << ","
+        << fixed(r.max_true_axial_torque * 1e3, 3) << "," << fixed(r.max_apical_force, 3) << "," << r.reverse_events
+        << "," << r.apex_signals << "," << fixed(r.canal_volume_after / r.canal_volume_before, 4) << "," << r.ticks
+        << "," << fixed(static_cast<double>(cpu) * 1e-3, 1) << "," << fixed(p.span.max_task_cpu_at, 2) << ","
+        << overBudget(p.span) << ","
+        << executiveOverruns(r.executive) << "," << p.span.heap_allocations << "," << p.span.ptm_failed_ticks << ",\""
+        << p.outcome << "\"\n";
+  }
+}
+
+void writeSoakMarkdown(std::ostream& out, const SoakResult& soak) {
+  // The two parts side by side.
+  std::vector<const SoakSpan*> hours, procs;
+  for (const SoakSpan& s : soak.hours) hours.push_back(&s);
+  for (const SoakProcedure& p : soak.procedures) procs.push_back(&p.span);
+  auto sumOf = [](const std::vector<const SoakSpan*>& v, auto f) {
+    std::uint64_t n = 0;
+    for (const SoakSpan* s : v) n += f(*s);
+    return n;
+  };
+  auto maxCpu = [](const std::vector<const SoakSpan*>& v) {
+    SoakSpan m;
+    for (const SoakSpan* s : v) {
+      for (std::size_t i = 0; i < m.max_task_cpu_ns.size(); ++i) m.max_task_cpu_ns[i] = std::max(m.max_task_cpu_ns[i], s->max_task_cpu_ns[i]);
+    }
+    return m;
+  };
+  double proc_time = 0;
+  std::uint64_t proc_ticks = 0, proc_exec = 0;
+  int fractures = 0, ledges = 0, freezes = 0, successes = 0;
+  for (const SoakProcedure& p : soak.procedures) {
+    proc_time += p.simulated;
+    proc_ticks += p.result.ticks;
+    proc_exec += executiveOverruns(p.result.executive);
+    fractures += p.result.file_fractured ? 1 : 0;
+    ledges += p.result.ledge ? 1 : 0;
+    freezes += p.result.verdict == firmware::Verdict::kFreeze ? 1 : 0;
+    successes += p.success ? 1 : 0;
+  }
+  double cont_time = 0;
+  for (const SoakSpan& s : soak.hours) cont_time = std::max(cont_time, s.to);
+  const SoakSpan cont_cpu = maxCpu(hours), proc_cpu = maxCpu(procs);
+  out << "| | continuous (one controller) | procedures (one controller each) |\n|---|---:|---:|\n"
+      << "| simulated time [h] | " << fixed(cont_time / 3600.0, 2) << " | " << fixed(proc_time / 3600.0, 2) << " |\n"
+      << "| runs / ticks | 1 / " << soak.continuous.ticks << " | " << soak.procedures.size() << " / " << proc_ticks << " |\n"
+      << "| executive overruns, slips, skipped deadlines (its simulated clock) | "
+      << executiveOverruns(soak.continuous.executive) << " | " << proc_exec << " |\n"
+      << "| task runs over their budget (CPU time on this host) | "
+      << sumOf(hours, [](const SoakSpan& s) { return overBudget(s); }) << " | "
+      << sumOf(procs, [](const SoakSpan& s) { return overBudget(s); }) << " |\n"
+      << "| largest CPU time of a task | " << largestTask(cont_cpu) << " | " << largestTask(proc_cpu) << " |\n"
+      << "| heap allocations from the first tick to the last | " << heapCell(heapSum(hours)) << " | "
+      << heapCell(heapSum(procs)) << " |\n"
+      << "| ticks with a PTM solve not converged | " << sumOf(hours, [](const SoakSpan& s) { return s.ptm_failed_ticks; })
+      << " | " << sumOf(procs, [](const SoakSpan& s) { return s.ptm_failed_ticks; }) << " |\n"
+      << "| ticks with a verdict other than OK | " << sumOf(hours, [](const SoakSpan& s) { return s.non_ok_ticks; })
+      << " | " << sumOf(procs, [](const SoakSpan& s) { return s.non_ok_ticks; }) << " |\n"
+      << "| telemetry ring records dropped | " << soak.continuous.telemetry_dropped << " | "
+      << [&] {
+           std::uint64_t n = 0;
+           for (const SoakProcedure& p : soak.procedures) n += p.result.telemetry_dropped;
+           return n;
+         }()
+      << " |\n"
+      << "| treatments: succeeded / fractures / ledges / FREEZEs | | " << successes << " / " << fractures << " / " << ledges
+      << " / " << freezes << " |\n"
+      << "| the first procedure run again | | "
+      << (soak.repeat_identical ? std::string("the same bit for bit") : "differs: " + soak.repeat_difference) << " |\n\n";
+  // Task runs by CPU time.
+  out << "Task runs by their CPU time on this host (every task of every tick):\n\n| CPU time | continuous | procedures |\n|---|---:|---:|\n";
+  for (std::size_t b = 0; b < SoakSpan{}.cpu_histogram.size(); ++b) {
+    const auto& edges = SoakSpan::kCpuBinEdges_us;
+    std::string label = b == 0 ? "below " + fixed(edges[0], 0) + " µs"
+                        : b == edges.size() ? fixed(edges[b - 1], 0) + " µs and more"
+                                            : fixed(edges[b - 1], 0) + "–" + fixed(edges[b], 0) + " µs";
+    out << "| " << label << " | " << sumOf(hours, [b](const SoakSpan& s) { return s.cpu_histogram[b]; }) << " | "
+        << sumOf(procs, [b](const SoakSpan& s) { return s.cpu_histogram[b]; }) << " |\n";
+  }
+  out << "\n";
+
+  // Growth: hour by hour, and the trend of each error over the hours.
+  if (!soak.hours.empty()) {
+    std::vector<double> x, t_rms, r_rms, p_adm;
+    for (std::size_t h = 0; h < soak.hours.size(); ++h) {
+      x.push_back(static_cast<double>(h + 1));
+      t_rms.push_back(soak.hours[h].rms_translation * 1e3);
+      r_rms.push_back(radToDeg(soak.hours[h].rms_rotation));
+      p_adm.push_back(soak.hours[h].max_p_adm * 1e3);
+    }
+    out << "The continuous run hour by hour (the true tooth pose in {F} against its start pose; |p_adm|: the "
+           "admittance's translation offset; CPU: the largest of any task):\n\n"
+        << "| hour | RMS / max error [mm] | RMS / max error [deg] | PTM not converged / max iterations | non-OK ticks | "
+           "max |f| [N] | max |p_adm| [mm] | largest task CPU | over budget | heap allocations |\n"
+           "|---:|---|---|---|---:|---:|---:|---|---:|---:|\n";
+    for (std::size_t h = 0; h < soak.hours.size(); ++h) {
+      const SoakSpan& s = soak.hours[h];
+      out << "| " << h + 1 << " | " << fixed(s.rms_translation * 1e3, 3) << " / " << fixed(s.max_translation * 1e3, 3)
+          << " | " << fixed(radToDeg(s.rms_rotation), 3) << " / " << fixed(radToDeg(s.max_rotation), 3) << " | "
+          << s.ptm_failed_ticks << " / " << s.max_ptm_iterations << " | " << s.non_ok_ticks << " | "
+          << fixed(s.max_force, 3) << " | " << fixed(s.max_p_adm * 1e3, 3) << " | " << largestTask(s) << " after "
+          << fixed(s.max_task_cpu_at, 2) << " s | "
+          << overBudget(s) << " | " << heapCell(s.heap_allocations) << " |\n";
+    }
+    const double mean_t = std::accumulate(t_rms.begin(), t_rms.end(), 0.0) / static_cast<double>(t_rms.size());
+    const double mean_r = std::accumulate(r_rms.begin(), r_rms.end(), 0.0) / static_cast<double>(r_rms.size());
+    out << "\nTrend over the hours (least-squares slope): RMS error " << fixed(slope(x, t_rms) * 1e3, 2)
+        << " µm per hour (mean " << fixed(mean_t, 3) << " mm), " << fixed(slope(x, r_rms) * 1e3, 2)
+        << " millidegrees per hour (mean " << fixed(mean_r, 3) << " deg); max |p_adm| " << fixed(slope(x, p_adm) * 1e3, 2)
+        << " µm per hour.\n\n";
+  }
+
+  // The procedures by model.
+  out << "The procedures by model:\n\n| model | treatments | succeeded | fractures | ledges | FREEZEs | simulated [h] | "
+         "max axial torque [mN·m] | max apical force [N] | largest task CPU | over budget | heap allocations |\n"
+         "|---|---:|---:|---:|---:|---:|---:|---:|---:|---|---:|---:|\n";
+  for (const char* m : kPreclinicalModels) {
+    int n = 0, ok = 0, fr = 0, le = 0, fz = 0;
+    double t = 0, tq = 0, f = 0;
+    std::vector<const SoakSpan*> spans;
+    for (const SoakProcedure& p : soak.procedures) {
+      if (p.model != m) continue;
+      ++n;
+      ok += p.success ? 1 : 0;
+      fr += p.result.file_fractured ? 1 : 0;
+      le += p.result.ledge ? 1 : 0;
+      fz += p.result.verdict == firmware::Verdict::kFreeze ? 1 : 0;
+      t += p.simulated;
+      tq = std::max(tq, p.result.max_true_axial_torque);
+      f = std::max(f, p.result.max_apical_force);
+      spans.push_back(&p.span);
+    }
+    if (n == 0) continue;
+    out << "| " << m << " | " << n << " | " << ok << " | " << fr << " | " << le << " | " << fz << " | " << fixed(t / 3600.0, 2)
+        << " | " << fixed(tq * 1e3, 2) << " | " << fixed(f, 2) << " | " << largestTask(maxCpu(spans)) << " | "
+        << sumOf(spans, [](const SoakSpan& s) { return overBudget(s); }) << " | " << heapCell(heapSum(spans)) << " |\n";
+  }
+  int listed = 0;
+  for (const SoakProcedure& p : soak.procedures) {
+    if (p.success) continue;
+    if (listed++ == 0) out << "\nThe treatments that did not succeed, each with the command that reruns it alone:\n\n";
+    out << "- #" << p.index << " " << p.model << ", " << p.motion << " at " << fixed(p.speed * 1e3, 2) << " mm/s: "
+        << p.outcome << " (" << p.result.apex_signals << "/" << p.file_count << " files to their working length). `"
+        << soakProcedureCommand(p) << "`\n";
   }
 }
 

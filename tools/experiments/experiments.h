@@ -265,4 +265,84 @@ extern const char* const kEstimatorCsvHeader;
 void writeEstimatorCsv(std::ostream& out, const std::vector<EstimatorRow>& rows);
 void writeEstimatorMarkdown(std::ostream& out, const std::vector<EstimatorRow>& rows);
 
+// ------------------------------------------------------------ soak
+// Long running, two parts, each `hours` of simulated time:
+// - continuous: one controller under its executive without a restart,
+//   scheme (c) tracking the jaw in random motion (bounded by 2.5 mm/s and
+//   1 deg/s), the file in free air; the figures hour by hour;
+// - procedures: randomized treatments back to back until their simulated
+//   time adds up to `hours`: each a model of A1-B5 with its published
+//   files, the patient on the alignment circle or in random motion at a
+//   mean speed of 1.5-2.5 mm/s, its own seed (the rig's tolerances and
+//   calibrations, the sensors' noise, the motion). Each treatment is its
+//   own controller, as on the robot, whose canal model is its
+//   configuration (one controller start per tooth).
+// In every run: each task's CPU time on this host against its budget in
+// the executive's task table, the heap allocations from the first tick to
+// the last (when a counter is given), and the executive's own counts. At
+// the end the first procedure runs again and must come out the same bit
+// for bit: nothing is carried from one controller to the next.
+struct SoakOptions {
+  double hours = 24.0;  // simulated, of each part
+  std::uint32_t seed = 1;
+  int threads = 2;      // runs at a time, each on its own thread
+  // The calling thread's count of operator new calls
+  // (tools/common/heap_counter.h); none: allocations are not counted.
+  long (*thread_heap_allocations)() = nullptr;
+  firmware::SensorRealism sensors = firmware::SensorRealism::kRealistic;
+};
+
+// A span of a run: an hour of the continuous run, or a whole procedure.
+struct SoakSpan {
+  double from = 0, to = 0;  // s
+  std::uint64_t ticks = 0;
+  double rms_translation = 0, max_translation = 0;  // m, the true tooth pose in {F} against the start
+  double rms_rotation = 0, max_rotation = 0;        // rad
+  std::uint64_t ptm_failed_ticks = 0;  // ticks whose PTM solve did not converge
+  int max_ptm_iterations = 0;
+  std::uint64_t non_ok_ticks = 0;      // the supervisor's verdict other than OK
+  double max_force = 0;                // N, |measured force on the file|
+  double max_p_adm = 0;                // m, |the admittance's offset|, translation
+  std::array<std::int64_t, firmware::kTaskCount> max_task_cpu_ns{};
+  // Every task run by its CPU time: below 10, 20, 50, 100, 200, 500 µs,
+  // 1, 2, 5 ms, and beyond.
+  static constexpr std::array<double, 9> kCpuBinEdges_us{10, 20, 50, 100, 200, 500, 1000, 2000, 5000};
+  std::array<std::uint64_t, 10> cpu_histogram{};
+  double max_task_cpu_at = -1;  // s, the record before the largest of them ran (0: the first tick)
+  std::array<std::uint64_t, firmware::kTaskCount> over_budget{};  // runs whose CPU time passed the task's budget
+  long heap_allocations = -1;          // operator new calls in the span (-1: not counted)
+};
+
+struct SoakProcedure {
+  int index = 0;
+  std::string model, files, motion;  // motion: circle | random
+  int file_count = 0;
+  double speed = 0;                  // m/s, the patient's mean speed
+  std::uint32_t seed = 0;
+  firmware::SimRunResult result;
+  bool success = false;              // as in the pre-clinical evaluation
+  std::string outcome;
+  double simulated = 0;              // s
+  SoakSpan span;
+};
+
+struct SoakResult {
+  std::vector<SoakSpan> hours;       // the continuous run, hour by hour
+  firmware::SimRunResult continuous;
+  std::vector<SoakProcedure> procedures;
+  bool heap_counted = false;
+  bool repeat_identical = false;     // the first procedure run again
+  std::string repeat_difference;     // what differed (empty: nothing)
+  double wall_seconds = 0;
+};
+
+SoakResult runSoak(const SoakOptions& options, const Progress& progress);
+// The command that reruns one procedure of the soak on its own.
+std::string soakProcedureCommand(const SoakProcedure& p);
+extern const char* const kSoakHoursCsvHeader;
+extern const char* const kSoakProceduresCsvHeader;
+void writeSoakHoursCsv(std::ostream& out, const SoakResult& soak);
+void writeSoakProceduresCsv(std::ostream& out, const SoakResult& soak);
+void writeSoakMarkdown(std::ostream& out, const SoakResult& soak);
+
 }  // namespace dentibot::experiments

@@ -1,6 +1,7 @@
 // dentibot-experiments: the evaluation protocols of SPEC 11.1-11.3 run in
 // simulation; each writes CSV, a Markdown table and PNG plots (gnuplot)
 // into --out DIR, with the per-run traces in DIR/traces/.
+#include <cmath>
 #include <cstdio>
 #include <cstdlib>
 #include <fstream>
@@ -13,6 +14,9 @@
 #include "dentibot/firmware/sim_metrics.h"
 #include "dentibot/cli/options.h"
 #include "report_output.h"
+#ifdef DENTIBOT_HEAP_COUNTER
+#include "heap_counter.h"
+#endif
 
 using namespace dentibot;
 using namespace dentibot::experiments;
@@ -46,6 +50,11 @@ const char* kCommands = R"(Commands:
   obstruction   the canal obstruction at ramps of 0.05 to 1 mN·m per ms, ten procedure runs
                 each from --seed: the reaction chain and the peak torque in the plant's
                 truth; obstruction.csv, .md
+  soak          --hours of one controller tracking the jaw without a restart, and randomized
+                treatments (A1-B5, circle or random motion, 1.5-2.5 mm/s) back to back for as
+                long: each task's CPU time against its budget, heap allocations after start-up,
+                errors hour by hour, fractures; soak.md, soak_hours.csv, soak_procedures.csv,
+                soak.png
   all           alignment, params, ptm-accuracy, preclinical and calibration into DIR
 Exit status: 0 done, 2 bad usage, 3 an output could not be written.)";
 
@@ -58,6 +67,8 @@ struct Options {
   bool plots = true;
   int count = 1000;
   double reverse_prediction_s = -1.0;  // < 0: the controller's default (off)
+  double hours = 24.0;
+  int threads = 2;
 };
 
 [[noreturn]] void fail(const std::string& m) {
@@ -90,6 +101,8 @@ std::string commandLine(const Options& o, const std::string& cmd) {
   s << "dentibot-experiments " << cmd << " --out " << o.out;
   if (o.seed != 1) s << " --seed " << o.seed;
   if (o.sensors == firmware::SensorRealism::kIdeal) s << " --sensors ideal";
+  if (cmd == "soak" && o.hours != 24.0) s << " --hours " << o.hours;
+  if (cmd == "soak" && o.threads != 2) s << " --threads " << o.threads;
   if (cmd == "estimator" && o.duration != 60.0) s << " --duration " << o.duration;
   if ((cmd == "preclinical" || cmd == "faults") && o.reverse_prediction_s >= 0) {
     s << " --reverse-prediction " << o.reverse_prediction_s * 1e3;
@@ -379,6 +392,47 @@ void estimator(const Options& o) {
   writeFile(o, "estimator.md", md.str());
 }
 
+void soak(const Options& o) {
+  SoakOptions k;
+  k.hours = o.hours;
+  k.seed = o.seed;
+  k.threads = o.threads;
+  k.sensors = o.sensors;
+#ifdef DENTIBOT_HEAP_COUNTER
+  k.thread_heap_allocations = &dentibot::tools::threadHeapAllocations;
+#endif
+  std::cout << "soak: " << o.hours << " h of one controller and " << o.hours << " h of treatments, " << k.threads
+            << " at a time\n";
+  const SoakResult soak = runSoak(k, printer());
+  std::ostringstream hours, procs, md;
+  writeSoakHoursCsv(hours, soak);
+  writeFile(o, "soak_hours.csv", hours.str());
+  writeSoakProceduresCsv(procs, soak);
+  writeFile(o, "soak_procedures.csv", procs.str());
+  md << "# Soak, simulated\n\n`" << commandLine(o, "soak") << "`\n\n"
+     << "Two parts of " << o.hours << " simulated hours each (docs/soak.md says what each checks and why). "
+        "**Continuous**: one controller under its executive, never restarted, scheme (c) tracking the jaw in random "
+        "motion (bounded by 2.5 mm/s and 1 deg/s) with the file in free air. **Procedures**: randomized treatments "
+        "back to back, each its own controller as on the robot (the canal model is its configuration): a model of "
+        "A1–B5 with its published files, the patient on the alignment circle or in random motion at 1.5–2.5 mm/s, "
+        "its own seed, the simulated dentist of the pre-clinical evaluation. Task CPU time: "
+        "CLOCK_THREAD_CPUTIME_ID around each task on this host, against the task's budget in the executive's table; "
+        "heap allocations: operator new calls from the first tick to the last (tools/common/heap_counter.h); "
+        "the executive's own counts run on the simulated clock. Wall time "
+     << std::lround(soak.wall_seconds) << " s with " << k.threads << " threads.\n\n";
+  writeSoakMarkdown(md, soak);
+  writeFile(o, "soak.md", md.str());
+  std::ostringstream gp;
+  gp << "set terminal pngcairo size 900,700\nset datafile separator ','\nset key autotitle columnhead\n"
+     << "set output 'soak.png'\nset multiplot layout 2,1 title 'The continuous run hour by hour'\nset xlabel 'hour'\n"
+     << "set ylabel 'error [mm], [deg]'\nplot 'soak_hours.csv' using 1:3 with linespoints title 'RMS error [mm]', "
+        "'' using 1:5 with linespoints title 'RMS error [deg]', '' using 1:4 with linespoints title 'max error [mm]'\n"
+     << "set ylabel 'CPU [us]'\nplot 'soak_hours.csv' using 1:12 with linespoints title 'estimate (largest)', "
+        "'' using 1:11 with linespoints title 'sample (largest)', '' using 1:17 with linespoints title 'control (largest)'\n"
+     << "unset multiplot\n";
+  gnuplot(o, "soak.gp", gp.str());
+}
+
 void calibration(const Options& o) {
   CalibrationSurveyOptions c;
   c.first_seed = o.seed;
@@ -404,9 +458,10 @@ int main(int argc, char** argv) {
   Options o;
   CLI::App app{"dentibot-experiments: the evaluation protocols of SPEC 11 in simulation (CSV, Markdown, PNG)",
                "dentibot-experiments"};
-  app.add_option("COMMAND", o.cmd, "alignment | params | ptm-accuracy | preclinical | calibration | estimator | faults | obstruction | all")
+  app.add_option("COMMAND", o.cmd, "alignment | params | ptm-accuracy | preclinical | calibration | estimator | faults | obstruction | soak | all")
       ->required()
-      ->check(CLI::IsMember({"alignment", "params", "ptm-accuracy", "preclinical", "calibration", "estimator", "faults", "obstruction", "all"}));
+      ->check(CLI::IsMember({"alignment", "params", "ptm-accuracy", "preclinical", "calibration", "estimator", "faults",
+                             "obstruction", "soak", "all"}));
   app.add_option("--out", o.out, "output folder (created)")->required();
   dentibot::cli::addSeed(app, o.seed);
   bool ideal = false;
@@ -423,6 +478,10 @@ int main(int argc, char** argv) {
       ->description("preclinical, faults: the state machine's predictive Reverse with this horizon, ms (0: off, the "
                     "default; docs/obstruction.md)");
   app.add_option("--count", o.count, "faults: how many")->check(dentibot::cli::Integer(1, 1000000))->capture_default_str();
+  app.add_option("--hours", o.hours, "soak: simulated hours of each part")
+      ->check(CLI::Range(0.01, 240.0))
+      ->capture_default_str();
+  app.add_option("--threads", o.threads, "soak: runs at a time")->check(dentibot::cli::Integer(1, 64))->capture_default_str();
   bool no_plots = false;
   app.add_flag("--no-plots", no_plots, "skip gnuplot");
   app.footer(kCommands);
@@ -445,6 +504,7 @@ int main(int argc, char** argv) {
       if (o.cmd == "estimator") estimator(o);
       if (o.cmd == "faults") faults(o);
       if (o.cmd == "obstruction") obstruction(o);
+      if (o.cmd == "soak") soak(o);
     } catch (const std::runtime_error& e) {
       failOutput(e.what());
     }

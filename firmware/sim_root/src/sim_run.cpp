@@ -1,5 +1,7 @@
 #include "dentibot/firmware/sim_run.h"
 
+#include <time.h>
+
 #include <chrono>
 #include <cmath>
 #include <optional>
@@ -55,6 +57,35 @@ const char* toString(RigBuild r) {
   return "unknown";
 }
 
+namespace {
+
+std::int64_t threadCpuNs() {
+  timespec ts{};
+  clock_gettime(CLOCK_THREAD_CPUTIME_ID, &ts);
+  return static_cast<std::int64_t>(ts.tv_sec) * 1'000'000'000 + ts.tv_nsec;
+}
+
+// The application as the executive sees it, each task's CPU time handed to
+// the run's observer (when there is one).
+template <typename App>
+struct ObservedApp {
+  App& app;
+  SimRunObserver* observer;
+  void runTask(TaskId id, std::uint64_t tick, std::int64_t now_ns) {
+    if (observer == nullptr) {
+      app.runTask(id, tick, now_ns);
+      return;
+    }
+    const std::int64_t t0 = threadCpuNs();
+    app.runTask(id, tick, now_ns);
+    observer->task(id, threadCpuNs() - t0);
+  }
+  void onTimingFaults(const TimingFaults& f) { app.onTimingFaults(f); }
+  bool keepRunning() const { return app.keepRunning(); }
+};
+
+}  // namespace
+
 // One run: the rig, the controller under its executive, the fault seam, and
 // per tick the record beside the plant's truth (metrics, trace, progress).
 SimRunResult runSimulation(const SimRunConfig& cfg) {
@@ -88,6 +119,7 @@ SimRunResult runSimulation(const SimRunConfig& cfg) {
   blackbox::RecordingApp<ControllerApp> recording{app, tap};
   CyclicExecutive exec(rig.clock, rig.executive);
   StallingApp<blackbox::RecordingApp<ControllerApp>> stalling{recording, rig.clock, TaskStall{}, TaskId::kControl};
+  ObservedApp<decltype(stalling)> observed{stalling, cfg.observer};
   SimFaultInjector faults(cfg);
   SimMetrics metrics(cfg, rig.plant, period);
   SimProgress progress(cfg.progress);
@@ -98,6 +130,7 @@ SimRunResult runSimulation(const SimRunConfig& cfg) {
   if (cfg.telemetry != nullptr) {
     cfg.telemetry->setConstants(telemetry::runConstantsFor(rig.controller));
   }
+  if (cfg.observer != nullptr) cfg.observer->started();
   for (std::uint64_t k = 0; k < ticks; ++k) {
     if (cfg.procedure && cfg.end_with_treatment && rig.dentist.endedAt() >= 0 &&
         rig.plant.time() >= rig.dentist.endedAt() + 0.5) {
@@ -109,7 +142,7 @@ SimRunResult runSimulation(const SimRunConfig& cfg) {
     if (cfg.procedure && cfg.end_with_treatment && res.freeze_time >= 0 && rig.plant.time() >= res.freeze_time + 0.5) break;
     faults.apply(rig.plant, stalling.stall, res.freeze_time >= 0);
     if (cfg.procedure) rig.dentist.guide();
-    exec.run(stalling, 1);
+    exec.run(observed, 1);
     if (cfg.real_time) std::this_thread::sleep_until(wall0 + std::chrono::duration<double>(rig.plant.time()));
     // The record of this tick, with the plant's truth at the same instant.
     ControllerRecord r;
@@ -119,6 +152,7 @@ SimRunResult runSimulation(const SimRunConfig& cfg) {
     if (cfg.telemetry != nullptr) cfg.telemetry->publish(r, rig.ring.dropped());
     metrics.observe(r, rig.plant, app.patientSpeed(), app.patientAngularSpeed());
     metrics.observeEstimate(app.patientEstimate(), rig.plant);
+    if (cfg.observer != nullptr) cfg.observer->tick(r, metrics.lastError());
     rig.observed_state = r.state;  // what the dentist sees on the GUI
     if (cfg.trace_csv != nullptr) {
       writeTraceRow(cfg.trace_csv, r, metrics.lastError(), exec.stats(), metrics.lastToothDisplacement(),
@@ -127,6 +161,7 @@ SimRunResult runSimulation(const SimRunConfig& cfg) {
     progress.update(r, metrics.lastError(), cfg.procedure && cfg.canal != nullptr ? &metrics.lastAlignment() : nullptr,
                     cfg.procedure, k + 1 == ticks);
   }
+  if (cfg.observer != nullptr) cfg.observer->finished();
   metrics.finish(rig.plant);
   res.treatment_ended_at = rig.dentist.endedAt();
   res.rounds_started = rig.dentist.roundsStarted();

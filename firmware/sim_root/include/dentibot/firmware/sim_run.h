@@ -78,6 +78,24 @@ struct FaultInjection {
   double obstruction_rate = 0.0;  // N*m/s, kCanalObstruction's ramp (0: from the channel)
 };
 
+// Watches a run from outside (the soak, dentibot-experiments soak):
+// started() once the rig, the controller and the executive are built, just
+// before the first tick (the run's start-up is over); task() after every
+// task the executive runs, with the CPU time the running thread spent in it
+// (CLOCK_THREAD_CPUTIME_ID: this host's compute, which the simulated clock
+// the executive times its tasks with does not see); tick() with every
+// published record and its true tooth-pose error (SimMetrics::lastError);
+// finished() after the last tick. None of them may allocate or block: they
+// run inside the loop.
+class SimRunObserver {
+ public:
+  virtual ~SimRunObserver() = default;
+  virtual void started() = 0;
+  virtual void task(TaskId id, std::int64_t cpu_ns) = 0;
+  virtual void tick(const ControllerRecord& r, const control::Vec6& true_error) = 0;
+  virtual void finished() = 0;
+};
+
 struct SimRunConfig {
   FaultInjection fault;
   Scenario scenario = Scenario::kAlignmentCircle;
@@ -125,6 +143,8 @@ struct SimRunConfig {
   // Paced to the wall clock (one simulated second a second), for watching
   // it live; otherwise as fast as it computes.
   bool real_time = false;
+  // Sees the run from inside the loop; none: not watched (no CPU clock read).
+  SimRunObserver* observer = nullptr;
 };
 
 struct StateChange {
