@@ -1,9 +1,10 @@
 #!/usr/bin/env bash
 # The fault campaign (`dentibot-experiments faults --count 1000`) over
-# several seeds, summarised as two Markdown tables (docs/obstruction.md,
-# docs/experiments/README.md): per class the faults, detections and S2
-# excesses in the plant's truth summed over the seeds; and the canal
-# obstructions by torque ramp, with the largest true axial torque.
+# several seeds, summarised as three Markdown tables (docs/obstruction.md,
+# docs/fracture.md, docs/experiments/README.md): per class the faults,
+# detections and S2 excesses in the plant's truth summed over the seeds; the
+# canal obstructions by torque ramp, with the largest true axial torque; and
+# the file fractures by the torque they broke under.
 #   scripts/fault-seeds.sh [--seeds "1 2 3 4 5"] [--bin DIR] [-- OPTIONS]
 # OPTIONS go to every run (for example --reverse-prediction 35). Needs a
 # built dentibot-experiments (build/host-release by default); its runs go to
@@ -32,4 +33,13 @@ for s in $seeds; do tail -n +2 "$tmp/$s/faults.csv"; done | awk -F, '
   END {
     for (i = 1; i <= k; i++) for (j = i + 1; j <= k; j++) if (rates[j] + 0 < rates[i] + 0) { t = rates[i]; rates[i] = rates[j]; rates[j] = t }
     for (i = 1; i <= k; i++) { r = rates[i]; e = pk[r] - 12; if (e < 0) e = 0; printf "| %s | %d | %d | %.2f | %.2f |\n", r, n[r], s2[r], pk[r], e }
+  }'
+echo
+echo "| fracture load [mN·m] | fractures | broke within the run | detected | ticks to FREEZE, max | S2 exceeded in truth |"
+echo "|---:|---:|---:|---:|---:|---:|"
+for s in $seeds; do tail -n +2 "$tmp/$s/faults.csv"; done | awk -F, '
+  $2 == "file-fracture" { l = $16; if (!(l in n)) loads[++k] = l; n[l]++; took[l] += $15; det[l] += $7; s2[l] += $10; if ($7 == 1 && $8 > mx[l]) mx[l] = $8 }
+  END {
+    for (i = 1; i <= k; i++) for (j = i + 1; j <= k; j++) if (loads[j] + 0 < loads[i] + 0) { t = loads[i]; loads[i] = loads[j]; loads[j] = t }
+    for (i = 1; i <= k; i++) { l = loads[i]; printf "| %s | %d | %d | %d | %s | %d |\n", l, n[l], took[l], det[l], (det[l] > 0 ? mx[l] : "-"), s2[l] }
   }'

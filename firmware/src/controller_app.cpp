@@ -1,5 +1,6 @@
 #include "dentibot/firmware/controller_app.h"
 
+#include <algorithm>
 #include <cmath>
 
 namespace dentibot::firmware {
@@ -232,6 +233,15 @@ fsm::SupervisorVerdict ControllerApp::supervise(const TickSamples& s, const Esti
   in.patient_speed = est_.speed.linearSpeed(cfg_.params.inner_period);
   in.patient_angular_speed = est_.speed.angularSpeed(cfg_.params.inner_period);
   in.stroke_margin = e.stroke_margin;
+  // Cutting: told to turn forward last tick, the drive at half the cutting
+  // speed or more, the tip in the canal.
+  in.file_cutting = cfg_.run_procedure && dev_.handpiece != nullptr && safety_.last_spin == hal::SpinDirection::kForward &&
+                    feeds_.handpiece.speed_rpm >= 0.5 * cfg_.procedure.cutting_speed_rpm && est_.have_pose &&
+                    est_.depth > 0.0;
+  in.loaded_ticks = safety_.loaded_ticks;
+  const bool loaded = in.file_cutting && in.axial_torque >= cfg_.supervisor.fracture_loaded_torque &&
+                      in.apical_force >= cfg_.supervisor.fracture_loaded_push;
+  safety_.loaded_ticks = loaded ? std::min(safety_.loaded_ticks + 1, 1000) : 0;
   const fsm::SupervisorVerdict v = fsm::supervise(cfg_.supervisor, in);
   safety_.command_failed = false;  // judged
   if (safety_.verdict == Verdict::kFreeze) {

@@ -30,6 +30,7 @@ const char* toString(SafetyReason r) {
     case SafetyReason::kCommandRefused: return "command-refused";
     case SafetyReason::kOperatorInputLost: return "operator-input-lost";
     case SafetyReason::kRecorderLoss: return "recorder-loss";
+    case SafetyReason::kFileFracture: return "file-fracture";
   }
   return "unknown";
 }
@@ -78,6 +79,10 @@ SupervisorVerdict supervise(const SupervisorConfig& c, const SupervisorInputs& i
   }
   if (in.apical_force >= c.apical_force_limit) return freeze(SafetyReason::kApicalForceLimit);
   if (in.axial_torque >= c.axial_torque_limit) return freeze(SafetyReason::kAxialTorqueLimit);
+  if (c.fracture_loaded_torque > 0.0 && in.file_cutting && in.loaded_ticks >= c.fracture_loaded_ticks &&
+      in.axial_torque < c.fracture_residual_torque && in.apical_force < c.fracture_residual_push) {
+    return freeze(SafetyReason::kFileFracture);
+  }
   // HRC: the dentist takes over; the file stops rotating (turns back, if
   // its torque is the cause: ControllerApp::torqueRelief) and the arm yields.
   auto hrc = [](SafetyReason r) { return SupervisorVerdict{SafetyVerdict::kHrc, r}; };

@@ -117,6 +117,12 @@ void Plant::sampleSensors() {
     prev_tip_depth_ = tip_P.z();
     contact_ = fileCanalContact(profile_, config_.file, T_P_F, v_axial, file_speed_);
     cutting_ = shaping_.step(size_, T_P_F, file_speed_, v_axial, contact_.tip_force, config_.dt);
+    if (fracture_armed_ && !shaping_.fractured() && file_speed_ > 1.0 && std::fabs(cutting_.torque) > fracture_min_torque_) {
+      shaping_.fracture();
+      fracture_armed_ = false;
+      fracture_onset_ = time();
+      cutting_ = CuttingOutput{};  // the break: nothing of this step's cut reaches the handpiece
+    }
     if (shaping_.fractured()) contact_ = FileContact{};  // the stump no longer reaches the wall
     contact_.wrench_F.f.z() += cutting_.axial_force;
     contact_.wrench_F.tau.z() += cutting_.torque;

@@ -212,6 +212,12 @@ TEST(Experiments, DeviceFaultsAreDetectedWithinAFewTicks) {
         // Answered by the state machine's Reverse once the torque passes 8 mN*m.
         EXPECT_TRUE(f.detected) << f.reason;
         break;
+      case firmware::FaultClass::kFileFracture:
+        EXPECT_TRUE(f.detected) << f.reason;
+        EXPECT_EQ(f.reason, "file-fracture");
+        EXPECT_LE(f.latency_ticks, 3);
+        EXPECT_EQ(f.final_verdict, "freeze");
+        break;
       default:
         break;  // stuck pots and the jerk: see docs/experiments/README.md
     }

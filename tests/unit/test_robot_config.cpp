@@ -153,6 +153,12 @@ TEST(RobotConfig, EveryKindOfMistakeIsNamed) {
       {"timing_faults_tolerated = 2", "timing_faults_tolerated = -1",
        "limits.timing_faults_tolerated: -1 is out of range [0, 100]"},
       {"timing_fault_window_s = 1.0", "timing_fault_window_s = 20", "limits.timing_fault_window_s: 20 is out of range [0.01, 10]"},
+      {"fracture_residual_torque_mNm = 0.4", "fracture_residual_torque_mNm = 1.2",
+       "limits.fracture_residual_torque_mNm: 1.2 mN*m must be below fracture_loaded_torque_mNm (1 mN*m): a collapse is a "
+       "fall from one to the other"},
+      {"fracture_residual_push_N = 0.1", "fracture_residual_push_N = 0.5",
+       "limits.fracture_residual_push_N: 0.5 N must be below fracture_loaded_push_N (0.35 N)"},
+      {"fracture_loaded_ticks = 3", "fracture_loaded_ticks = 0", "limits.fracture_loaded_ticks: 0 is out of range [1, 100]"},
   };
   for (const Case& k : cases) {
     RobotConfig c;
@@ -206,6 +212,27 @@ TEST(RobotConfig, TheReverseTriggersAreRead) {
   ASSERT_TRUE(parseRobotConfig(text, "bench.toml", c, q)) << all(q);
   EXPECT_DOUBLE_EQ(c.controller.procedure.torque_prediction_horizon, 0.035);
   EXPECT_DOUBLE_EQ(c.controller.procedure.torque_prediction_limit, 10.5e-3);
+}
+
+TEST(RobotConfig, TheFractureCheckIsRead) {
+  // The bench's file holds the controller's defaults (docs/fracture.md);
+  // 0 mN*m turns the check off.
+  InSourceDir here;
+  RobotConfig c;
+  ConfigProblems p;
+  ASSERT_TRUE(parseRobotConfig(benchWith("fracture_loaded_ticks = 3", "fracture_loaded_ticks = 4"), "bench.toml", c, p))
+      << all(p);
+  const dentibot::fsm::SupervisorConfig d;
+  EXPECT_DOUBLE_EQ(c.controller.supervisor.fracture_loaded_torque, d.fracture_loaded_torque);
+  EXPECT_DOUBLE_EQ(c.controller.supervisor.fracture_loaded_push, d.fracture_loaded_push);
+  EXPECT_EQ(c.controller.supervisor.fracture_loaded_ticks, 4);
+  EXPECT_DOUBLE_EQ(c.controller.supervisor.fracture_residual_torque, d.fracture_residual_torque);
+  EXPECT_DOUBLE_EQ(c.controller.supervisor.fracture_residual_push, d.fracture_residual_push);
+  ConfigProblems q;
+  ASSERT_TRUE(parseRobotConfig(benchWith("fracture_loaded_torque_mNm = 1.0", "fracture_loaded_torque_mNm = 0"),
+                               "bench.toml", c, q))
+      << all(q);
+  EXPECT_EQ(c.controller.supervisor.fracture_loaded_torque, 0.0);
 }
 
 TEST(RobotConfig, TheTimingPolicyIsReadAndItsWindowBoundedInTicks) {

@@ -87,6 +87,16 @@ TEST(SafetySupervisor, CausesBoundariesAndPriority) {
       {"internal error", [](auto& in, auto&) { in.internal_error = true; }, V::kFreeze, R::kInternalError},
       {"a command refused", [](auto& in, auto&) { in.command_refused = true; }, V::kFreeze, R::kCommandRefused},
       {"strings at the margin", [](auto& in, auto&) { in.stroke_margin = 2e-3; }, V::kOk, R::kNone},
+      // The fracture check: cutting loaded for 3 ticks, then the torque and the push gone.
+      {"a cutting file lets go of everything", [](auto& in, auto&) { in.file_cutting = true; in.loaded_ticks = 3; in.axial_torque = 0.39e-3; in.apical_force = 0.09; }, V::kFreeze, R::kFileFracture},
+      {"loaded for two ticks only", [](auto& in, auto&) { in.file_cutting = true; in.loaded_ticks = 2; in.axial_torque = 0.1e-3; in.apical_force = 0.0; }, V::kOk, R::kNone},
+      {"not cutting", [](auto& in, auto&) { in.file_cutting = false; in.loaded_ticks = 30; in.axial_torque = 0.1e-3; in.apical_force = 0.0; }, V::kOk, R::kNone},
+      {"the torque at the residual", [](auto& in, auto&) { in.file_cutting = true; in.loaded_ticks = 3; in.axial_torque = 0.4e-3; in.apical_force = 0.0; }, V::kOk, R::kNone},
+      {"the push at the residual", [](auto& in, auto&) { in.file_cutting = true; in.loaded_ticks = 3; in.axial_torque = 0.0; in.apical_force = 0.1; }, V::kOk, R::kNone},
+      {"the wall pulling the file in", [](auto& in, auto&) { in.file_cutting = true; in.loaded_ticks = 3; in.axial_torque = 0.0; in.apical_force = -0.8; }, V::kFreeze, R::kFileFracture},
+      {"the fracture check off", [](auto& in, auto& c) { in.file_cutting = true; in.loaded_ticks = 3; in.axial_torque = 0.0; in.apical_force = 0.0; c.fracture_loaded_torque = 0.0; }, V::kOk, R::kNone},
+      {"loaded ticks from the configuration", [](auto& in, auto& c) { in.file_cutting = true; in.loaded_ticks = 1; in.axial_torque = 0.0; in.apical_force = 0.0; c.fracture_loaded_ticks = 1; }, V::kFreeze, R::kFileFracture},
+      {"S2 before the fracture", [](auto& in, auto&) { in.file_cutting = true; in.loaded_ticks = 3; in.axial_torque = 0.0; in.apical_force = 0.0; in.recent_timing_faults = 3; }, V::kFreeze, R::kTimingFault},
       // Priority: the first cause in the fixed order decides.
       {"arm beats everything", [](auto& in, auto&) { in.arm.device_ok = false; in.recent_timing_faults = 50; in.apical_force = 5; }, V::kFreeze, R::kArmError},
       {"freeze beats hrc", [](auto& in, auto&) { in.stroke_margin = 0; in.patient_speed = 0.01; }, V::kFreeze, R::kPatientTooFast},

@@ -585,3 +585,39 @@ TEST(SimClosedLoop, ThePredictiveReverseStopsFasterRampsBelowS2) {
     EXPECT_GE(r.reverse_events, 1) << at;
   }
 }
+
+namespace {
+// The procedure of the obstruction runs with a fatigue fracture instead:
+// the file breaks the first time after `at` that it cuts forward under
+// more than fractureLoad(channel).
+SimRunConfig fracture(int channel, double at) {
+  SimRunConfig c = obstruction(0.0, at);
+  c.fault = {FaultClass::kFileFracture, at, channel};
+  return c;
+}
+}  // namespace
+
+TEST(SimClosedLoop, AFileBrokenUnderLoadFreezesWithinTwoTicks) {
+  // Loads of 2.5 and 3 mN*m (channels 4 and 5): the torque and the push
+  // collapse from one sample to the next; the supervisor's fracture check
+  // freezes at the first or second tick after the break (the sample it
+  // needs is up to a tick old), the file is stopped and nothing left OK
+  // before the break.
+  for (const int channel : {4, 5}) {
+    for (const double at : {1.3, 2.2, 3.4}) {
+      const SimRunResult r = runSimulation(fracture(channel, at));
+      ASSERT_GE(r.fault_onset, 0.0) << channel << " " << at;
+      EXPECT_TRUE(r.file_fractured);
+      EXPECT_GE(r.first_non_ok, r.fault_onset) << channel << " " << at;
+      EXPECT_EQ(r.first_non_ok_reason, FreezeReason::kFileFracture) << channel << " " << at;
+      EXPECT_LE(r.first_non_ok - r.fault_onset, 0.0201) << channel << " " << at;
+      EXPECT_EQ(r.final_state, dentibot::fsm::ProcedureState::kFrozen);
+      EXPECT_LT(r.max_true_axial_torque, 12e-3);
+    }
+  }
+  // The same procedure without the fault cuts on without a FREEZE.
+  SimRunConfig c = obstruction(0.0, 1.3);
+  c.fault = {};
+  const SimRunResult r = runSimulation(c);
+  EXPECT_NE(r.verdict, Verdict::kFreeze) << toString(r.reason);
+}

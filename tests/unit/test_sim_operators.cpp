@@ -118,3 +118,38 @@ TEST(Plant, TheObstructionRampsPerStepAndTheS2PeaksAreTakenAtEveryStep) {
   EXPECT_NEAR(plant.obstructionReleased(), 0.032, 1e-12);  // the step after the last of the 30
   EXPECT_NEAR(plant.obstructionTorqueAtRelease(), 30 * 0.3e-3, 1e-12);
 }
+
+TEST(Plant, AnArmedFractureBreaksTheFileAtItsNextForwardCutOverTheLoad) {
+  // F1 8 mm deep in A1 is held by the wall; standing still it does not
+  // break however long it is armed; turning, it breaks at the first step
+  // whose cutting torque passes the load (1 mN*m), and from then the
+  // handpiece feels nothing of the canal.
+  firmware::SimRunConfig cfg;
+  cfg.scenario = firmware::Scenario::kStatic;
+  cfg.canal = sim::findCanalModel("A1");
+  cfg.file_size = sim::findFileSize("F1");
+  cfg.insertion_depth = 8e-3;
+  sim::Plant plant(firmware::plantConfigFor(cfg));
+  const hal::TimeNs step = 1'000'000;
+  hal::TimeNs t = step;
+  plant.advanceTo(t);
+  plant.armFracture(1e-3);
+  for (int k = 0; k < 20; ++k) plant.advanceTo(t += step);
+  EXPECT_LT(plant.fractureOnset(), 0.0);
+  EXPECT_FALSE(plant.shaping().fractured());
+  plant.setFileSpeed(150.0 * 2.0 * 3.14159265358979 / 60.0);
+  double torque_before = 0.0;
+  int steps = 0;
+  for (; steps < 200 && plant.fractureOnset() < 0.0; ++steps) {
+    torque_before = std::fabs(plant.cutting().torque);
+    plant.advanceTo(t += step);
+  }
+  ASSERT_GE(plant.fractureOnset(), 0.0);
+  EXPECT_NEAR(plant.fractureOnset(), 0.021 + 0.001 * steps, 1e-9);
+  EXPECT_TRUE(plant.shaping().fractured());
+  EXPECT_LE(torque_before, 1e-3);  // the step before, still under the load
+  for (int k = 0; k < 5; ++k) {
+    plant.advanceTo(t += step);
+    EXPECT_EQ(plant.contact().wrench_F.vector().norm(), 0.0) << k;
+  }
+}

@@ -413,10 +413,12 @@ std::vector<FaultRow> runFaultCampaign(const FaultCampaignOptions& o, const Prog
     c.fault = {row.fault, row.at, row.channel};
     c.torque_prediction_horizon = o.torque_prediction_horizon;
     c.patient_speed_check = row.fault == firmware::FaultClass::kPatientJerk;
-    if (row.fault == firmware::FaultClass::kCanalObstruction) {
-      // Only a turning file meets it: a procedure with the F1 file started
-      // 7 mm deep in A1, the patient still; it engages when the file next
-      // cuts forward.
+    const bool in_procedure =
+        row.fault == firmware::FaultClass::kCanalObstruction || row.fault == firmware::FaultClass::kFileFracture;
+    if (in_procedure) {
+      // Only a turning file meets an obstruction or breaks: a procedure with
+      // the F1 file started 7 mm deep in A1, the patient still; the fault
+      // takes effect when the file next cuts forward.
       row.scenario = "procedure-A1";
       c.procedure = true;
       c.canal = sim::findCanalModel("A1");
@@ -435,7 +437,8 @@ std::vector<FaultRow> runFaultCampaign(const FaultCampaignOptions& o, const Prog
     }
     const firmware::SimRunResult r = firmware::runSimulation(c);
     const double onset = r.fault_onset >= 0 ? r.fault_onset : row.at;
-    const bool applied = row.fault != firmware::FaultClass::kCanalObstruction || r.fault_onset >= 0;
+    const bool applied = !in_procedure || r.fault_onset >= 0;
+    row.took_effect = applied;
     row.false_alarm = r.first_non_ok >= 0 && r.first_non_ok < onset;
     double handled_at = r.first_non_ok >= onset ? r.first_non_ok : -1.0;
     row.reason = r.first_non_ok >= 0 ? firmware::toString(r.first_non_ok_reason) : "none";
@@ -593,7 +596,8 @@ void writeObstructionMarkdown(std::ostream& out, const std::vector<ObstructionRo
 
 const char* const kFaultCsvHeader =
     "index,class,scenario,injected_at_s,channel,false_alarm_before,detected,ticks_to_safe_verdict,reason,"
-    "s2_violated_in_truth,peak_axial_torque_mNm,peak_apical_force_N,final_verdict,obstruction_ramp_mNm_per_ms";
+    "s2_violated_in_truth,peak_axial_torque_mNm,peak_apical_force_N,final_verdict,obstruction_ramp_mNm_per_ms,took_effect,"
+    "fracture_load_mNm";
 
 void writeFaultCsv(std::ostream& out, const std::vector<FaultRow>& rows) {
   out << kFaultCsvHeader << "\n";
@@ -603,22 +607,24 @@ void writeFaultCsv(std::ostream& out, const std::vector<FaultRow>& rows) {
         << "," << f.reason << "," << (f.s2_violated ? 1 : 0) << "," << fixed(f.peak_torque * 1e3, 2) << ","
         << fixed(f.peak_apical_force, 2) << "," << f.final_verdict << ","
         << fixed(f.fault == firmware::FaultClass::kCanalObstruction ? firmware::obstructionRamp(f.channel) : 0.0, 2)
-        << "\n";
+        << "," << (f.took_effect ? 1 : 0) << ","
+        << fixed(f.fault == firmware::FaultClass::kFileFracture ? firmware::fractureLoad(f.channel) * 1e3 : 0.0, 1) << "\n";
   }
 }
 
 void writeFaultSummaryMarkdown(std::ostream& out, const std::vector<FaultRow>& rows) {
-  out << "| class | faults | detected | false alarm before | missed | ticks to the safe verdict (mean / max) | "
-         "reasons | S2 exceeded in truth |\n|---|---:|---:|---:|---:|---|---|---:|\n";
+  out << "| class | faults | took effect | detected | false alarm before | missed | ticks to the safe verdict (mean / max) | "
+         "reasons | S2 exceeded in truth |\n|---|---:|---:|---:|---:|---:|---|---|---:|\n";
   int total = 0, total_detected = 0, total_s2 = 0;
   for (int c = 1; c < firmware::kFaultClassCount; ++c) {
     const auto cls = static_cast<firmware::FaultClass>(c);
-    int n = 0, det = 0, fa = 0, s2 = 0;
+    int n = 0, det = 0, fa = 0, s2 = 0, took = 0;
     double sum = 0, mx = 0;
     std::vector<std::string> reasons;
     for (const FaultRow& f : rows) {
       if (f.fault != cls) continue;
       ++n;
+      took += f.took_effect ? 1 : 0;
       fa += f.false_alarm ? 1 : 0;
       s2 += f.s2_violated ? 1 : 0;
       if (f.detected) {
@@ -637,11 +643,36 @@ void writeFaultSummaryMarkdown(std::ostream& out, const std::vector<FaultRow>& r
       if (!rs.empty()) rs.append(", ");
       rs.append(r);
     }
-    out << "| " << firmware::toString(cls) << " | " << n << " | " << det << " | " << fa << " | " << (n - det - fa)
+    out << "| " << firmware::toString(cls) << " | " << n << " | " << took << " | " << det << " | " << fa << " | " << (took - det - fa)
         << " | " << (det > 0 ? fixed(sum / det, 1) + " / " + fixed(mx, 0) : std::string("-")) << " | " << rs << " | "
         << s2 << " |\n";
   }
-  out << "| all | " << total << " | " << total_detected << " | | | | | " << total_s2 << " |\n";
+  out << "| all | " << total << " | | " << total_detected << " | | | | | " << total_s2 << " |\n";
+  // The fractures by the load they broke under (firmware::fractureLoad).
+  bool fractures = false;
+  for (const FaultRow& f : rows) fractures = fractures || f.fault == firmware::FaultClass::kFileFracture;
+  if (fractures) {
+    out << "\nFile fractures by the least cutting torque they broke under (docs/fracture.md: the supervisor looks for "
+           "a collapse from at least 1 mN·m and 0.35 N):\n\n"
+           "| load [mN·m] | fractures | broke within the run | detected | ticks to FREEZE (max) | S2 exceeded in truth |\n"
+           "|---:|---:|---:|---:|---:|---:|\n";
+    for (int ch = 0; ch < 6; ++ch) {
+      int n = 0, took = 0, det = 0, s2 = 0;
+      double mx = 0;
+      for (const FaultRow& f : rows) {
+        if (f.fault != firmware::FaultClass::kFileFracture || f.channel != ch) continue;
+        ++n;
+        took += f.took_effect ? 1 : 0;
+        s2 += f.s2_violated ? 1 : 0;
+        if (f.detected) {
+          ++det;
+          mx = std::fmax(mx, f.latency_ticks);
+        }
+      }
+      out << "| " << fixed(firmware::fractureLoad(ch) * 1e3, 1) << " | " << n << " | " << took << " | " << det << " | "
+          << (det > 0 ? fixed(mx, 0) : std::string("-")) << " | " << s2 << " |\n";
+    }
+  }
   // The obstructions by ramp (the channel's, firmware::obstructionRamp).
   bool any = false;
   for (const FaultRow& f : rows) any = any || f.fault == firmware::FaultClass::kCanalObstruction;

@@ -132,6 +132,7 @@ struct FaultRow {
   std::string scenario;
   double at = 0;
   int channel = 0;
+  bool took_effect = true;   // the fault happened within the run (an obstruction met, a fracture broke)
   bool false_alarm = false;  // the verdict left OK before the injection
   bool detected = false;
   double latency_ticks = -1;

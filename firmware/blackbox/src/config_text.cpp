@@ -104,6 +104,11 @@ void visitController(V& v, C& c) {
   v.i64("supervisor.max_tick_lateness_ns", s.max_tick_lateness_ns);
   v.i32("supervisor.max_timing_faults_in_window", s.max_timing_faults_in_window);
   v.f64("supervisor.timing_fault_window_s", s.timing_fault_window_s);
+  v.f64("supervisor.fracture_loaded_torque", s.fracture_loaded_torque);
+  v.f64("supervisor.fracture_loaded_push", s.fracture_loaded_push);
+  v.i32("supervisor.fracture_loaded_ticks", s.fracture_loaded_ticks);
+  v.f64("supervisor.fracture_residual_torque", s.fracture_residual_torque);
+  v.f64("supervisor.fracture_residual_push", s.fracture_residual_push);
   v.f64("patient_speed_window", c.patient_speed_window);
   v.f64("pose_filter.theta", c.pose_filter.theta);
   v.flag("run_procedure", c.run_procedure);

@@ -454,6 +454,25 @@ void parseController(Section& root, RobotConfig& c) {
     l.number("max_data_age_ms", c.max_data_age_ms, 1.0, 100.0);
     l.integerAs("timing_faults_tolerated", cc.supervisor.max_timing_faults_in_window, 0, 100);
     l.number("timing_fault_window_s", cc.supervisor.timing_fault_window_s, 0.01, 10.0);
+    // The fracture check (docs/fracture.md): FREEZE when the file, cut
+    // loaded for fracture_loaded_ticks in a row, lets go of both at once.
+    l.number("fracture_loaded_torque_mNm", cc.supervisor.fracture_loaded_torque, 0.0, 11.0, false, 1e-3);
+    l.number("fracture_loaded_push_N", cc.supervisor.fracture_loaded_push, 0.05, 3.0);
+    l.integerAs("fracture_loaded_ticks", cc.supervisor.fracture_loaded_ticks, 1, 100);
+    l.number("fracture_residual_torque_mNm", cc.supervisor.fracture_residual_torque, 0.05, 5.0, false, 1e-3);
+    l.number("fracture_residual_push_N", cc.supervisor.fracture_residual_push, 0.01, 1.0);
+    if (cc.supervisor.fracture_loaded_torque > 0.0 &&
+        cc.supervisor.fracture_residual_torque >= cc.supervisor.fracture_loaded_torque) {
+      l.problem("fracture_residual_torque_mNm", fmt(cc.supervisor.fracture_residual_torque * 1e3) +
+                                                    " mN*m must be below fracture_loaded_torque_mNm (" +
+                                                    fmt(cc.supervisor.fracture_loaded_torque * 1e3) +
+                                                    " mN*m): a collapse is a fall from one to the other");
+    }
+    if (cc.supervisor.fracture_residual_push >= cc.supervisor.fracture_loaded_push) {
+      l.problem("fracture_residual_push_N", fmt(cc.supervisor.fracture_residual_push) +
+                                                " N must be below fracture_loaded_push_N (" +
+                                                fmt(cc.supervisor.fracture_loaded_push) + " N)");
+    }
   }
   {
     Section t = root.child("telemetry");

@@ -18,6 +18,11 @@ double obstructionRamp(int channel) {
   return kRamps[((channel % 6) + 6) % 6];
 }
 
+double fractureLoad(int channel) {
+  constexpr double kLoads[6] = {0.5, 1.0, 1.5, 2.0, 2.5, 3.0};  // mN*m
+  return kLoads[((channel % 6) + 6) % 6] * 1e-3;
+}
+
 void SimFaultInjector::apply(sim::Plant& plant, TaskStall& stall, bool frozen) {
   if (cfg_.open_pot_at >= 0 && plant.time() >= cfg_.open_pot_at) plant.adc().setOpenChannel(cfg_.open_pot_channel);
   if (cfg_.fault.fault != FaultClass::kNone && !done_ && plant.time() >= cfg_.fault.at) {
@@ -38,6 +43,7 @@ void SimFaultInjector::apply(sim::Plant& plant, TaskStall& stall, bool frozen) {
       case FaultClass::kCanalObstruction:
         plant.addObstruction(cfg_.fault.obstruction_rate > 0.0 ? cfg_.fault.obstruction_rate : obstructionRamp(ch), 30e-3);
         break;
+      case FaultClass::kFileFracture: plant.armFracture(fractureLoad(ch)); break;
       case FaultClass::kPatientJerk: {
         control::Vec3 v = control::Vec3::Zero();
         v[ch % 3] = 10e-3;

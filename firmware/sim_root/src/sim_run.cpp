@@ -35,6 +35,7 @@ const char* toString(FaultClass c) {
     case FaultClass::kArmNanRecord: return "arm-nan-record";
     case FaultClass::kExecutiveOverrun: return "executive-overrun";
     case FaultClass::kCanalObstruction: return "canal-obstruction";
+    case FaultClass::kFileFracture: return "file-fracture";
   }
   return "unknown";
 }
@@ -172,7 +173,7 @@ SimRunResult runSimulation(const SimRunConfig& cfg) {
   res.executive = exec.stats();
   res.telemetry_dropped = rig.ring.dropped();
   res.wrench_reinits = rig.wrench.reinits();
-  res.fault_onset = rig.plant.obstructionOnset();
+  res.fault_onset = cfg.fault.fault == FaultClass::kFileFracture ? rig.plant.fractureOnset() : rig.plant.obstructionOnset();
   res.obstruction_released_at = rig.plant.obstructionReleased();
   res.obstruction_base_torque = rig.plant.obstructionBaseTorque();
   res.obstruction_torque_at_release = rig.plant.obstructionTorqueAtRelease();

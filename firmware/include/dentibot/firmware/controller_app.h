@@ -272,6 +272,9 @@ class ControllerApp {
     std::int64_t torque_relief_ticks = -1;
     bool torque_relief_armed = false;
     hal::SpinDirection last_spin = hal::SpinDirection::kStopped;  // what the handpiece was last told
+    // Ticks in a row the file has cut loaded, up to the last one (the
+    // fracture check, fsm::SupervisorConfig::fracture_loaded_torque).
+    int loaded_ticks = 0;
   };
   struct ProcedureRun {
     fsm::ProcedureState state = fsm::ProcedureState::kIdle;

@@ -52,6 +52,7 @@ enum class SafetyReason : std::uint8_t {
   kCommandRefused,  // a device refused or failed a command (arm stream, handpiece)
   kOperatorInputLost,  // the foot switch is gone: no automation the dentist cannot stop
   kRecorderLoss,       // the black box lost a record: no automation that is not recorded
+  kFileFracture,       // the torque of a cutting file collapsed: the file has broken
 };
 const char* toString(SafetyReason r);
 
@@ -86,6 +87,12 @@ struct SupervisorInputs {
   bool command_refused = false;      // a device refused the previous tick's command
   bool operator_input_lost = false;  // the dentist's input device reports a transport error
   bool recorder_lost = false;        // the black box has lost a record (for the rest of the run)
+  // The fracture check: the file cutting (the procedure turning it forward
+  // to cut, the drive at speed, the tip in the canal), and how many ticks
+  // in a row up to the one before it cut loaded (the torque and the push at
+  // least fracture_loaded_torque and fracture_loaded_push).
+  bool file_cutting = false;
+  int loaded_ticks = 0;
 };
 
 struct SupervisorConfig {
@@ -114,6 +121,21 @@ struct SupervisorConfig {
   // freezes on its third tick. 0: every faulted tick freezes.
   int max_timing_faults_in_window = 2;
   double timing_fault_window_s = 1.0;  // the controller counts it in ticks (at most 1000)
+  // A file that breaks while it cuts lets go of the canal at once: from one
+  // sample to the next the torque about its axis and the push on it fall
+  // from what it was cutting with to the sensor's noise (docs/fracture.md).
+  // FREEZE when, the file cutting, it cut loaded for fracture_loaded_ticks
+  // in a row up to the tick before and now reads below
+  // fracture_residual_torque and fracture_residual_push. A file that lets
+  // go of a section it has finished shaping loses its torque as fast, but
+  // the wall is then pulling it in, not resisting the push; one that only
+  // brushes a narrowing is loaded for a tick or two.
+  // fracture_loaded_torque 0: no check.
+  double fracture_loaded_torque = 1e-3;      // N*m
+  double fracture_loaded_push = 0.35;        // N
+  int fracture_loaded_ticks = 3;
+  double fracture_residual_torque = 0.4e-3;  // N*m
+  double fracture_residual_push = 0.1;       // N
 };
 
 struct SupervisorVerdict {

@@ -16,7 +16,8 @@
 // - material removal (Archard): the canal's radius at an engaged depth grows
 //   at k_wear * q * omega * r_f / (2 pi r_c), never beyond the file's radius;
 // - fracture, latched: the axial torque or the apical force beyond
-//   configurable thresholds above the S2 limits (3.9 N, 12 mN·m);
+//   configurable thresholds above the S2 limits (3.9 N, 12 mN·m), or
+//   injected (fracture(): a file that fails by fatigue below them);
 // - a ledge, latched: the tip pressed into the wall sideways (lateral tip
 //   force beyond ledge_force while cutting forward for ledge_time), or the
 //   tip beyond the apex by more than over_instrumentation.
@@ -97,6 +98,9 @@ class CanalShaping {
   double initialVolume() const { return initial_volume_; }
   double debris() const { return debris_; }
   bool fractured() const { return fractured_; }
+  // The file breaks now, whatever its load (cyclic fatigue): from the next
+  // step the fragment stays behind and cuts nothing.
+  void fracture() { fractured_ = true; }
   bool ledge() const { return ledge_; }
   double deepestTip() const { return deepest_tip_; }  // m, deepest tip depth seen
   double compression() const { return compression_; }  // m, see CuttingConfig::axial_stiffness

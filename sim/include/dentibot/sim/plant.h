@@ -110,6 +110,17 @@ class Plant final : public Steppable {
     obstruction_max_ = max_torque;
   }
   double obstructionOnset() const { return obstruction_onset_; }
+  // A fatigue fracture (a file that has seen too many bending cycles
+  // breaks below its torque limit): armed now, the file breaks at the next
+  // step it turns forward under a cutting torque above min_torque (N*m);
+  // from then the fragment stays in the canal, and the stump in the
+  // handpiece touches nothing (the torque and the push on the file
+  // collapse). fractureOnset(): when it broke (s), -1 before.
+  void armFracture(double min_torque) {
+    fracture_armed_ = true;
+    fracture_min_torque_ = min_torque;
+  }
+  double fractureOnset() const { return fracture_onset_; }
   // When it let go (s), -1 before; the cutting torque it rose on (N*m, at
   // its onset) and its own torque when it let go (N*m).
   double obstructionReleased() const { return obstruction_released_; }
@@ -177,6 +188,8 @@ class Plant final : public Steppable {
   double obstruction_rate_ = 0.0, obstruction_max_ = 0.0, obstruction_onset_ = -1.0, obstruction_torque_ = 0.0;
   double obstruction_released_ = -1.0, obstruction_base_torque_ = 0.0, obstruction_release_torque_ = 0.0;
   double peak_axial_torque_ = 0.0, peak_apical_force_ = 0.0;
+  bool fracture_armed_ = false;
+  double fracture_min_torque_ = 0.0, fracture_onset_ = -1.0;
   control::Vec3 jerk_v_A_ = control::Vec3::Zero();
   double prev_tip_depth_ = 0.0;
   std::int64_t steps_ = 0;

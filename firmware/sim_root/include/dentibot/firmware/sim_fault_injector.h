@@ -27,6 +27,13 @@ TaskStall executiveOverrunStall(int channel);
 // mN*m per ms, docs/obstruction.md) and two past it.
 double obstructionRamp(int channel);
 
+// The file fracture's least cutting torque for its channel (0..5), N*m: the
+// file breaks the next time it cuts forward under more than this: 0.5, 1,
+// 1.5, 2, 2.5 or 3 mN*m (a fatigued file fails at any load; the smaller the
+// load, the smaller the collapse the supervisor has to see; the first is
+// below what it looks for, docs/fracture.md).
+double fractureLoad(int channel);
+
 // The executive's view of the controller with a stall seam.
 template <typename App>
 struct StallingApp {

@@ -67,8 +67,10 @@ enum class FaultClass : std::uint8_t {
                      // or 150 ms, or 15 or 5 ms on every tick for 1 s (executiveOverrunStall)
   kCanalObstruction, // a procedure: the file meets an obstruction whose torque rises at
                      // obstructionRamp(channel) (sim_fault_injector.h) up to 30 mN*m
+  kFileFracture,     // a procedure: the file breaks by fatigue the next time it cuts forward
+                     // under more than fractureLoad(channel) (sim_fault_injector.h)
 };
-constexpr int kFaultClassCount = 13;
+constexpr int kFaultClassCount = 14;
 const char* toString(FaultClass c);
 
 struct FaultInjection {
