@@ -79,7 +79,7 @@ SupervisorVerdict supervise(const SupervisorConfig& c, const SupervisorInputs& i
   }
   if (in.apical_force >= c.apical_force_limit) return freeze(SafetyReason::kApicalForceLimit);
   if (in.axial_torque >= c.axial_torque_limit) return freeze(SafetyReason::kAxialTorqueLimit);
-  if (c.fracture_loaded_torque > 0.0 && in.file_cutting && in.loaded_ticks >= c.fracture_loaded_ticks &&
+  if (c.check_file_fracture && in.file_cutting && in.loaded_ticks >= c.fracture_loaded_ticks &&
       in.axial_torque < c.fracture_residual_torque && in.apical_force < c.fracture_residual_push) {
     return freeze(SafetyReason::kFileFracture);
   }

@@ -171,6 +171,7 @@ TEST(Experiments, DeviceFaultsAreDetectedWithinAFewTicks) {
   // One fault of each class (the campaign cycles through them).
   FaultCampaignOptions o;
   o.count = firmware::kFaultClassCount - 1;
+  o.file_fracture_check = true;  // off by default (docs/fracture.md)
   const std::vector<FaultRow> rows = runFaultCampaign(o, nullptr);
   ASSERT_EQ(rows.size(), static_cast<std::size_t>(o.count));
   for (const FaultRow& f : rows) {

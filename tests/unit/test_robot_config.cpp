@@ -215,24 +215,24 @@ TEST(RobotConfig, TheReverseTriggersAreRead) {
 }
 
 TEST(RobotConfig, TheFractureCheckIsRead) {
-  // The bench's file holds the controller's defaults (docs/fracture.md);
-  // 0 mN*m turns the check off.
+  // The bench's file holds the controller's defaults (docs/fracture.md),
+  // the check off; file_fracture_check turns it on.
   InSourceDir here;
   RobotConfig c;
   ConfigProblems p;
   ASSERT_TRUE(parseRobotConfig(benchWith("fracture_loaded_ticks = 3", "fracture_loaded_ticks = 4"), "bench.toml", c, p))
       << all(p);
   const dentibot::fsm::SupervisorConfig d;
+  EXPECT_FALSE(c.controller.supervisor.check_file_fracture);
   EXPECT_DOUBLE_EQ(c.controller.supervisor.fracture_loaded_torque, d.fracture_loaded_torque);
   EXPECT_DOUBLE_EQ(c.controller.supervisor.fracture_loaded_push, d.fracture_loaded_push);
   EXPECT_EQ(c.controller.supervisor.fracture_loaded_ticks, 4);
   EXPECT_DOUBLE_EQ(c.controller.supervisor.fracture_residual_torque, d.fracture_residual_torque);
   EXPECT_DOUBLE_EQ(c.controller.supervisor.fracture_residual_push, d.fracture_residual_push);
   ConfigProblems q;
-  ASSERT_TRUE(parseRobotConfig(benchWith("fracture_loaded_torque_mNm = 1.0", "fracture_loaded_torque_mNm = 0"),
-                               "bench.toml", c, q))
+  ASSERT_TRUE(parseRobotConfig(benchWith("file_fracture_check = false", "file_fracture_check = true"), "bench.toml", c, q))
       << all(q);
-  EXPECT_EQ(c.controller.supervisor.fracture_loaded_torque, 0.0);
+  EXPECT_TRUE(c.controller.supervisor.check_file_fracture);
 }
 
 TEST(RobotConfig, TheTimingPolicyIsReadAndItsWindowBoundedInTicks) {

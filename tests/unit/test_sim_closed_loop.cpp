@@ -593,12 +593,14 @@ namespace {
 SimRunConfig fracture(int channel, double at) {
   SimRunConfig c = obstruction(0.0, at);
   c.fault = {FaultClass::kFileFracture, at, channel};
+  c.file_fracture_check = true;
   return c;
 }
 }  // namespace
 
 TEST(SimClosedLoop, AFileBrokenUnderLoadFreezesWithinTwoTicks) {
-  // Loads of 2.5 and 3 mN*m (channels 4 and 5): the torque and the push
+  // The check on (it is off by default, docs/fracture.md). Loads of 2.5
+  // and 3 mN*m (channels 4 and 5): the torque and the push
   // collapse from one sample to the next; the supervisor's fracture check
   // freezes at the first or second tick after the break (the sample it
   // needs is up to a tick old), the file is stopped and nothing left OK
@@ -616,7 +618,7 @@ TEST(SimClosedLoop, AFileBrokenUnderLoadFreezesWithinTwoTicks) {
     }
   }
   // The same procedure without the fault cuts on without a FREEZE.
-  SimRunConfig c = obstruction(0.0, 1.3);
+  SimRunConfig c = fracture(0, 1.3);
   c.fault = {};
   const SimRunResult r = runSimulation(c);
   EXPECT_NE(r.verdict, Verdict::kFreeze) << toString(r.reason);

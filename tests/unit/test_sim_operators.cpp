@@ -81,19 +81,27 @@ TEST(SimDentist, PressesApexAgainWhileTheControllerGoesOnShaping) {
   EXPECT_EQ(rig.dentist.apexSignals(), 1);
 }
 
+namespace {
+// The plant's rig for the F1 file `depth` deep in A1, the patient still.
+firmware::SimRunConfig f1InA1(double depth) {
+  firmware::SimRunConfig cfg;
+  cfg.scenario = firmware::Scenario::kStatic;
+  cfg.canal = sim::findCanalModel("A1");
+  cfg.file_size = sim::findFileSize("F1");
+  cfg.insertion_depth = depth;
+  return cfg;
+}
+constexpr double kCuttingSpeed = 150.0 * 2.0 * 3.14159265358979 / 60.0;  // rad/s
+}  // namespace
+
 TEST(Plant, TheObstructionRampsPerStepAndTheS2PeaksAreTakenAtEveryStep) {
   // F1 7 mm deep in A1, the patient still, the file turning forward at
   // 150 rpm: an obstruction at 0.3 N*m/s adds 0.3 mN*m per 1 ms step. The
   // peaks equal the largest |torque| and push over the steps, read here
   // from the contact after each single step; stopping the file releases it
   // with the torque it had reached.
-  firmware::SimRunConfig cfg;
-  cfg.scenario = firmware::Scenario::kStatic;
-  cfg.canal = sim::findCanalModel("A1");
-  cfg.file_size = sim::findFileSize("F1");
-  cfg.insertion_depth = 7e-3;
-  sim::Plant plant(firmware::plantConfigFor(cfg));
-  plant.setFileSpeed(150.0 * 2.0 * 3.14159265358979 / 60.0);
+  sim::Plant plant(firmware::plantConfigFor(f1InA1(7e-3)));
+  plant.setFileSpeed(kCuttingSpeed);
   const hal::TimeNs step = 1'000'000;
   hal::TimeNs t = step;
   plant.advanceTo(t);
@@ -124,12 +132,7 @@ TEST(Plant, AnArmedFractureBreaksTheFileAtItsNextForwardCutOverTheLoad) {
   // break however long it is armed; turning, it breaks at the first step
   // whose cutting torque passes the load (1 mN*m), and from then the
   // handpiece feels nothing of the canal.
-  firmware::SimRunConfig cfg;
-  cfg.scenario = firmware::Scenario::kStatic;
-  cfg.canal = sim::findCanalModel("A1");
-  cfg.file_size = sim::findFileSize("F1");
-  cfg.insertion_depth = 8e-3;
-  sim::Plant plant(firmware::plantConfigFor(cfg));
+  sim::Plant plant(firmware::plantConfigFor(f1InA1(8e-3)));
   const hal::TimeNs step = 1'000'000;
   hal::TimeNs t = step;
   plant.advanceTo(t);
@@ -137,7 +140,7 @@ TEST(Plant, AnArmedFractureBreaksTheFileAtItsNextForwardCutOverTheLoad) {
   for (int k = 0; k < 20; ++k) plant.advanceTo(t += step);
   EXPECT_LT(plant.fractureOnset(), 0.0);
   EXPECT_FALSE(plant.shaping().fractured());
-  plant.setFileSpeed(150.0 * 2.0 * 3.14159265358979 / 60.0);
+  plant.setFileSpeed(kCuttingSpeed);
   double torque_before = 0.0;
   int steps = 0;
   for (; steps < 200 && plant.fractureOnset() < 0.0; ++steps) {

@@ -271,6 +271,7 @@ firmware::SimRunConfig treatmentConfig(const char* model, const PreclinicalOptio
   c.sensors = o.sensors;
   c.duration = o.max_duration;
   c.torque_prediction_horizon = o.torque_prediction_horizon;
+  c.file_fracture_check = o.file_fracture_check;
   file_count = acrylic ? 3 : 6;
   files.clear();
   for (int i = 0; i < file_count; ++i) {
@@ -412,6 +413,7 @@ std::vector<FaultRow> runFaultCampaign(const FaultCampaignOptions& o, const Prog
     c.duration = row.at + 1.5;
     c.fault = {row.fault, row.at, row.channel};
     c.torque_prediction_horizon = o.torque_prediction_horizon;
+    c.file_fracture_check = o.file_fracture_check;
     c.patient_speed_check = row.fault == firmware::FaultClass::kPatientJerk;
     const bool in_procedure =
         row.fault == firmware::FaultClass::kCanalObstruction || row.fault == firmware::FaultClass::kFileFracture;
@@ -652,8 +654,8 @@ void writeFaultSummaryMarkdown(std::ostream& out, const std::vector<FaultRow>& r
   bool fractures = false;
   for (const FaultRow& f : rows) fractures = fractures || f.fault == firmware::FaultClass::kFileFracture;
   if (fractures) {
-    out << "\nFile fractures by the least cutting torque they broke under (docs/fracture.md: the supervisor looks for "
-           "a collapse from at least 1 mN·m and 0.35 N):\n\n"
+    out << "\nFile fractures by the least cutting torque they broke under (docs/fracture.md: with its fracture check on, "
+           "the supervisor looks for a collapse from at least 1 mN·m and 0.35 N):\n\n"
            "| load [mN·m] | fractures | broke within the run | detected | ticks to FREEZE (max) | S2 exceeded in truth |\n"
            "|---:|---:|---:|---:|---:|---:|\n";
     for (int ch = 0; ch < 6; ++ch) {
@@ -1174,7 +1176,8 @@ class SoakObserver final : public firmware::SimRunObserver {
 constexpr double kSoakMaxTreatment = 900.0;  // s, as the pre-clinical evaluation
 
 // The index-th randomized treatment of the soak (deterministic in seed and index).
-SoakProcedure soakProcedure(std::uint32_t seed, int index, firmware::SensorRealism sensors, firmware::SimRunConfig& config) {
+SoakProcedure soakProcedure(std::uint32_t seed, int index, firmware::SensorRealism sensors, bool fracture_check,
+                            firmware::SimRunConfig& config) {
   sim::Xorshift64Star rng(0x5eed0000ULL + static_cast<std::uint64_t>(seed) * 1000003ULL + static_cast<std::uint64_t>(index));
   for (int i = 0; i < 4; ++i) rng.next();  // nearby states: let them part first
   SoakProcedure p;
@@ -1186,11 +1189,13 @@ SoakProcedure soakProcedure(std::uint32_t seed, int index, firmware::SensorReali
   // Whole hundredths of mm/s, so that the command line carries it exactly.
   p.speed = std::round(150.0 + rng.uniformOpen() * 100.0) * 1e-5;
   p.seed = static_cast<std::uint32_t>(rng.next() & 0x7fffffffU);
+  p.fracture_check = fracture_check;
   PreclinicalOptions o;
   o.speed = p.speed;
   o.seed = p.seed;
   o.sensors = sensors;
   o.max_duration = kSoakMaxTreatment;
+  o.file_fracture_check = fracture_check;
   config = treatmentConfig(p.model.c_str(), o, p.files, p.file_count);
   config.scenario = circle ? firmware::Scenario::kAlignmentCircle : firmware::Scenario::kRandom;
   return p;
@@ -1219,7 +1224,8 @@ std::string soakProcedureCommand(const SoakProcedure& p) {
   std::replace(files.begin(), files.end(), ' ', ',');
   return "dentibot sim --procedure --canal " + p.model + " --file " + files + " --scenario " +
          (p.motion == "circle" ? "alignment" : "random") + " --speed " + fixed(p.speed * 1e3, 2) +
-         " --kf 0 --depth -1 --duration " + fixed(kSoakMaxTreatment, 0) + " --seed " + std::to_string(p.seed);
+         " --kf 0 --depth -1 --duration " + fixed(kSoakMaxTreatment, 0) + " --seed " + std::to_string(p.seed) +
+         (p.fracture_check ? " --fracture-check on" : "");
 }
 
 SoakResult runSoak(const SoakOptions& o, const Progress& progress) {
@@ -1273,7 +1279,7 @@ SoakResult runSoak(const SoakOptions& o, const Progress& progress) {
         continue;
       }
       firmware::SimRunConfig c;
-      SoakProcedure p = soakProcedure(o.seed, index, o.sensors, c);
+      SoakProcedure p = soakProcedure(o.seed, index, o.sensors, o.file_fracture_check, c);
       SoakObserver observer(0.0, 1, o.thread_heap_allocations);
       c.observer = &observer;
       p.result = firmware::runSimulation(c);
@@ -1302,7 +1308,7 @@ SoakResult runSoak(const SoakOptions& o, const Progress& progress) {
   }
   if (!soak.procedures.empty()) {
     firmware::SimRunConfig c;
-    soakProcedure(o.seed, 0, o.sensors, c);
+    soakProcedure(o.seed, 0, o.sensors, o.file_fracture_check, c);
     const firmware::SimRunResult again = firmware::runSimulation(c);
     soak.repeat_difference = resultDifference(soak.procedures.front().result, again);
     soak.repeat_identical = soak.repeat_difference.empty();

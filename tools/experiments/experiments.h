@@ -95,6 +95,7 @@ struct PreclinicalOptions {
   double start_depth = -1e-3; // m: the tip above the entrance
   double max_duration = 900;  // s per model
   double torque_prediction_horizon = -1.0;  // s, the predictive Reverse (< 0: the controller's default, off)
+  bool file_fracture_check = false;         // the supervisor's fracture check (docs/fracture.md)
   std::uint32_t seed = 1;
   firmware::SensorRealism sensors = firmware::SensorRealism::kRealistic;
   std::string trace_dir;
@@ -123,6 +124,7 @@ struct FaultCampaignOptions {
   int count = 1000;
   std::uint32_t seed = 1;
   double torque_prediction_horizon = -1.0;  // s, the predictive Reverse (< 0: the controller's default, off)
+  bool file_fracture_check = false;         // the supervisor's fracture check (docs/fracture.md)
   firmware::SensorRealism sensors = firmware::SensorRealism::kRealistic;
 };
 
@@ -290,6 +292,7 @@ struct SoakOptions {
   // The calling thread's count of operator new calls
   // (tools/common/heap_counter.h); none: allocations are not counted.
   long (*thread_heap_allocations)() = nullptr;
+  bool file_fracture_check = false;  // the treatments' supervisor checks for a broken file (docs/fracture.md)
   firmware::SensorRealism sensors = firmware::SensorRealism::kRealistic;
 };
 
@@ -320,6 +323,7 @@ struct SoakProcedure {
   int file_count = 0;
   double speed = 0;                  // m/s, the patient's mean speed
   std::uint32_t seed = 0;
+  bool fracture_check = false;       // the supervisor's fracture check was on
   firmware::SimRunResult result;
   bool success = false;              // as in the pre-clinical evaluation
   std::string outcome;

@@ -69,6 +69,7 @@ struct Options {
   double reverse_prediction_s = -1.0;  // < 0: the controller's default (off)
   double hours = 24.0;
   int threads = 2;
+  bool fracture_check = false;
 };
 
 [[noreturn]] void fail(const std::string& m) {
@@ -101,6 +102,7 @@ std::string commandLine(const Options& o, const std::string& cmd) {
   s << "dentibot-experiments " << cmd << " --out " << o.out;
   if (o.seed != 1) s << " --seed " << o.seed;
   if (o.sensors == firmware::SensorRealism::kIdeal) s << " --sensors ideal";
+  if ((cmd == "soak" || cmd == "faults" || cmd == "preclinical") && o.fracture_check) s << " --fracture-check on";
   if (cmd == "soak" && o.hours != 24.0) s << " --hours " << o.hours;
   if (cmd == "soak" && o.threads != 2) s << " --threads " << o.threads;
   if (cmd == "estimator" && o.duration != 60.0) s << " --duration " << o.duration;
@@ -283,6 +285,7 @@ void preclinical(const Options& o) {
   p.sensors = o.sensors;
   if (o.kf_N_mm >= 0) p.k_f = o.kf_N_mm * 1e3;
   if (o.reverse_prediction_s >= 0) p.torque_prediction_horizon = o.reverse_prediction_s;
+  p.file_fracture_check = o.fracture_check;
   p.trace_dir = o.out + "/traces";
   std::cout << "preclinical: ten canal models, the full procedure each\n";
   const std::vector<PreclinicalRow> rows = runPreclinical(p, printer());
@@ -326,6 +329,7 @@ void faults(const Options& o) {
   f.seed = o.seed;
   f.sensors = o.sensors;
   if (o.reverse_prediction_s >= 0) f.torque_prediction_horizon = o.reverse_prediction_s;
+  f.file_fracture_check = o.fracture_check;
   std::cout << "faults: " << f.count << " injections\n";
   const std::vector<FaultRow> rows = runFaultCampaign(f, printer());
   std::ostringstream csv, md;
@@ -340,7 +344,11 @@ void faults(const Options& o) {
         "still, injected between 1 and 4 s while the file cuts; a torque ramp of 0.05, 0.08, 0.10, 0.12, 0.15 or "
         "0.30 mN·m per ms by channel once the file next turns forward, up to 30 mN·m): there the state machine's Reverse counts as the safe "
         "reaction too, and the ticks count from the obstruction's onset (a slow ramp takes its time to reach "
-        "8 mN·m). S2 exceeded: the plant's true apical force above 3.9 N or axial torque above 12 mN·m at any plant "
+        "8 mN·m). The file fracture runs the same procedure: the file breaks the next time it cuts forward under "
+        "more than 0.5, 1, 1.5, 2, 2.5 or 3 mN·m by channel (docs/fracture.md), the ticks counted from the break. "
+        "Took effect: the obstruction met or the file broken within the run; missed counts only those. The "
+        "supervisor's fracture check is "
+     << (o.fracture_check ? "on" : "off (the default; --fracture-check on turns it on)") << ". S2 exceeded: the plant's true apical force above 3.9 N or axial torque above 12 mN·m at any plant "
         "step (1 ms) of the run.\n\n";
   writeFaultSummaryMarkdown(md, rows);
   writeFile(o, "faults.md", md.str());
@@ -398,6 +406,7 @@ void soak(const Options& o) {
   k.seed = o.seed;
   k.threads = o.threads;
   k.sensors = o.sensors;
+  k.file_fracture_check = o.fracture_check;
 #ifdef DENTIBOT_HEAP_COUNTER
   k.thread_heap_allocations = &dentibot::tools::threadHeapAllocations;
 #endif
@@ -482,6 +491,8 @@ int main(int argc, char** argv) {
       ->check(CLI::Range(0.01, 240.0))
       ->capture_default_str();
   app.add_option("--threads", o.threads, "soak: runs at a time")->check(dentibot::cli::Integer(1, 64))->capture_default_str();
+  dentibot::cli::addOnOff(app, "--fracture-check", o.fracture_check,
+                          "preclinical, faults, soak: the supervisor's file-fracture FREEZE (off by default: docs/fracture.md)");
   bool no_plots = false;
   app.add_flag("--no-plots", no_plots, "skip gnuplot");
   app.footer(kCommands);

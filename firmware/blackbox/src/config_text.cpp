@@ -104,6 +104,7 @@ void visitController(V& v, C& c) {
   v.i64("supervisor.max_tick_lateness_ns", s.max_tick_lateness_ns);
   v.i32("supervisor.max_timing_faults_in_window", s.max_timing_faults_in_window);
   v.f64("supervisor.timing_fault_window_s", s.timing_fault_window_s);
+  v.flag("supervisor.check_file_fracture", s.check_file_fracture);
   v.f64("supervisor.fracture_loaded_torque", s.fracture_loaded_torque);
   v.f64("supervisor.fracture_loaded_push", s.fracture_loaded_push);
   v.i32("supervisor.fracture_loaded_ticks", s.fracture_loaded_ticks);

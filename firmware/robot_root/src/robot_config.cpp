@@ -456,13 +456,13 @@ void parseController(Section& root, RobotConfig& c) {
     l.number("timing_fault_window_s", cc.supervisor.timing_fault_window_s, 0.01, 10.0);
     // The fracture check (docs/fracture.md): FREEZE when the file, cut
     // loaded for fracture_loaded_ticks in a row, lets go of both at once.
-    l.number("fracture_loaded_torque_mNm", cc.supervisor.fracture_loaded_torque, 0.0, 11.0, false, 1e-3);
+    l.boolean("file_fracture_check", cc.supervisor.check_file_fracture);
+    l.number("fracture_loaded_torque_mNm", cc.supervisor.fracture_loaded_torque, 0.1, 11.0, false, 1e-3);
     l.number("fracture_loaded_push_N", cc.supervisor.fracture_loaded_push, 0.05, 3.0);
     l.integerAs("fracture_loaded_ticks", cc.supervisor.fracture_loaded_ticks, 1, 100);
     l.number("fracture_residual_torque_mNm", cc.supervisor.fracture_residual_torque, 0.05, 5.0, false, 1e-3);
     l.number("fracture_residual_push_N", cc.supervisor.fracture_residual_push, 0.01, 1.0);
-    if (cc.supervisor.fracture_loaded_torque > 0.0 &&
-        cc.supervisor.fracture_residual_torque >= cc.supervisor.fracture_loaded_torque) {
+    if (cc.supervisor.fracture_residual_torque >= cc.supervisor.fracture_loaded_torque) {
       l.problem("fracture_residual_torque_mNm", fmt(cc.supervisor.fracture_residual_torque * 1e3) +
                                                     " mN*m must be below fracture_loaded_torque_mNm (" +
                                                     fmt(cc.supervisor.fracture_loaded_torque * 1e3) +

@@ -269,6 +269,7 @@ ControllerConfig controllerConfigFor(const SimRunConfig& cfg, const SystemGeomet
   cc.pose_estimator = cfg.pose_estimator;
   if (!cfg.lateral_gain_schedule) cc.max_lateral_loop_gain = 0.0;
   cc.supervisor.check_patient_speed = cfg.patient_speed_check;
+  cc.supervisor.check_file_fracture = cfg.file_fracture_check;
   cc.run_procedure = cfg.procedure;
   cc.canal = cfg.canal;
   return cc;

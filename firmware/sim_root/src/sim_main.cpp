@@ -230,6 +230,8 @@ int main(int argc, char** argv) {
   cli::addOnOff(app, "--deadband", cfg.admittance_deadband, "admittance input dead-band (off: the published filter alone)");
   cli::addOnOff(app, "--speed-check", cfg.patient_speed_check,
                 "the supervisor's S3 patient-speed freeze (off by default: the SPEC 11 runs' 2.5 mm/s mean speed peaks above it)");
+  cli::addOnOff(app, "--fracture-check", cfg.file_fracture_check,
+                "procedure: the supervisor's file-fracture FREEZE (off by default: docs/fracture.md)");
   app.add_option("--out", out_dir, "write DIR/trace.csv (per tick), DIR/summary.csv and DIR/summary.md");
   std::string canal_scan;
   app.add_option("--canal-scan", canal_scan,

@@ -130,7 +130,9 @@ struct SupervisorConfig {
   // go of a section it has finished shaping loses its torque as fast, but
   // the wall is then pulling it in, not resisting the push; one that only
   // brushes a narrowing is loaded for a tick or two.
-  // fracture_loaded_torque 0: no check.
+  // Off by default: in the simulated A models a whole file letting go near
+  // the working length looks the same (docs/fracture.md).
+  bool check_file_fracture = false;
   double fracture_loaded_torque = 1e-3;      // N*m
   double fracture_loaded_push = 0.35;        // N
   int fracture_loaded_ticks = 3;

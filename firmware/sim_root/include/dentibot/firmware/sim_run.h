@@ -129,6 +129,8 @@ struct SimRunConfig {
   // default) for the evaluation runs of SPEC 11, whose 2.5 mm/s mean speed
   // peaks above the limit by design.
   bool patient_speed_check = false;
+  // The supervisor's file-fracture check (docs/fracture.md): off by default.
+  bool file_fracture_check = false;
   bool admittance_deadband = true;         // false: the published admittance without the input dead-band
   double pose_filter_theta = 0.9;          // the patient-pose filter's smoothing (0: the raw PTM pose)
   control::PatientPoseEstimatorConfig pose_estimator;  // the Kalman estimator beside it (reported only)
