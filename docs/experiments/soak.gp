@@ -7,5 +7,5 @@ set xlabel 'hour'
 set ylabel 'error [mm], [deg]'
 plot 'soak_hours.csv' using 1:3 with linespoints title 'RMS error [mm]', '' using 1:5 with linespoints title 'RMS error [deg]', '' using 1:4 with linespoints title 'max error [mm]'
 set ylabel 'CPU [us]'
-plot 'soak_hours.csv' using 1:12 with linespoints title 'estimate (largest)', '' using 1:11 with linespoints title 'sample (largest)', '' using 1:17 with linespoints title 'control (largest)'
+plot 'soak_hours.csv' using 1:13 with linespoints title 'estimate (largest)', '' using 1:12 with linespoints title 'sample (largest)', '' using 1:17 with linespoints title 'control (largest)'
 unset multiplot

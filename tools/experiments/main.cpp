@@ -431,13 +431,14 @@ void soak(const Options& o) {
      << std::lround(soak.wall_seconds) << " s with " << k.threads << " threads.\n\n";
   writeSoakMarkdown(md, soak);
   writeFile(o, "soak.md", md.str());
+  // soak_hours.csv: 1 hour, 3 RMS error [mm], 4 max [mm], 5 RMS [deg], 12 sample, 13 estimate, 17 control CPU [us].
   std::ostringstream gp;
   gp << "set terminal pngcairo size 900,700\nset datafile separator ','\nset key autotitle columnhead\n"
      << "set output 'soak.png'\nset multiplot layout 2,1 title 'The continuous run hour by hour'\nset xlabel 'hour'\n"
      << "set ylabel 'error [mm], [deg]'\nplot 'soak_hours.csv' using 1:3 with linespoints title 'RMS error [mm]', "
         "'' using 1:5 with linespoints title 'RMS error [deg]', '' using 1:4 with linespoints title 'max error [mm]'\n"
-     << "set ylabel 'CPU [us]'\nplot 'soak_hours.csv' using 1:12 with linespoints title 'estimate (largest)', "
-        "'' using 1:11 with linespoints title 'sample (largest)', '' using 1:17 with linespoints title 'control (largest)'\n"
+     << "set ylabel 'CPU [us]'\nplot 'soak_hours.csv' using 1:13 with linespoints title 'estimate (largest)', "
+        "'' using 1:12 with linespoints title 'sample (largest)', '' using 1:17 with linespoints title 'control (largest)'\n"
      << "unset multiplot\n";
   gnuplot(o, "soak.gp", gp.str());
 }
