@@ -307,6 +307,9 @@ TEST(Experiments, TheSoakCoversItsHoursWithTheSameTreatmentsWhateverTheThreads) 
   std::ostringstream md;
   writeSoakMarkdown(md, one);
   EXPECT_NE(md.str().find("| heap allocations from the first tick to the last | not counted | not counted |"), std::string::npos);
+  int s2 = 0;
+  for (const SoakProcedure& p : one.procedures) s2 += p.result.max_apical_force > 3.9 || p.result.max_true_axial_torque > 12e-3;
+  EXPECT_NE(md.str().find("axial torque above 12 mN·m) | | " + std::to_string(s2) + " |"), std::string::npos);
 }
 
 // The command the soak prints for a treatment that did not succeed names

@@ -1320,6 +1320,9 @@ SoakResult runSoak(const SoakOptions& o, const Progress& progress) {
 
 namespace {
 
+// S2 in the plant's truth over every plant step of a run.
+bool soakS2Exceeded(const firmware::SimRunResult& r) { return r.max_apical_force > 3.9 || r.max_true_axial_torque > 12e-3; }
+
 // The largest CPU time of any task in the span and which task it was.
 std::string largestTask(const SoakSpan& s) {
   std::size_t k = 0;
@@ -1431,8 +1434,9 @@ void writeSoakMarkdown(std::ostream& out, const SoakResult& soak) {
   };
   double proc_time = 0;
   std::uint64_t proc_ticks = 0, proc_exec = 0;
-  int fractures = 0, ledges = 0, freezes = 0, successes = 0;
+  int fractures = 0, ledges = 0, freezes = 0, successes = 0, s2 = 0;
   for (const SoakProcedure& p : soak.procedures) {
+    s2 += soakS2Exceeded(p.result) ? 1 : 0;
     proc_time += p.simulated;
     proc_ticks += p.result.ticks;
     proc_exec += executiveOverruns(p.result.executive);
@@ -1468,6 +1472,8 @@ void writeSoakMarkdown(std::ostream& out, const SoakResult& soak) {
       << " |\n"
       << "| treatments: succeeded / fractures / ledges / FREEZEs | | " << successes << " / " << fractures << " / " << ledges
       << " / " << freezes << " |\n"
+      << "| treatments with S2 exceeded in the plant's truth (apical force above 3.9 N or axial torque above 12 mN·m) | | "
+      << s2 << " |\n"
       << "| the first procedure run again | | "
       << (soak.repeat_identical ? std::string("the same bit for bit") : "differs: " + soak.repeat_difference) << " |\n\n";
   // Task runs by CPU time.
@@ -1514,11 +1520,11 @@ void writeSoakMarkdown(std::ostream& out, const SoakResult& soak) {
   }
 
   // The procedures by model.
-  out << "The procedures by model:\n\n| model | treatments | succeeded | fractures | ledges | FREEZEs | simulated [h] | "
-         "max axial torque [mN·m] | max apical force [N] | largest task CPU | over budget | heap allocations |\n"
-         "|---|---:|---:|---:|---:|---:|---:|---:|---:|---|---:|---:|\n";
+  out << "The procedures by model:\n\n| model | treatments | succeeded | fractures | ledges | FREEZEs | S2 exceeded | "
+         "simulated [h] | max axial torque [mN·m] | max apical force [N] | largest task CPU | over budget | heap allocations |\n"
+         "|---|---:|---:|---:|---:|---:|---:|---:|---:|---:|---|---:|---:|\n";
   for (const char* m : kPreclinicalModels) {
-    int n = 0, ok = 0, fr = 0, le = 0, fz = 0;
+    int n = 0, ok = 0, fr = 0, le = 0, fz = 0, ex = 0;
     double t = 0, tq = 0, f = 0;
     std::vector<const SoakSpan*> spans;
     for (const SoakProcedure& p : soak.procedures) {
@@ -1528,13 +1534,15 @@ void writeSoakMarkdown(std::ostream& out, const SoakResult& soak) {
       fr += p.result.file_fractured ? 1 : 0;
       le += p.result.ledge ? 1 : 0;
       fz += p.result.verdict == firmware::Verdict::kFreeze ? 1 : 0;
+      ex += soakS2Exceeded(p.result) ? 1 : 0;
       t += p.simulated;
       tq = std::max(tq, p.result.max_true_axial_torque);
       f = std::max(f, p.result.max_apical_force);
       spans.push_back(&p.span);
     }
     if (n == 0) continue;
-    out << "| " << m << " | " << n << " | " << ok << " | " << fr << " | " << le << " | " << fz << " | " << fixed(t / 3600.0, 2)
+    out << "| " << m << " | " << n << " | " << ok << " | " << fr << " | " << le << " | " << fz << " | " << ex << " | "
+        << fixed(t / 3600.0, 2)
         << " | " << fixed(tq * 1e3, 2) << " | " << fixed(f, 2) << " | " << largestTask(maxCpu(spans)) << " | "
         << sumOf(spans, [](const SoakSpan& s) { return overBudget(s); }) << " | " << heapCell(heapSum(spans)) << " |\n";
   }
