@@ -135,7 +135,11 @@ void ControllerApp::updatePatientEstimate(const Transform& T_G_F, const Transfor
   const double dt = est_.ticks_since_pose * cfg_.params.inner_period;
   est_.ticks_since_pose = 0;
   const Transform T_G_B = T_G_F * cfg_.geometry.T_F_B();
-  est_.pose_estimator.update(T_G_B, transformFromPose(est_.ptm_pose), dt);
+  if (est_.pose_estimator.update(T_G_B, transformFromPose(est_.ptm_pose), dt)) {
+    est_.nis_window[static_cast<std::size_t>(est_.nis_next)] = est_.pose_estimator.lastInnovationNis();
+    est_.nis_next = (est_.nis_next + 1) % kInnovationWindow;
+    est_.nis_updates = std::min(est_.nis_updates + 1, kInnovationSettle);
+  }
   PatientEstimate& p = est_.patient;
   p.valid = est_.pose_estimator.initialised();
   p.T_G_F = T_G_F;
@@ -145,6 +149,9 @@ void ControllerApp::updatePatientEstimate(const Transform& T_G_F, const Transfor
   p.v_G = est_.pose_estimator.linearVelocity();
   p.w_G = est_.pose_estimator.angularVelocity();
   p.nis = est_.pose_estimator.lastInnovationNis();
+  p.nis_window_sum = 0.0;
+  for (const double x : est_.nis_window) p.nis_window_sum += x;
+  p.nis_window_valid = est_.nis_updates >= kInnovationSettle;
 }
 
 ControllerApp::Estimate ControllerApp::estimate(const TickSamples& s) {
@@ -233,6 +240,8 @@ fsm::SupervisorVerdict ControllerApp::supervise(const TickSamples& s, const Esti
   in.patient_speed = est_.speed.linearSpeed(cfg_.params.inner_period);
   in.patient_angular_speed = est_.speed.angularSpeed(cfg_.params.inner_period);
   in.stroke_margin = e.stroke_margin;
+  in.ptm_innovation_valid = usesPtm() && est_.patient.nis_window_valid;
+  in.ptm_innovation = est_.patient.nis_window_sum;
   // Cutting: told to turn forward last tick, the drive at half the cutting
   // speed or more, the tip in the canal.
   in.file_cutting = cfg_.run_procedure && dev_.handpiece != nullptr && safety_.last_spin == hal::SpinDirection::kForward &&

@@ -31,6 +31,7 @@ const char* toString(SafetyReason r) {
     case SafetyReason::kOperatorInputLost: return "operator-input-lost";
     case SafetyReason::kRecorderLoss: return "recorder-loss";
     case SafetyReason::kFileFracture: return "file-fracture";
+    case SafetyReason::kPtmInconsistent: return "ptm-inconsistent";
   }
   return "unknown";
 }
@@ -60,6 +61,10 @@ SupervisorVerdict supervise(const SupervisorConfig& c, const SupervisorInputs& i
   if (in.ptm.required && in.ptm.started && !in.ptm_solution_ok) return freeze(SafetyReason::kPtmSolver);
   if (in.ptm.required && in.ptm.started && !(in.string_step <= c.max_string_step)) {
     return freeze(SafetyReason::kPtmImplausible);
+  }
+  if (c.check_ptm_consistency && in.ptm.required && in.ptm.started && in.ptm_innovation_valid &&
+      !(in.ptm_innovation <= c.ptm_innovation_limit)) {
+    return freeze(SafetyReason::kPtmInconsistent);
   }
   if (!in.measurements_finite || !std::isfinite(in.apical_force) || !std::isfinite(in.axial_torque)) {
     return freeze(SafetyReason::kNonFiniteMeasurement);

@@ -235,6 +235,28 @@ TEST(RobotConfig, TheFractureCheckIsRead) {
   EXPECT_TRUE(c.controller.supervisor.check_file_fracture);
 }
 
+TEST(RobotConfig, ThePtmConsistencyCheckIsRead) {
+  // The bench's file holds the controller's defaults (docs/pose-estimator.md),
+  // the check on; its limit is read and bounded.
+  InSourceDir here;
+  RobotConfig c;
+  ConfigProblems p;
+  ASSERT_TRUE(parseRobotConfig(benchWith("ptm_innovation_limit = 1000", "ptm_innovation_limit = 1500"), "bench.toml", c, p))
+      << all(p);
+  EXPECT_TRUE(c.controller.supervisor.check_ptm_consistency);
+  EXPECT_DOUBLE_EQ(c.controller.supervisor.ptm_innovation_limit, 1500.0);
+  RobotConfig off;
+  ConfigProblems q;
+  ASSERT_TRUE(parseRobotConfig(benchWith("ptm_consistency_check = true", "ptm_consistency_check = false"), "bench.toml", off, q))
+      << all(q);
+  EXPECT_FALSE(off.controller.supervisor.check_ptm_consistency);
+  EXPECT_DOUBLE_EQ(off.controller.supervisor.ptm_innovation_limit, dentibot::fsm::SupervisorConfig{}.ptm_innovation_limit);
+  RobotConfig low;
+  ConfigProblems r;
+  EXPECT_FALSE(parseRobotConfig(benchWith("ptm_innovation_limit = 1000", "ptm_innovation_limit = 50"), "bench.toml", low, r));
+  EXPECT_TRUE(has(r, "limits.ptm_innovation_limit: 50 is out of range [100, 1e+06]")) << all(r);
+}
+
 TEST(RobotConfig, TheTimingPolicyIsReadAndItsWindowBoundedInTicks) {
   InSourceDir here;
   RobotConfig c;

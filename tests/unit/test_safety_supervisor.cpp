@@ -29,6 +29,8 @@ SupervisorInputs healthy() {
   in.patient_angular_speed = 0.005;
   in.stroke_margin = 8e-3;
   in.command_speed_ratio = 0.3;
+  in.ptm_innovation_valid = true;
+  in.ptm_innovation = 60.0;  // the mean of ten chi-square(6) values
   return in;
 }
 struct Case {
@@ -97,6 +99,15 @@ TEST(SafetySupervisor, CausesBoundariesAndPriority) {
       {"the fracture check off (the default)", [](auto& in, auto&) { in.file_cutting = true; in.loaded_ticks = 3; in.axial_torque = 0.0; in.apical_force = 0.0; }, V::kOk, R::kNone},
       {"loaded ticks from the configuration", [](auto& in, auto& c) { c.check_file_fracture = true; in.file_cutting = true; in.loaded_ticks = 1; in.axial_torque = 0.0; in.apical_force = 0.0; c.fracture_loaded_ticks = 1; }, V::kFreeze, R::kFileFracture},
       {"S2 before the fracture", [](auto& in, auto& c) { c.check_file_fracture = true; in.file_cutting = true; in.loaded_ticks = 3; in.axial_torque = 0.0; in.apical_force = 0.0; in.recent_timing_faults = 3; }, V::kFreeze, R::kTimingFault},
+      // The PTM's consistency: the estimator's innovations over its window.
+      {"innovations at the limit", [](auto& in, auto&) { in.ptm_innovation = 1000.0; }, V::kOk, R::kNone},
+      {"innovations beyond the limit", [](auto& in, auto&) { in.ptm_innovation = 1000.1; }, V::kFreeze, R::kPtmInconsistent},
+      {"NaN innovations", [](auto& in, auto&) { in.ptm_innovation = std::nan(""); }, V::kFreeze, R::kPtmInconsistent},
+      {"the estimator not settled", [](auto& in, auto&) { in.ptm_innovation = 1e6; in.ptm_innovation_valid = false; }, V::kOk, R::kNone},
+      {"a scheme without the PTM", [](auto& in, auto&) { in.ptm_innovation = 1e6; in.ptm.required = false; }, V::kOk, R::kNone},
+      {"the consistency check off", [](auto& in, auto& c) { in.ptm_innovation = 1e6; c.check_ptm_consistency = false; }, V::kOk, R::kNone},
+      {"innovation limit from the configuration", [](auto& in, auto& c) { in.ptm_innovation = 300.0; c.ptm_innovation_limit = 250.0; }, V::kFreeze, R::kPtmInconsistent},
+      {"the solver's failure first", [](auto& in, auto&) { in.ptm_innovation = 1e6; in.ptm_solution_ok = false; }, V::kFreeze, R::kPtmSolver},
       // Priority: the first cause in the fixed order decides.
       {"arm beats everything", [](auto& in, auto&) { in.arm.device_ok = false; in.recent_timing_faults = 50; in.apical_force = 5; }, V::kFreeze, R::kArmError},
       {"freeze beats hrc", [](auto& in, auto&) { in.stroke_margin = 0; in.patient_speed = 0.01; }, V::kFreeze, R::kPatientTooFast},

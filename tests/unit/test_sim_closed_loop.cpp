@@ -623,3 +623,34 @@ TEST(SimClosedLoop, AFileBrokenUnderLoadFreezesWithinTwoTicks) {
   const SimRunResult r = runSimulation(c);
   EXPECT_NE(r.verdict, Verdict::kFreeze) << toString(r.reason);
 }
+
+TEST(SimClosedLoop, AStuckStringFreezesOnThePtmsInconsistency) {
+  // The file in free air on the alignment circle at 2.5 mm/s (the fault
+  // campaign's first scenario); string 3's count freezes at `at`. The PTM's
+  // pose then veers off the jaw's motion: the estimator's innovations over
+  // ten updates pass the supervisor's limit within half a second, before
+  // anything else notices. Without the fault the same run stays OK.
+  for (const double at : {2.5, 3.5, 4.5}) {
+    SimRunConfig c;
+    c.duration = at + 1.5;
+    c.seed = 3;
+    c.fault = {FaultClass::kPotStuck, at, 3};
+    const SimRunResult r = runSimulation(c);
+    ASSERT_GE(r.first_non_ok, at) << at;
+    EXPECT_EQ(r.first_non_ok_reason, FreezeReason::kPtmInconsistent) << at << " " << toString(r.first_non_ok_reason);
+    EXPECT_LE(r.first_non_ok - at, 0.5) << at;
+    EXPECT_EQ(r.verdict, Verdict::kFreeze);
+    // Without the check the other PTM checks notice later, if at all.
+    c.ptm_consistency_check = false;
+    const SimRunResult u = runSimulation(c);
+    EXPECT_TRUE(u.first_non_ok < 0.0 || u.first_non_ok > r.first_non_ok) << at << " " << u.first_non_ok;
+    std::printf("stuck string 3 at %.1f s: FREEZE after %.2f s (%s); without the check %.2f s (%s)\n", at,
+                r.first_non_ok - at, toString(r.first_non_ok_reason), u.first_non_ok < 0 ? -1.0 : u.first_non_ok - at,
+                toString(u.first_non_ok_reason));
+  }
+  SimRunConfig c;
+  c.duration = 20.0;
+  c.seed = 3;
+  const SimRunResult r = runSimulation(c);
+  EXPECT_EQ(r.verdict, Verdict::kOk) << toString(r.reason);
+}

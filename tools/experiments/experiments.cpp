@@ -414,6 +414,7 @@ std::vector<FaultRow> runFaultCampaign(const FaultCampaignOptions& o, const Prog
     c.fault = {row.fault, row.at, row.channel};
     c.torque_prediction_horizon = o.torque_prediction_horizon;
     c.file_fracture_check = o.file_fracture_check;
+    c.ptm_consistency_check = o.ptm_consistency_check;
     c.patient_speed_check = row.fault == firmware::FaultClass::kPatientJerk;
     const bool in_procedure =
         row.fault == firmware::FaultClass::kCanalObstruction || row.fault == firmware::FaultClass::kFileFracture;
@@ -1214,6 +1215,7 @@ std::string resultDifference(const firmware::SimRunResult& a, const firmware::Si
   if (a.shaped_radius != b.shaped_radius) return "shaped radius";
   if (a.rms_translation_error != b.rms_translation_error) return "tracking error";
   if (a.mean_estimator_nis != b.mean_estimator_nis) return "estimator NIS";
+  if (a.max_innovation_sum != b.max_innovation_sum) return "estimator innovation sum";
   return std::string();
 }
 
@@ -1435,7 +1437,9 @@ void writeSoakMarkdown(std::ostream& out, const SoakResult& soak) {
   double proc_time = 0;
   std::uint64_t proc_ticks = 0, proc_exec = 0;
   int fractures = 0, ledges = 0, freezes = 0, successes = 0, s2 = 0;
+  double proc_innovation = 0;
   for (const SoakProcedure& p : soak.procedures) {
+    proc_innovation = std::fmax(proc_innovation, p.result.max_innovation_sum);
     s2 += soakS2Exceeded(p.result) ? 1 : 0;
     proc_time += p.simulated;
     proc_ticks += p.result.ticks;
@@ -1463,6 +1467,10 @@ void writeSoakMarkdown(std::ostream& out, const SoakResult& soak) {
       << " | " << sumOf(procs, [](const SoakSpan& s) { return s.ptm_failed_ticks; }) << " |\n"
       << "| ticks with a verdict other than OK | " << sumOf(hours, [](const SoakSpan& s) { return s.non_ok_ticks; })
       << " | " << sumOf(procs, [](const SoakSpan& s) { return s.non_ok_ticks; }) << " |\n"
+      << "| largest sum of the pose estimator's innovations over "
+      << firmware::ControllerApp::kInnovationWindow << " updates (the supervisor's PTM-consistency FREEZE beyond "
+      << fixed(fsm::SupervisorConfig{}.ptm_innovation_limit, 0) << ") | " << fixed(soak.continuous.max_innovation_sum, 1)
+      << " | " << fixed(proc_innovation, 1) << " |\n"
       << "| telemetry ring records dropped | " << soak.continuous.telemetry_dropped << " | "
       << [&] {
            std::uint64_t n = 0;

@@ -125,6 +125,7 @@ struct FaultCampaignOptions {
   std::uint32_t seed = 1;
   double torque_prediction_horizon = -1.0;  // s, the predictive Reverse (< 0: the controller's default, off)
   bool file_fracture_check = false;         // the supervisor's fracture check (docs/fracture.md)
+  bool ptm_consistency_check = true;        // the supervisor's PTM-consistency check (docs/pose-estimator.md)
   firmware::SensorRealism sensors = firmware::SensorRealism::kRealistic;
 };
 

@@ -70,6 +70,7 @@ struct Options {
   double hours = 24.0;
   int threads = 2;
   bool fracture_check = false;
+  bool ptm_consistency = true;
 };
 
 [[noreturn]] void fail(const std::string& m) {
@@ -103,6 +104,7 @@ std::string commandLine(const Options& o, const std::string& cmd) {
   if (o.seed != 1) s << " --seed " << o.seed;
   if (o.sensors == firmware::SensorRealism::kIdeal) s << " --sensors ideal";
   if ((cmd == "soak" || cmd == "faults" || cmd == "preclinical") && o.fracture_check) s << " --fracture-check on";
+  if (cmd == "faults" && !o.ptm_consistency) s << " --ptm-consistency off";
   if (cmd == "soak" && o.hours != 24.0) s << " --hours " << o.hours;
   if (cmd == "soak" && o.threads != 2) s << " --threads " << o.threads;
   if (cmd == "estimator" && o.duration != 60.0) s << " --duration " << o.duration;
@@ -330,6 +332,7 @@ void faults(const Options& o) {
   f.sensors = o.sensors;
   if (o.reverse_prediction_s >= 0) f.torque_prediction_horizon = o.reverse_prediction_s;
   f.file_fracture_check = o.fracture_check;
+  f.ptm_consistency_check = o.ptm_consistency;
   std::cout << "faults: " << f.count << " injections\n";
   const std::vector<FaultRow> rows = runFaultCampaign(f, printer());
   std::ostringstream csv, md;
@@ -348,7 +351,9 @@ void faults(const Options& o) {
         "more than 0.5, 1, 1.5, 2, 2.5 or 3 mN·m by channel (docs/fracture.md), the ticks counted from the break. "
         "Took effect: the obstruction met or the file broken within the run; missed counts only those. The "
         "supervisor's fracture check is "
-     << (o.fracture_check ? "on" : "off (the default; --fracture-check on turns it on)") << ". S2 exceeded: the plant's true apical force above 3.9 N or axial torque above 12 mN·m at any plant "
+     << (o.fracture_check ? "on" : "off (the default; --fracture-check on turns it on)")
+     << "; its PTM-consistency check (docs/pose-estimator.md) is "
+     << (o.ptm_consistency ? "on (the default; --ptm-consistency off turns it off)" : "off") << ". S2 exceeded: the plant's true apical force above 3.9 N or axial torque above 12 mN·m at any plant "
         "step (1 ms) of the run.\n\n";
   writeFaultSummaryMarkdown(md, rows);
   writeFile(o, "faults.md", md.str());
@@ -494,6 +499,8 @@ int main(int argc, char** argv) {
   app.add_option("--threads", o.threads, "soak: runs at a time")->check(dentibot::cli::Integer(1, 64))->capture_default_str();
   dentibot::cli::addOnOff(app, "--fracture-check", o.fracture_check,
                           "preclinical, faults, soak: the supervisor's file-fracture FREEZE (off by default: docs/fracture.md)");
+  dentibot::cli::addOnOff(app, "--ptm-consistency", o.ptm_consistency,
+                          "faults: the supervisor's FREEZE on the PTM's inconsistency with the jaw's motion (on by default: docs/pose-estimator.md)");
   bool no_plots = false;
   app.add_flag("--no-plots", no_plots, "skip gnuplot");
   app.footer(kCommands);

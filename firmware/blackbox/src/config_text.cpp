@@ -110,6 +110,8 @@ void visitController(V& v, C& c) {
   v.i32("supervisor.fracture_loaded_ticks", s.fracture_loaded_ticks);
   v.f64("supervisor.fracture_residual_torque", s.fracture_residual_torque);
   v.f64("supervisor.fracture_residual_push", s.fracture_residual_push);
+  v.flag("supervisor.check_ptm_consistency", s.check_ptm_consistency);
+  v.f64("supervisor.ptm_innovation_limit", s.ptm_innovation_limit);
   v.f64("patient_speed_window", c.patient_speed_window);
   v.f64("pose_filter.theta", c.pose_filter.theta);
   v.flag("run_procedure", c.run_procedure);

@@ -473,6 +473,12 @@ void parseController(Section& root, RobotConfig& c) {
                                                 " N must be below fracture_loaded_push_N (" +
                                                 fmt(cc.supervisor.fracture_loaded_push) + " N)");
     }
+    // The PTM's consistency (docs/pose-estimator.md): FREEZE when the pose
+    // estimator's normalised innovations over its last ten updates sum
+    // beyond ptm_innovation_limit (60 on average while the strings read as
+    // they should).
+    l.boolean("ptm_consistency_check", cc.supervisor.check_ptm_consistency);
+    l.number("ptm_innovation_limit", cc.supervisor.ptm_innovation_limit, 100.0, 1e6);
   }
   {
     Section t = root.child("telemetry");

@@ -270,6 +270,7 @@ ControllerConfig controllerConfigFor(const SimRunConfig& cfg, const SystemGeomet
   if (!cfg.lateral_gain_schedule) cc.max_lateral_loop_gain = 0.0;
   cc.supervisor.check_patient_speed = cfg.patient_speed_check;
   cc.supervisor.check_file_fracture = cfg.file_fracture_check;
+  cc.supervisor.check_ptm_consistency = cfg.ptm_consistency_check;
   cc.run_procedure = cfg.procedure;
   cc.canal = cfg.canal;
   return cc;

@@ -169,6 +169,10 @@ void writeSummary(std::FILE* csv, std::FILE* md, const firmware::SimRunConfig& c
       std::fprintf(f, "| peak patient speed, true / Kalman estimate | %.3f / %.3f mm/s, %.3f / %.3f deg/s (mean NIS %.2f) |\n",
                    r.peak_true_speed * 1e3, r.peak_estimator_speed * 1e3, control::radToDeg(r.peak_true_angular_speed),
                    control::radToDeg(r.peak_estimator_angular_speed), r.mean_estimator_nis);
+      std::fprintf(f, "| largest sum of the estimator's innovations over %d updates | %.1f (the supervisor's limit %s) |\n",
+                   firmware::ControllerApp::kInnovationWindow, r.max_innovation_sum,
+                   c.ptm_consistency_check ? std::to_string(std::lround(fsm::SupervisorConfig{}.ptm_innovation_limit)).c_str()
+                                           : "off");
     }
     std::fprintf(f, "| executive | %u tick overruns, %u slips |\n", r.executive.tick_overruns, r.executive.slips);
     std::fprintf(f, "| wall clock | %.2f s (%.0f x real time) |\n", r.wall_seconds, sim_s / r.wall_seconds);
@@ -232,6 +236,8 @@ int main(int argc, char** argv) {
                 "the supervisor's S3 patient-speed freeze (off by default: the SPEC 11 runs' 2.5 mm/s mean speed peaks above it)");
   cli::addOnOff(app, "--fracture-check", cfg.file_fracture_check,
                 "procedure: the supervisor's file-fracture FREEZE (off by default: docs/fracture.md)");
+  cli::addOnOff(app, "--ptm-consistency", cfg.ptm_consistency_check,
+                "the supervisor's FREEZE on the PTM's inconsistency with the jaw's motion (on by default: docs/pose-estimator.md)");
   app.add_option("--out", out_dir, "write DIR/trace.csv (per tick), DIR/summary.csv and DIR/summary.md");
   std::string canal_scan;
   app.add_option("--canal-scan", canal_scan,

@@ -163,6 +163,9 @@ void SimMetrics::observeEstimate(const ControllerApp::PatientEstimate& p, const 
   ptm_sums_.add(toothPoseError(F_inv * p.T_G_P_ptm, T_F_P), &res_.ptm_error);
   ++estimate_ticks_;
   nis_sum_ += p.nis;
+  if (p.nis_window_valid && (cfg_.fault.at < 0.0 || plant.time() < cfg_.fault.at)) {
+    res_.max_innovation_sum = std::fmax(res_.max_innovation_sum, p.nis_window_sum);
+  }
   // The truth's speeds by the difference over one tick (its motion is smooth).
   res_.peak_true_speed = std::fmax(res_.peak_true_speed, (truth_G.t - last.t).norm() / period_);
   res_.peak_true_angular_speed =

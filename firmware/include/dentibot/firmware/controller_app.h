@@ -156,6 +156,15 @@ struct FeedTracker {
 
 class ControllerApp {
  public:
+  // The supervisor's consistency check sums the pose estimator's normalised
+  // innovations over this many PTM updates (0.1 s at 100 Hz): a stuck
+  // string's error grows as the jaw moves, and one update's innovation is
+  // still within the pots' steps. It judges only after the estimator has
+  // had kInnovationSettle updates (2 s), once its velocity has converged
+  // from the first measurement's rest.
+  static constexpr int kInnovationWindow = 10;
+  static constexpr int kInnovationSettle = 200;
+
   ControllerApp(const ControllerDevices& devices, const ControllerConfig& config);
 
   // Executive interface.
@@ -190,6 +199,8 @@ class ControllerApp {
     control::Transform T_G_P_ptm;        // this tick's raw PTM pose in the world
     control::Vec3 v_G = control::Vec3::Zero(), w_G = control::Vec3::Zero();  // the Kalman velocity
     double nis = 0.0;                    // of its last update
+    double nis_window_sum = 0.0;         // over the last kInnovationWindow updates
+    bool nis_window_valid = false;       // the estimator has settled (kInnovationSettle updates)
   };
   const PatientEstimate& patientEstimate() const { return est_.patient; }
   std::uint32_t commandFailures() const { return safety_.command_failures; }
@@ -245,6 +256,11 @@ class ControllerApp {
     control::PatientPoseFilter pose_filter;
     control::PatientPoseEstimator pose_estimator;
     int ticks_since_pose = 0;          // inner ticks since the estimator's last measurement
+    // Its last kInnovationWindow normalised innovations squared (a ring),
+    // and how many updates it has had since it initialised.
+    std::array<double, kInnovationWindow> nis_window{};
+    int nis_next = 0;
+    int nis_updates = 0;
     PatientEstimate patient;
     control::PatientSpeedEstimator speed;
     bool have_pose = false;

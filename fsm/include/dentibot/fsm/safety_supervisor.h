@@ -53,6 +53,7 @@ enum class SafetyReason : std::uint8_t {
   kOperatorInputLost,  // the foot switch is gone: no automation the dentist cannot stop
   kRecorderLoss,       // the black box lost a record: no automation that is not recorded
   kFileFracture,       // the torque of a cutting file collapsed: the file has broken
+  kPtmInconsistent,    // the PTM's poses disagree with the jaw's motion model (a stuck or slipping string)
 };
 const char* toString(SafetyReason r);
 
@@ -93,6 +94,12 @@ struct SupervisorInputs {
   // least fracture_loaded_torque and fracture_loaded_push).
   bool file_cutting = false;
   int loaded_ticks = 0;
+  // The patient-pose estimator's innovations (control/patient_pose_estimator.h):
+  // the sum of its normalised innovations squared over the last
+  // ControllerApp::kInnovationWindow PTM updates, valid once the estimator
+  // has settled after its first measurement.
+  bool ptm_innovation_valid = false;
+  double ptm_innovation = 0.0;
 };
 
 struct SupervisorConfig {
@@ -138,6 +145,17 @@ struct SupervisorConfig {
   int fracture_loaded_ticks = 3;
   double fracture_residual_torque = 0.4e-3;  // N*m
   double fracture_residual_push = 0.1;       // N
+  // The PTM's consistency (docs/pose-estimator.md): the poses the strings
+  // give must move as a jaw can. Each normalised innovation squared of the
+  // estimator is chi-square with 6 degrees of freedom while they do, so the
+  // sum over the window (10 updates) averages 60; the pots' undithered
+  // 0.2 mm steps and the jaw's own changes of speed make its tail heavier
+  // (the largest in nominal runs is in the doc). A string that sticks or
+  // slips while the jaw and the arm move makes the PTM's pose veer off the
+  // jaw's motion and the sum grow by orders of magnitude. FREEZE beyond the
+  // limit.
+  bool check_ptm_consistency = true;
+  double ptm_innovation_limit = 1000.0;      // sum of 10 NIS values
 };
 
 struct SupervisorVerdict {

@@ -131,6 +131,8 @@ struct SimRunConfig {
   bool patient_speed_check = false;
   // The supervisor's file-fracture check (docs/fracture.md): off by default.
   bool file_fracture_check = false;
+  // The supervisor's PTM-consistency check (docs/pose-estimator.md): on by default.
+  bool ptm_consistency_check = true;
   bool admittance_deadband = true;         // false: the published admittance without the input dead-band
   double pose_filter_theta = 0.9;          // the patient-pose filter's smoothing (0: the raw PTM pose)
   control::PatientPoseEstimatorConfig pose_estimator;  // the Kalman estimator beside it (reported only)
@@ -241,6 +243,10 @@ struct SimRunResult {
   PoseEstimateErrors estimator_error, tracker_error, ptm_error;
   std::uint64_t estimate_ticks = 0;
   double mean_estimator_nis = 0;
+  // The largest sum of its innovations over the supervisor's window
+  // (ControllerApp::kInnovationWindow updates) once settled, before any
+  // fault's injection: what the PTM-consistency check's limit must clear.
+  double max_innovation_sum = 0;
   double peak_true_speed = 0, peak_true_angular_speed = 0;            // m/s, rad/s
   double peak_estimator_speed = 0, peak_estimator_angular_speed = 0;  // m/s, rad/s
   double max_patient_speed_estimate = 0;          // m/s, the supervisor's estimate over the run
