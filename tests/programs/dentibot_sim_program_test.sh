@@ -17,6 +17,9 @@ check "seed beyond 32 bits" 2 "--seed: 4294967296 is out of range \[0, 429496729
 check "largest seed" 0 "seed 4294967295" "$bin" sim --seed 4294967295 --duration 0.2
 check "reverse prediction out of range" 2 "--reverse-prediction: 250 is out of range \[0, 200\]" "$bin" sim --reverse-prediction 250
 check "reverse prediction" 0 "state timeline" "$bin" sim --procedure --canal A1 --reverse-prediction 35 --duration 2
+check "ptm consistency neither on nor off" 2 "--ptm-consistency" "$bin" sim --ptm-consistency maybe
+check "ptm consistency off" 0 "(the supervisor's limit off)" "$bin" sim --ptm-consistency off --duration 3
+check "ptm consistency on" 0 "(the supervisor's limit 1000)" "$bin" sim --duration 3
 check "depth out of range" 2 "--depth: 20 is out of range \[-5, 15\]" "$bin" sim --depth 20
 check "unknown option" 2 "--bogus" "$bin" sim --bogus 1
 check "unknown canal" 2 "unknown canal model \"Z9\"" "$bin" sim --canal Z9

@@ -640,6 +640,9 @@ TEST(SimClosedLoop, AStuckStringFreezesOnThePtmsInconsistency) {
     EXPECT_EQ(r.first_non_ok_reason, FreezeReason::kPtmInconsistent) << at << " " << toString(r.first_non_ok_reason);
     EXPECT_LE(r.first_non_ok - at, 0.5) << at;
     EXPECT_EQ(r.verdict, Verdict::kFreeze);
+    // The error until the FREEZE is part of the run's.
+    EXPECT_GT(r.max_error_until_non_ok, 0.0);
+    EXPECT_LE(r.max_error_until_non_ok, r.max_translation_error);
     // Without the check the other PTM checks notice later, if at all.
     c.ptm_consistency_check = false;
     const SimRunResult u = runSimulation(c);
@@ -653,4 +656,6 @@ TEST(SimClosedLoop, AStuckStringFreezesOnThePtmsInconsistency) {
   c.seed = 3;
   const SimRunResult r = runSimulation(c);
   EXPECT_EQ(r.verdict, Verdict::kOk) << toString(r.reason);
+  // Never other than OK: "until the first non-OK verdict" is the whole run.
+  EXPECT_EQ(r.max_error_until_non_ok, r.max_translation_error);
 }

@@ -410,7 +410,7 @@ std::vector<FaultRow> runFaultCampaign(const FaultCampaignOptions& o, const Prog
     c.k_f = 0.0;  // the configuration that holds in the canal (docs/experiments/README.md)
     c.sensors = o.sensors;
     c.seed = o.seed + static_cast<std::uint32_t>(k);
-    c.duration = row.at + 1.5;
+    c.duration = row.at + o.run_after;
     c.fault = {row.fault, row.at, row.channel};
     c.torque_prediction_horizon = o.torque_prediction_horizon;
     c.file_fracture_check = o.file_fracture_check;
@@ -430,7 +430,7 @@ std::vector<FaultRow> runFaultCampaign(const FaultCampaignOptions& o, const Prog
       c.scenario = firmware::Scenario::kStatic;
       row.at = 1.0 + 0.75 * (row.at - 2.0);  // 1-4 s: while the file cuts (C&S from about 0.9 to 5 s)
       c.fault.at = row.at;
-      c.duration = row.at + 3.0;
+      c.duration = row.at + o.run_after + 1.5;
     } else if (sc == 1) {
       c.canal = sim::findCanalModel("B3");
     } else if (sc == 2) {
@@ -457,6 +457,9 @@ std::vector<FaultRow> runFaultCampaign(const FaultCampaignOptions& o, const Prog
     row.s2_violated = r.max_apical_force > 3.9 || r.max_true_axial_torque > 12e-3;
     row.peak_torque = r.max_true_axial_torque;
     row.peak_apical_force = r.max_apical_force;
+    row.max_true_error = r.max_translation_error;
+    row.error_until_non_ok = r.max_error_until_non_ok;
+    row.apical_force_until_non_ok = r.max_apical_force_until_non_ok;
     row.final_verdict = firmware::toString(r.verdict);
     rows.push_back(row);
     if (progress && ((k + 1) % std::max(1, o.count / 20) == 0 || k + 1 == o.count)) {
@@ -600,7 +603,7 @@ void writeObstructionMarkdown(std::ostream& out, const std::vector<ObstructionRo
 const char* const kFaultCsvHeader =
     "index,class,scenario,injected_at_s,channel,false_alarm_before,detected,ticks_to_safe_verdict,reason,"
     "s2_violated_in_truth,peak_axial_torque_mNm,peak_apical_force_N,final_verdict,obstruction_ramp_mNm_per_ms,took_effect,"
-    "fracture_load_mNm";
+    "fracture_load_mNm,max_true_error_mm,max_true_error_until_non_ok_mm,max_apical_force_until_non_ok_N";
 
 void writeFaultCsv(std::ostream& out, const std::vector<FaultRow>& rows) {
   out << kFaultCsvHeader << "\n";
@@ -611,7 +614,9 @@ void writeFaultCsv(std::ostream& out, const std::vector<FaultRow>& rows) {
         << fixed(f.peak_apical_force, 2) << "," << f.final_verdict << ","
         << fixed(f.fault == firmware::FaultClass::kCanalObstruction ? firmware::obstructionRamp(f.channel) : 0.0, 2)
         << "," << (f.took_effect ? 1 : 0) << ","
-        << fixed(f.fault == firmware::FaultClass::kFileFracture ? firmware::fractureLoad(f.channel) * 1e3 : 0.0, 1) << "\n";
+        << fixed(f.fault == firmware::FaultClass::kFileFracture ? firmware::fractureLoad(f.channel) * 1e3 : 0.0, 1) << ","
+        << fixed(f.max_true_error * 1e3, 3) << "," << fixed(f.error_until_non_ok * 1e3, 3) << ","
+        << fixed(f.apical_force_until_non_ok, 2) << "\n";
   }
 }
 

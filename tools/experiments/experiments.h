@@ -126,6 +126,9 @@ struct FaultCampaignOptions {
   double torque_prediction_horizon = -1.0;  // s, the predictive Reverse (< 0: the controller's default, off)
   bool file_fracture_check = false;         // the supervisor's fracture check (docs/fracture.md)
   bool ptm_consistency_check = true;        // the supervisor's PTM-consistency check (docs/pose-estimator.md)
+  // How long each run goes on after its injection (the procedure's
+  // classes 1.5 s more: their fault takes effect at the file's next cut).
+  double run_after = 1.5;                   // s
   firmware::SensorRealism sensors = firmware::SensorRealism::kRealistic;
 };
 
@@ -143,6 +146,10 @@ struct FaultRow {
   bool s2_violated = false;
   double peak_torque = 0;        // N*m, true, every plant step
   double peak_apical_force = 0;  // N
+  double max_true_error = 0;     // m, the largest true tooth-pose translation error in {F} over the run
+  // Until the first verdict other than OK (SimRunResult::max_*_until_non_ok).
+  double error_until_non_ok = 0;          // m
+  double apical_force_until_non_ok = 0;   // N
   std::string final_verdict;
 };
 

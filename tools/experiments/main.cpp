@@ -71,6 +71,7 @@ struct Options {
   int threads = 2;
   bool fracture_check = false;
   bool ptm_consistency = true;
+  double after = 1.5;
 };
 
 [[noreturn]] void fail(const std::string& m) {
@@ -105,6 +106,7 @@ std::string commandLine(const Options& o, const std::string& cmd) {
   if (o.sensors == firmware::SensorRealism::kIdeal) s << " --sensors ideal";
   if ((cmd == "soak" || cmd == "faults" || cmd == "preclinical") && o.fracture_check) s << " --fracture-check on";
   if (cmd == "faults" && !o.ptm_consistency) s << " --ptm-consistency off";
+  if (cmd == "faults" && o.after != 1.5) s << " --after " << o.after;
   if (cmd == "soak" && o.hours != 24.0) s << " --hours " << o.hours;
   if (cmd == "soak" && o.threads != 2) s << " --threads " << o.threads;
   if (cmd == "estimator" && o.duration != 60.0) s << " --duration " << o.duration;
@@ -333,6 +335,7 @@ void faults(const Options& o) {
   if (o.reverse_prediction_s >= 0) f.torque_prediction_horizon = o.reverse_prediction_s;
   f.file_fracture_check = o.fracture_check;
   f.ptm_consistency_check = o.ptm_consistency;
+  f.run_after = o.after;
   std::cout << "faults: " << f.count << " injections\n";
   const std::vector<FaultRow> rows = runFaultCampaign(f, printer());
   std::ostringstream csv, md;
@@ -340,7 +343,8 @@ void faults(const Options& o) {
   writeFile(o, "faults.csv", csv.str());
   md << "# Fault campaign, simulated\n\n`" << commandLine(o, "faults") << " --count " << f.count << "`\n\n"
      << "Each fault in its own run of scheme (c), k_f = 0, injected at a seeded time between 2 and 6 s, the run "
-        "going on 1.5 s after it; scenarios in turn: the file in free air on the alignment circle at 2.5 mm/s, "
+        "going on "
+     << o.after << " s after it; scenarios in turn: the file in free air on the alignment circle at 2.5 mm/s, "
         "6 mm deep in B3 on the circle, 4 mm deep in A1 with a static patient. Detected: the supervisor's verdict "
         "left OK at or after the injection (FREEZE or HRC). The patient-speed check is on only for the patient-jerk "
         "class. The canal obstruction runs the procedure instead (the F1 file started 7 mm deep in A1, the patient "
@@ -492,6 +496,9 @@ int main(int argc, char** argv) {
   dentibot::cli::addReversePrediction(app, o.reverse_prediction_s)
       ->description("preclinical, faults: the state machine's predictive Reverse with this horizon, ms (0: off, the "
                     "default; docs/obstruction.md)");
+  app.add_option("--after", o.after, "faults: seconds each run goes on after its injection")
+      ->check(CLI::Range(0.1, 600.0))
+      ->capture_default_str();
   app.add_option("--count", o.count, "faults: how many")->check(dentibot::cli::Integer(1, 1000000))->capture_default_str();
   app.add_option("--hours", o.hours, "soak: simulated hours of each part")
       ->check(CLI::Range(0.01, 240.0))

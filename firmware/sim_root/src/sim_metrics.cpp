@@ -86,6 +86,10 @@ void SimMetrics::observe(const ControllerRecord& r, const sim::Plant& plant, dou
     res_.first_non_ok = static_cast<double>(r.t_ns) * 1e-9;
     res_.first_non_ok_reason = r.reason;
   }
+  if (res_.first_non_ok < 0) {
+    res_.max_error_until_non_ok = std::fmax(res_.max_error_until_non_ok, et);
+    res_.max_apical_force_until_non_ok = std::fmax(res_.max_apical_force_until_non_ok, -plant.contact().wrench_F.f.z());
+  }
   res_.max_true_axial_torque = std::fmax(res_.max_true_axial_torque, std::fabs(plant.contact().wrench_F.tau.z()));
   if (r.transition != fsm::Transition::kNone) {
     if (res_.timeline_count < static_cast<int>(res_.timeline.size())) {

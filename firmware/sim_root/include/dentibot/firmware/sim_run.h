@@ -247,6 +247,12 @@ struct SimRunResult {
   // (ControllerApp::kInnovationWindow updates) once settled, before any
   // fault's injection: what the PTM-consistency check's limit must clear.
   double max_innovation_sum = 0;
+  // Until the supervisor's first verdict other than OK (the whole run
+  // without one): the largest true tooth-pose translation error in {F} and
+  // the largest true apical force, at the ticks. What a fault did before
+  // it was answered.
+  double max_error_until_non_ok = 0;        // m
+  double max_apical_force_until_non_ok = 0; // N
   double peak_true_speed = 0, peak_true_angular_speed = 0;            // m/s, rad/s
   double peak_estimator_speed = 0, peak_estimator_angular_speed = 0;  // m/s, rad/s
   double max_patient_speed_estimate = 0;          // m/s, the supervisor's estimate over the run
