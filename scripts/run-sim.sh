@@ -1,7 +1,7 @@
 #!/usr/bin/env bash
 # Installs the dependencies, builds the release preset and runs the main job:
-# a simulated procedure (SPEC 8) on the acrylic canal A1 with the files S1,
-# S2, F1 and F2 while the patient moves on the alignment circle at 2.5 mm/s
+# a simulated procedure (SPEC 8) on the acrylic canal A1 with its published
+# files SX, S1 and S2 while the patient moves on the alignment circle at 2.5 mm/s
 # -- no hardware needed. It prints the state timeline and writes out/sim/,
 # with the run's black box (out/sim/blackbox.dbbx, replayed at the end:
 # docs/blackbox.md). The flexibility gain is 0 here: with the published
