@@ -454,10 +454,9 @@ std::vector<FaultRow> runFaultCampaign(const FaultCampaignOptions& o, const Prog
     }
     row.detected = applied && !row.false_alarm && handled_at >= onset;
     if (row.detected) row.latency_ticks = std::round((handled_at - onset) * c.inner_rate_hz);
-    row.s2_violated = r.max_apical_force > 3.9 || r.max_true_axial_torque > 12e-3;
+    row.s2_violated = firmware::s2ExceededInTruth(r);
     row.peak_torque = r.max_true_axial_torque;
     row.peak_apical_force = r.max_apical_force;
-    row.max_true_error = r.max_translation_error;
     row.error_until_non_ok = r.max_error_until_non_ok;
     row.apical_force_until_non_ok = r.max_apical_force_until_non_ok;
     row.final_verdict = firmware::toString(r.verdict);
@@ -527,7 +526,7 @@ std::vector<ObstructionRow> runObstructionStudy(const ObstructionOptions& o, con
         }
         row.peak_torque = r.max_true_axial_torque;
         row.peak_apical_force = r.max_apical_force;
-        row.s2_violated = r.max_apical_force > 3.9 || r.max_true_axial_torque > 12e-3;
+        row.s2_violated = firmware::s2ExceededInTruth(r);
         rows.push_back(row);
         if (progress && (rows.size() % 40 == 0 || static_cast<int>(rows.size()) == total)) {
           progress("obstruction: " + std::to_string(rows.size()) + "/" + std::to_string(total) + " runs");
@@ -603,7 +602,7 @@ void writeObstructionMarkdown(std::ostream& out, const std::vector<ObstructionRo
 const char* const kFaultCsvHeader =
     "index,class,scenario,injected_at_s,channel,false_alarm_before,detected,ticks_to_safe_verdict,reason,"
     "s2_violated_in_truth,peak_axial_torque_mNm,peak_apical_force_N,final_verdict,obstruction_ramp_mNm_per_ms,took_effect,"
-    "fracture_load_mNm,max_true_error_mm,max_true_error_until_non_ok_mm,max_apical_force_until_non_ok_N";
+    "fracture_load_mNm,max_true_error_until_non_ok_mm,max_apical_force_until_non_ok_N";
 
 void writeFaultCsv(std::ostream& out, const std::vector<FaultRow>& rows) {
   out << kFaultCsvHeader << "\n";
@@ -615,7 +614,7 @@ void writeFaultCsv(std::ostream& out, const std::vector<FaultRow>& rows) {
         << fixed(f.fault == firmware::FaultClass::kCanalObstruction ? firmware::obstructionRamp(f.channel) : 0.0, 2)
         << "," << (f.took_effect ? 1 : 0) << ","
         << fixed(f.fault == firmware::FaultClass::kFileFracture ? firmware::fractureLoad(f.channel) * 1e3 : 0.0, 1) << ","
-        << fixed(f.max_true_error * 1e3, 3) << "," << fixed(f.error_until_non_ok * 1e3, 3) << ","
+        << fixed(f.error_until_non_ok * 1e3, 3) << ","
         << fixed(f.apical_force_until_non_ok, 2) << "\n";
   }
 }
@@ -1327,9 +1326,6 @@ SoakResult runSoak(const SoakOptions& o, const Progress& progress) {
 
 namespace {
 
-// S2 in the plant's truth over every plant step of a run.
-bool soakS2Exceeded(const firmware::SimRunResult& r) { return r.max_apical_force > 3.9 || r.max_true_axial_torque > 12e-3; }
-
 // The largest CPU time of any task in the span and which task it was.
 std::string largestTask(const SoakSpan& s) {
   std::size_t k = 0;
@@ -1445,7 +1441,7 @@ void writeSoakMarkdown(std::ostream& out, const SoakResult& soak) {
   double proc_innovation = 0;
   for (const SoakProcedure& p : soak.procedures) {
     proc_innovation = std::fmax(proc_innovation, p.result.max_innovation_sum);
-    s2 += soakS2Exceeded(p.result) ? 1 : 0;
+    s2 += firmware::s2ExceededInTruth(p.result) ? 1 : 0;
     proc_time += p.simulated;
     proc_ticks += p.result.ticks;
     proc_exec += executiveOverruns(p.result.executive);
@@ -1547,7 +1543,7 @@ void writeSoakMarkdown(std::ostream& out, const SoakResult& soak) {
       fr += p.result.file_fractured ? 1 : 0;
       le += p.result.ledge ? 1 : 0;
       fz += p.result.verdict == firmware::Verdict::kFreeze ? 1 : 0;
-      ex += soakS2Exceeded(p.result) ? 1 : 0;
+      ex += firmware::s2ExceededInTruth(p.result) ? 1 : 0;
       t += p.simulated;
       tq = std::max(tq, p.result.max_true_axial_torque);
       f = std::max(f, p.result.max_apical_force);

@@ -146,7 +146,6 @@ struct FaultRow {
   bool s2_violated = false;
   double peak_torque = 0;        // N*m, true, every plant step
   double peak_apical_force = 0;  // N
-  double max_true_error = 0;     // m, the largest true tooth-pose translation error in {F} over the run
   // Until the first verdict other than OK (SimRunResult::max_*_until_non_ok).
   double error_until_non_ok = 0;          // m
   double apical_force_until_non_ok = 0;   // N

@@ -71,7 +71,7 @@ struct Options {
   int threads = 2;
   bool fracture_check = false;
   bool ptm_consistency = true;
-  double after = 1.5;
+  double after = FaultCampaignOptions{}.run_after;
 };
 
 [[noreturn]] void fail(const std::string& m) {
@@ -106,7 +106,7 @@ std::string commandLine(const Options& o, const std::string& cmd) {
   if (o.sensors == firmware::SensorRealism::kIdeal) s << " --sensors ideal";
   if ((cmd == "soak" || cmd == "faults" || cmd == "preclinical") && o.fracture_check) s << " --fracture-check on";
   if (cmd == "faults" && !o.ptm_consistency) s << " --ptm-consistency off";
-  if (cmd == "faults" && o.after != 1.5) s << " --after " << o.after;
+  if (cmd == "faults" && o.after != FaultCampaignOptions{}.run_after) s << " --after " << o.after;
   if (cmd == "soak" && o.hours != 24.0) s << " --hours " << o.hours;
   if (cmd == "soak" && o.threads != 2) s << " --threads " << o.threads;
   if (cmd == "estimator" && o.duration != 60.0) s << " --duration " << o.duration;

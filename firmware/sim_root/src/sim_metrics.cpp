@@ -20,6 +20,11 @@ PathAlignment pathAlignment(const CanalModel& canal, const Transform& T_P_F) {
   return a;
 }
 
+bool s2ExceededInTruth(const SimRunResult& r) {
+  const fsm::SupervisorConfig s2;
+  return r.max_apical_force > s2.apical_force_limit || r.max_true_axial_torque > s2.axial_torque_limit;
+}
+
 SafeReaction firstSafeReaction(const SimRunResult& r, double t) {
   SafeReaction out;
   if (r.first_non_ok >= t) {

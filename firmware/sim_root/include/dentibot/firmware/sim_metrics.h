@@ -40,6 +40,10 @@ struct SafeReaction {
 };
 SafeReaction firstSafeReaction(const SimRunResult& r, double t);
 
+// S2 passed in the plant's truth at any plant step of the run: the apical
+// force above, or the axial torque above, the supervisor's S2 limits.
+bool s2ExceededInTruth(const SimRunResult& r);
+
 class SimMetrics {
  public:
   SimMetrics(const SimRunConfig& config, const sim::Plant& plant, double period);
