@@ -16,7 +16,6 @@ add_library(dentibot_control STATIC
   src/admittance_filter.cpp
   src/pd_controller.cpp
   src/hybrid_controller.cpp
-  src/patient_speed_estimator.cpp
   src/patient_pose_filter.cpp
   src/patient_pose_estimator.cpp
   src/canal_path.cpp

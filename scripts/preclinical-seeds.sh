@@ -1,7 +1,7 @@
 #!/usr/bin/env bash
 # The pre-clinical evaluation (SPEC 11.4, `dentibot-experiments preclinical`)
 # over several seeds, summarised per canal model as one Markdown table
-# (docs/experiments/README.md): successes, ledges, fractures and FREEZEs
+# (docs/experiments/README.md): successes, ledges, fractures and FREEZEs (with their reasons)
 # out of the seeds, the range of the enlargement ratio, and the largest true
 # apical force.
 #   scripts/preclinical-seeds.sh [--seeds "1 2 3 4 5"] [--bin DIR] [-- OPTIONS]
@@ -16,15 +16,20 @@ experiment_seeds preclinical-seeds.sh preclinical -- "$@"
 n=$(wc -w <<<"$seeds")
 echo "\`$command_line\`, N = $seeds"
 echo
-echo "| model | success | ledge | fracture | FREEZE | enlargement min / max | max apical force [N] |"
-echo "|---|---:|---:|---:|---:|---|---:|"
+echo "| model | success | ledge | fracture | FREEZE | FREEZE reasons | enlargement min / max | max apical force [N] |"
+echo "|---|---:|---:|---:|---:|---|---|---:|"
 # preclinical.csv: 1 model, 2 success, 5 enlargement_ratio, 9 max_apical_force_N, 14 outcome, 22 fractured, 23 ledge
 for s in $seeds; do tail -n +2 "$tmp/$s/preclinical.csv"; done | awk -F, -v n="$n" '
   {
     m = $1
     if (!(m in seen)) { order[++k] = m; seen[m] = 1; emin[m] = 1e9; emax[m] = 0; f[m] = 0 }
     ok[m] += $2; frac[m] += $(NF - 1); ledge[m] += $NF
-    if (index($0, "FREEZE")) freeze[m]++
+    if (index($0, "FREEZE")) {
+      freeze[m]++
+      # the outcome reads "FREEZE at T s (reason)"
+      r = $0; sub(/.*FREEZE at [0-9.]+ s \(/, "", r); sub(/\).*/, "", r)
+      reasons[m] = reasons[m] (reasons[m] == "" ? "" : ", ") r
+    }
     if ($5 < emin[m]) emin[m] = $5
     if ($5 > emax[m]) emax[m] = $5
     if ($9 > f[m]) f[m] = $9
@@ -32,6 +37,6 @@ for s in $seeds; do tail -n +2 "$tmp/$s/preclinical.csv"; done | awk -F, -v n="$
   END {
     for (i = 1; i <= k; ++i) {
       m = order[i]
-      printf "| %s | %d/%d | %d | %d | %d | %.3f / %.3f | %.2f |\n", m, ok[m], n, ledge[m], frac[m], freeze[m] + 0, emin[m], emax[m], f[m]
+      printf "| %s | %d/%d | %d | %d | %d | %s | %.3f / %.3f | %.2f |\n", m, ok[m], n, ledge[m], frac[m], freeze[m] + 0, reasons[m], emin[m], emax[m], f[m]
     }
   }'

@@ -25,7 +25,6 @@ add_executable(dentibot_unit_tests
   unit/test_meca500_tcp.cpp
   unit/test_procedure_state_machine.cpp
   unit/test_safety_supervisor.cpp
-  unit/test_patient_speed_estimator.cpp
   unit/test_patient_pose_filter.cpp
   unit/test_patient_pose_estimator.cpp
   unit/test_sim_operators.cpp

@@ -39,6 +39,23 @@ Mat6 toothPoseCovariance(const Mat6& covariance_B, const Transform& T_G_B, const
   return 0.5 * (C + C.transpose());
 }
 
+double speedLowerBound(const Vec3& x, const Mat3& covariance, double sigmas) {
+  if (!x.allFinite() || !covariance.allFinite()) return std::nan("");
+  const double n = x.norm();
+  if (n == 0.0) return 0.0;
+  const Vec3 u = x / n;
+  const double var = u.dot(covariance * u);
+  return std::fmax(0.0, n - sigmas * std::sqrt(std::fmax(var, 0.0)));
+}
+
+double PatientPoseEstimator::linearSpeedLowerBound(double sigmas) const {
+  return speedLowerBound(v_, P_.block<3, 3>(6, 6), sigmas);
+}
+
+double PatientPoseEstimator::angularSpeedLowerBound(double sigmas) const {
+  return speedLowerBound(w_, P_.block<3, 3>(9, 9), sigmas);
+}
+
 PatientPoseEstimator::PatientPoseEstimator(const PtmGeometry& geometry, const Transform& T_A_P,
                                            const PatientPoseEstimatorConfig& config)
     : geometry_(geometry), T_A_P_(T_A_P), cfg_(config) {}

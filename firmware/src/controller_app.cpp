@@ -59,7 +59,6 @@ ControllerApp::ControllerApp(const ControllerDevices& devices, const ControllerC
   est_.ptm_pose = poseFromTransform(ptmNominalPose());
   est_.pose_filter = PatientPoseFilter(config.pose_filter);
   est_.pose_estimator = PatientPoseEstimator(ptm_.geometry(), config.geometry.T_A_P, config.pose_estimator);
-  est_.speed = PatientSpeedEstimator(static_cast<int>(std::lround(config.patient_speed_window / config.params.inner_period)));
   proc_.scheme = config.run_procedure ? ControlScheme::kAdmittanceOnly : config.scheme;
 }
 
@@ -152,6 +151,9 @@ void ControllerApp::updatePatientEstimate(const Transform& T_G_F, const Transfor
   p.nis_window_sum = 0.0;
   for (const double x : est_.nis_window) p.nis_window_sum += x;
   p.nis_window_valid = est_.nis_updates >= kInnovationSettle;
+  p.speed_bound = p.nis_window_valid ? est_.pose_estimator.linearSpeedLowerBound(cfg_.patient_speed_sigmas) : 0.0;
+  p.angular_speed_bound =
+      p.nis_window_valid ? est_.pose_estimator.angularSpeedLowerBound(cfg_.patient_speed_sigmas) : 0.0;
 }
 
 ControllerApp::Estimate ControllerApp::estimate(const TickSamples& s) {
@@ -195,7 +197,6 @@ ControllerApp::Estimate ControllerApp::estimate(const TickSamples& s) {
         const Transform T_G_F = e.arm.T_G_R * cfg_.geometry.T_R_F;
         const Transform& T_G_P = est_.pose_filter.update(T_G_F * T_F_P_ptm, cfg_.params.inner_period);
         est_.T_F_P = T_G_F.inverse() * T_G_P;
-        est_.speed.push(T_G_P);
         updatePatientEstimate(T_G_F, T_G_P, T_G_F * T_F_P_ptm);
       } else {
         est_.T_F_P = T_F_P_ptm;
@@ -236,9 +237,9 @@ fsm::SupervisorVerdict ControllerApp::supervise(const TickSamples& s, const Esti
   in.recorder_lost = s.recorder_dropped > 0;
   in.apical_force = -e.wrench_F.f.z();  // the tissue pushes the file back along -z of {F}
   in.axial_torque = std::fabs(e.wrench_F.tau.z());
-  in.patient_speed_valid = usesPtm() && est_.speed.valid();
-  in.patient_speed = est_.speed.linearSpeed(cfg_.params.inner_period);
-  in.patient_angular_speed = est_.speed.angularSpeed(cfg_.params.inner_period);
+  in.patient_speed_valid = usesPtm() && est_.patient.nis_window_valid;
+  in.patient_speed = est_.patient.speed_bound;
+  in.patient_angular_speed = est_.patient.angular_speed_bound;
   in.stroke_margin = e.stroke_margin;
   in.ptm_innovation_valid = usesPtm() && est_.patient.nis_window_valid;
   in.ptm_innovation = est_.patient.nis_window_sum;

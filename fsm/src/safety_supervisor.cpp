@@ -77,8 +77,9 @@ SupervisorVerdict supervise(const SupervisorConfig& c, const SupervisorInputs& i
     return freeze(SafetyReason::kTimingFault);
   }
   if (c.check_patient_speed && in.patient_speed_valid) {
-    if (!(in.patient_speed <= c.patient_speed_limit)) return freeze(SafetyReason::kPatientTooFast);
-    if (!(in.patient_angular_speed <= c.patient_angular_speed_limit)) {
+    const double scale = 1.0 + c.patient_speed_tolerance;
+    if (!(in.patient_speed <= c.patient_speed_limit * scale)) return freeze(SafetyReason::kPatientTooFast);
+    if (!(in.patient_angular_speed <= c.patient_angular_speed_limit * scale)) {
       return freeze(SafetyReason::kPatientTurningTooFast);
     }
   }

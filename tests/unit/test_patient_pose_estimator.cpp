@@ -3,11 +3,12 @@
 // against Monte Carlo through the PTM's own forward solver and through the
 // composition with the arm and the tooth's lever, no lag on a constant
 // velocity, and consistency (the NIS at its chi-square mean, the pose's
-// NEES not above its own) on a jaw moving at constant velocity seen through
-// noisy strings.
+// NEES not above its own, its speed's lower bounds below the true speed) on
+// a jaw moving at constant velocity seen through noisy strings.
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <cstdio>
 #include <random>
 
 #include "dentibot/control/patient_pose_estimator.h"
@@ -175,7 +176,7 @@ TEST(PatientPoseEstimator, ConsistentWithTheStringNoiseItAssumes) {
   const Transform P0 = T_G_B * ptmNominalPose() * T_A_P;
   const double dt = 0.01;
   double nis = 0, nees = 0, err2 = 0, raw2 = 0;
-  int count = 0;
+  int count = 0, above_2 = 0, above_5 = 0;
   PoseVector guess = poseFromTransform(ptmNominalPose());
   for (int k = 0; k < 6000; ++k) {
     const double t = (k - 3000) * dt;
@@ -193,6 +194,9 @@ TEST(PatientPoseEstimator, ConsistentWithTheStringNoiseItAssumes) {
     nis += est.lastInnovationNis();
     err2 += e.head<3>().squaredNorm();
     raw2 += ((T_G_B * transformFromPose(s.pose) * T_A_P).t - truth.t).squaredNorm();
+    // S3's lower bounds on the speed against the true one.
+    if (est.linearSpeedLowerBound(2.0) > v.norm()) ++above_2;
+    if (est.linearSpeedLowerBound(5.0) > v.norm() || est.angularSpeedLowerBound(5.0) > w.norm()) ++above_5;
     ++count;
   }
   EXPECT_NEAR(nis / count, 6.0, 0.3);
@@ -202,6 +206,29 @@ TEST(PatientPoseEstimator, ConsistentWithTheStringNoiseItAssumes) {
   EXPECT_LT(nees / count, 6.5);
   EXPECT_GT(nees / count, 3.0);
   EXPECT_LT(std::sqrt(err2 / count), 0.3 * std::sqrt(raw2 / count));
+  // The speed less two of its sigmas lies above the truth no more often
+  // than a Gaussian tail says (2.3 %; here far less, the model allowing
+  // accelerations this truth lacks); less five, never. Without the sigmas
+  // the estimate's speed is above the truth half of the time.
+  std::printf("speed bound above the truth: %.2f %% at 2 sigma, %d samples at 5 sigma\n",
+              100.0 * above_2 / count, above_5);
+  EXPECT_LT(above_2, count / 20);
+  EXPECT_EQ(above_5, 0);
+}
+
+TEST(PatientPoseEstimator, SpeedLowerBoundByHand) {
+  // x = (3, 4, 0) mm/s, |x| = 5 mm/s along u = (0.6, 0.8, 0); C = diag(1, 4,
+  // 9) (mm/s)^2: the variance along u is 0.36 + 0.64 * 4 = 2.92 (mm/s)^2.
+  const Vec3 x(3e-3, 4e-3, 0.0);
+  const Mat3 C = Vec3(1e-6, 4e-6, 9e-6).asDiagonal();
+  EXPECT_NEAR(speedLowerBound(x, C, 0.0), 5e-3, 1e-15);
+  EXPECT_NEAR(speedLowerBound(x, C, 2.0), 5e-3 - 2.0 * std::sqrt(2.92e-6), 1e-12);
+  EXPECT_EQ(speedLowerBound(x, C, 3.0), 0.0);  // 5 - 3 * 1.709 < 0: floored
+  EXPECT_EQ(speedLowerBound(Vec3::Zero(), C, 5.0), 0.0);
+  EXPECT_TRUE(std::isnan(speedLowerBound(Vec3(NAN, 0, 0), C, 5.0)));
+  Mat3 bad = C;
+  bad(1, 1) = INFINITY;
+  EXPECT_TRUE(std::isnan(speedLowerBound(x, bad, 5.0)));
 }
 
 TEST(PatientPoseEstimator, ASingularPtmPoseIsRefused) {

@@ -210,8 +210,7 @@ TEST(SimClosedLoop, PoseFilterQuietsThePtmNoiseInTheLoop) {
   // wall does not hold it) with k_f = 0 (no lateral admittance pushing it
   // about), realistic sensors: the same run with the raw PTM pose (theta 0)
   // and with the patient-pose filter. The filter must take a good part of
-  // the PTM noise out of the tracking error and most of it out of the
-  // supervisor's patient-speed estimate, and keep every tick in S3.
+  // the PTM noise out of the tracking error and keep every tick in S3.
   SimRunConfig cfg;
   cfg.duration = 40.0;
   cfg.canal = dentibot::sim::findCanalModel("L1");
@@ -220,16 +219,12 @@ TEST(SimClosedLoop, PoseFilterQuietsThePtmNoiseInTheLoop) {
   const SimRunResult raw = runSimulation(cfg);
   cfg.pose_filter_theta = 0.9;
   const SimRunResult filtered = runSimulation(cfg);
-  std::printf("raw: RMS %.3f mm, max %.3f mm, %.2f deg/s; filtered: RMS %.3f mm, max %.3f mm, %.2f deg/s\n",
-              raw.rms_translation_error * 1e3, raw.max_translation_error * 1e3,
-              dentibot::control::radToDeg(raw.max_patient_angular_speed_estimate), filtered.rms_translation_error * 1e3,
-              filtered.max_translation_error * 1e3,
-              dentibot::control::radToDeg(filtered.max_patient_angular_speed_estimate));
+  std::printf("raw: RMS %.3f mm, max %.3f mm; filtered: RMS %.3f mm, max %.3f mm\n", raw.rms_translation_error * 1e3,
+              raw.max_translation_error * 1e3, filtered.rms_translation_error * 1e3,
+              filtered.max_translation_error * 1e3);
   EXPECT_EQ(filtered.verdict, Verdict::kOk) << toString(filtered.reason);
   EXPECT_LT(filtered.max_translation_error, 2e-3);
   EXPECT_LT(filtered.rms_translation_error, 0.7 * raw.rms_translation_error);
-  EXPECT_LT(filtered.max_patient_angular_speed_estimate, 0.5 * raw.max_patient_angular_speed_estimate);
-  EXPECT_LT(filtered.max_patient_speed_estimate, 0.8 * raw.max_patient_speed_estimate);
 }
 
 TEST(SimClosedLoop, PoseEstimatorAgainstThePlantsTruth) {
@@ -258,8 +253,12 @@ TEST(SimClosedLoop, PoseEstimatorAgainstThePlantsTruth) {
   EXPECT_GT(r.peak_true_speed, 2.5e-3);
   EXPECT_GT(r.peak_estimator_speed, 0.95 * r.peak_true_speed);
   EXPECT_LT(r.peak_estimator_speed, 1.3 * r.peak_true_speed);
-  // The supervisor's window estimate reads the PTM's steps as turning.
-  EXPECT_LT(r.peak_estimator_angular_speed, 0.5 * r.max_patient_angular_speed_estimate);
+  // S3's speeds (the estimate less ControllerConfig::patient_speed_sigmas
+  // of its uncertainty) stay below the truth's peaks: the check does not
+  // read the PTM's noise as a jaw faster than it is.
+  EXPECT_GT(r.max_patient_speed_estimate, 0.5 * r.peak_true_speed);
+  EXPECT_LT(r.max_patient_speed_estimate, r.peak_true_speed);
+  EXPECT_LT(r.max_patient_angular_speed_estimate, r.peak_true_angular_speed);
 }
 
 TEST(SimClosedLoop, AdmittanceOnlyNeitherFollowsTheRotationNorKeepsUp) {
@@ -326,13 +325,11 @@ TEST(SimClosedLoop, ARobotErrorFreezesTheController) {
 
 TEST(SimClosedLoop, SupervisorFreezesOnAPatientFasterThanS3) {
   // Random jaw motion with a speed bound of 6 mm/s (it reaches about
-  // 3.7 mm/s, beyond S3's 2.5 mm/s), ideal sensors: the supervisor's 1 s
-  // speed estimate crosses the limit and the controller freezes; bounded by
-  // 2 mm/s the same run does not.
+  // 3.7 mm/s, beyond S3's 2.5 mm/s), realistic sensors: the pose
+  // estimator's speed, less its uncertainty, crosses the limit and the
+  // controller freezes; bounded by 2 mm/s the same run does not.
   SimRunConfig cfg;
   cfg.scenario = Scenario::kRandom;
-  cfg.sensors = SensorRealism::kIdeal;
-  cfg.patient_speed_check = true;
   cfg.duration = 60.0;
   cfg.patient_speed = 6e-3;
   const SimRunResult fast = runSimulation(cfg);
@@ -343,6 +340,26 @@ TEST(SimClosedLoop, SupervisorFreezesOnAPatientFasterThanS3) {
   const SimRunResult slow = runSimulation(cfg);
   EXPECT_EQ(slow.verdict, Verdict::kOk) << toString(slow.reason);
   EXPECT_LT(slow.max_patient_speed_estimate, 2.5e-3);
+}
+
+TEST(SimClosedLoop, AJerkOfTheJawFreezesAndTheArmStops) {
+  // The fault campaign's patient jerk: at 3 s the jaw adds 10 mm/s along x
+  // of the platform for 0.5 s, the file in free air on the alignment
+  // circle. S3 freezes within the jerk, before the jaw has moved the 5 mm
+  // it goes (docs/pose-estimator.md: 60-220 ms in the campaign), and the arm
+  // is at rest from the next tick on. Without the jerk the run stays OK.
+  SimRunConfig cfg;
+  cfg.duration = 5.0;
+  cfg.k_f = 0.0;
+  const SimRunResult calm = runSimulation(cfg);
+  EXPECT_EQ(calm.verdict, Verdict::kOk) << toString(calm.reason);
+  cfg.fault = {FaultClass::kPatientJerk, 3.0, 0};
+  const SimRunResult r = runSimulation(cfg);
+  ASSERT_EQ(r.verdict, Verdict::kFreeze);
+  EXPECT_EQ(r.reason, FreezeReason::kPatientTooFast) << toString(r.reason);
+  EXPECT_GT(r.freeze_time, 3.0);
+  EXPECT_LT(r.freeze_time, 3.0 + 0.3);
+  EXPECT_LT(r.max_joint_speed_after_freeze, 1e-6);
 }
 
 TEST(SimClosedLoop, ProcedureInsertsAtTheBoundedFeedInFreeAir) {
@@ -629,11 +646,14 @@ TEST(SimClosedLoop, AStuckStringFreezesOnThePtmsInconsistency) {
   // campaign's first scenario); string 3's count freezes at `at`. The PTM's
   // pose then veers off the jaw's motion: the estimator's innovations over
   // ten updates pass the supervisor's limit within half a second, before
-  // anything else notices. Without the fault the same run stays OK.
+  // the other PTM checks notice. Without the fault the same run stays OK.
+  // S3 is off here: the veering pose reads as a fast jaw too, and S3 often
+  // freezes first (the fault campaign counts both).
   for (const double at : {2.5, 3.5, 4.5}) {
     SimRunConfig c;
     c.duration = at + 1.5;
     c.seed = 3;
+    c.patient_speed_check = false;
     c.fault = {FaultClass::kPotStuck, at, 3};
     const SimRunResult r = runSimulation(c);
     ASSERT_GE(r.first_non_ok, at) << at;
@@ -654,6 +674,7 @@ TEST(SimClosedLoop, AStuckStringFreezesOnThePtmsInconsistency) {
   SimRunConfig c;
   c.duration = 20.0;
   c.seed = 3;
+  c.patient_speed_check = false;
   const SimRunResult r = runSimulation(c);
   EXPECT_EQ(r.verdict, Verdict::kOk) << toString(r.reason);
   // Never other than OK: "until the first non-OK verdict" is the whole run.

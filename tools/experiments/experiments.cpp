@@ -483,7 +483,6 @@ std::vector<FaultRow> runFaultCampaign(const FaultCampaignOptions& o, const Prog
     c.torque_prediction_horizon = o.torque_prediction_horizon;
     c.file_fracture_check = o.file_fracture_check;
     c.ptm_consistency_check = o.ptm_consistency_check;
-    c.patient_speed_check = row.fault == firmware::FaultClass::kPatientJerk;
     const bool in_procedure =
         row.fault == firmware::FaultClass::kCanalObstruction || row.fault == firmware::FaultClass::kFileFracture;
     if (in_procedure) {
@@ -1060,7 +1059,7 @@ const char* const kEstimatorCsvHeader =
     "part,rig,speed_mm_s,seed,accel_density_m2_s3,angular_accel_density_rad2_s3,"
     "kalman_rms_mm,kalman_max_mm,kalman_rms_deg,kalman_max_deg,tracker_rms_mm,tracker_max_mm,tracker_rms_deg,"
     "tracker_max_deg,ptm_rms_mm,ptm_max_mm,ptm_rms_deg,ptm_max_deg,peak_true_speed_mm_s,peak_kalman_speed_mm_s,"
-    "peak_true_angular_deg_s,peak_kalman_angular_deg_s,peak_window_speed_mm_s,peak_window_angular_deg_s,mean_nis,"
+    "peak_true_angular_deg_s,peak_kalman_angular_deg_s,peak_s3_speed_mm_s,peak_s3_angular_deg_s,mean_nis,"
     "ticks,verdict";
 
 void writeEstimatorCsv(std::ostream& out, const std::vector<EstimatorRow>& rows) {
@@ -1086,7 +1085,7 @@ void writeEstimatorMarkdown(std::ostream& out, const std::vector<EstimatorRow>& 
   // Per rig and speed, the worst seed of each column.
   out << "| rig | speed [mm/s] | seeds | Kalman RMS [mm / deg] | tracker RMS [mm / deg] | raw PTM RMS [mm / deg] "
          "| Kalman max [mm / deg] | peak speed, Kalman / true | peak angular speed, Kalman / true "
-         "| window estimate / true (speed, angular) | mean NIS |\n";
+         "| S3 speed judged / true (speed, angular) | mean NIS |\n";
   out << "|---|---:|---:|---|---|---|---|---|---|---|---|\n";
   struct Worst {
     double k_t = 0, k_r = 0, t_t = 0, t_r = 0, p_t = 0, p_r = 0, km_t = 0, km_r = 0;

@@ -360,8 +360,8 @@ void faults(const Options& o) {
         "going on "
      << o.after << " s after it; scenarios in turn: the file in free air on the alignment circle at 2.5 mm/s, "
         "6 mm deep in B3 on the circle, 4 mm deep in A1 with a static patient. Detected: the supervisor's verdict "
-        "left OK at or after the injection (FREEZE or HRC). The patient-speed check is on only for the patient-jerk "
-        "class. The canal obstruction runs the procedure instead (the F1 file started 7 mm deep in A1, the patient "
+        "left OK at or after the injection (FREEZE or HRC). The patient-speed check (S3) is on in "
+        "every run, as by default. The canal obstruction runs the procedure instead (the F1 file started 7 mm deep in A1, the patient "
         "still, injected between 1 and 4 s while the file cuts; a torque ramp of 0.05, 0.08, 0.10, 0.12, 0.15 or "
         "0.30 mN·m per ms by channel once the file next turns forward, up to 30 mN·m): there the state machine's Reverse counts as the safe "
         "reaction too, and the ticks count from the obstruction's onset (a slow ramp takes its time to reach "
@@ -416,8 +416,8 @@ void estimator(const Options& o) {
         "{F}, from 2 s on (the start-up excluded): the Kalman estimator (control/patient_pose_estimator.h), the "
         "alpha-beta tracker the loop uses (control/patient_pose_filter.h, theta 0.9) and the raw PTM pose. "
         "Errors are norms (translation; rotation angle). Speeds: the tooth's in the world, true by differences of "
-        "the plant's pose over a tick, the Kalman estimate's velocity norm, and the supervisor's 1 s window "
-        "estimate (control/patient_speed_estimator.h); their peaks over the run. Rows: the worst of the seeds in "
+        "the plant's pose over a tick, the Kalman estimate's velocity norm, and the speeds S3 judges (that norm less 5 of its "
+        "sigmas, ControllerApp::patientSpeed); their peaks over the run. Rows: the worst of the seeds in "
         "each column (ratios: lowest–highest).\n\n";
   writeEstimatorMarkdown(md, rows);
   writeFile(o, "estimator.md", md.str());

@@ -99,6 +99,7 @@ void visitController(V& v, C& c) {
   v.flag("supervisor.check_patient_speed", s.check_patient_speed);
   v.f64("supervisor.patient_speed_limit", s.patient_speed_limit);
   v.f64("supervisor.patient_angular_speed_limit", s.patient_angular_speed_limit);
+  v.f64("supervisor.patient_speed_tolerance", s.patient_speed_tolerance);
   v.f64("supervisor.stroke_margin", s.stroke_margin);
   v.f64("supervisor.max_string_step", s.max_string_step);
   v.f64("supervisor.command_speed_tolerance", s.command_speed_tolerance);
@@ -113,7 +114,7 @@ void visitController(V& v, C& c) {
   v.f64("supervisor.fracture_residual_push", s.fracture_residual_push);
   v.flag("supervisor.check_ptm_consistency", s.check_ptm_consistency);
   v.f64("supervisor.ptm_innovation_limit", s.ptm_innovation_limit);
-  v.f64("patient_speed_window", c.patient_speed_window);
+  v.f64("patient_speed_sigmas", c.patient_speed_sigmas);
   v.f64("pose_filter.theta", c.pose_filter.theta);
   v.flag("run_procedure", c.run_procedure);
   auto& pr = c.procedure;

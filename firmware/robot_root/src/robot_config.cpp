@@ -433,6 +433,11 @@ void parseController(Section& root, RobotConfig& c) {
     l.number("patient_speed_mm_s", cc.supervisor.patient_speed_limit, 0.1, 2.5, false, 1e-3);
     l.number("patient_angular_speed_deg_s", cc.supervisor.patient_angular_speed_limit, 0.1, 1.0, false,
              control::kPi / 180.0);
+    // S3 freezes beyond its limits times (1 + patient_speed_tolerance), on
+    // the pose estimator's speeds lowered by patient_speed_sigmas of their
+    // standard deviations (docs/pose-estimator.md).
+    l.number("patient_speed_tolerance", cc.supervisor.patient_speed_tolerance, 0.0, 0.2);
+    l.number("patient_speed_sigmas", cc.patient_speed_sigmas, 0.0, 10.0);
     // The executive's timing (docs/timing-faults.md): a tick later than
     // this freezes at once; it must stay below the arm's velocity timeout.
     double lateness_ms = static_cast<double>(cc.supervisor.max_tick_lateness_ns) * 1e-6;

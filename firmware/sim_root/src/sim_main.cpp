@@ -151,8 +151,9 @@ void writeSummary(std::FILE* csv, std::FILE* md, const firmware::SimRunConfig& c
     std::fprintf(f, "| file | %s, %s; fractured %s, ledge %s; %.4f mm^3 cut; max |cutting torque| %.3f mN*m |\n",
                  c.file_size != nullptr ? c.file_size->name : "generic", spin, r.file_fractured ? "yes" : "no",
                  r.ledge ? "yes" : "no", r.removed_volume * 1e9, r.max_abs_cutting_torque * 1e3);
-    std::fprintf(f, "| max patient speed estimate (supervisor, %.1f s window) | %.3f mm/s, %.3f deg/s |\n", 1.0,
-                 r.max_patient_speed_estimate * 1e3, control::radToDeg(r.max_patient_angular_speed_estimate));
+    std::fprintf(f, "| max S3 speed judged (the pose estimator's, less %.0f sigma; up to a FREEZE) | %.3f mm/s, %.3f deg/s |\n",
+                 firmware::ControllerConfig{}.patient_speed_sigmas, r.max_patient_speed_estimate * 1e3,
+                 control::radToDeg(r.max_patient_angular_speed_estimate));
     if (r.estimate_ticks > 0) {
       std::fprintf(f,
                    "| true tooth-pose error of the estimates from %.0f s on (RMS / max): Kalman estimator | %.3f / %.3f mm, "
@@ -233,7 +234,7 @@ int main(int argc, char** argv) {
   cli::addReversePrediction(app, cfg.torque_prediction_horizon);
   cli::addOnOff(app, "--deadband", cfg.admittance_deadband, "admittance input dead-band (off: the published filter alone)");
   cli::addOnOff(app, "--speed-check", cfg.patient_speed_check,
-                "the supervisor's S3 patient-speed freeze (off by default: the SPEC 11 runs' 2.5 mm/s mean speed peaks above it)");
+                "the supervisor's S3 patient-speed freeze (on by default: docs/pose-estimator.md)");
   cli::addOnOff(app, "--fracture-check", cfg.file_fracture_check,
                 "procedure: the supervisor's file-fracture FREEZE (off by default: docs/fracture.md)");
   cli::addOnOff(app, "--ptm-consistency", cfg.ptm_consistency_check,

@@ -132,8 +132,12 @@ void SimMetrics::observe(const ControllerRecord& r, const sim::Plant& plant, dou
     }
   }
   res_.max_abs_cutting_torque = std::fmax(res_.max_abs_cutting_torque, std::fabs(plant.cutting().torque));
-  res_.max_patient_speed_estimate = std::fmax(res_.max_patient_speed_estimate, patient_speed);
-  res_.max_patient_angular_speed_estimate = std::fmax(res_.max_patient_angular_speed_estimate, patient_angular_speed);
+  // What S3 judged, up to its own or any other FREEZE (that tick included).
+  if (res_.freeze_time < 0 || res_.freeze_time == static_cast<double>(r.t_ns) * 1e-9) {
+    res_.max_patient_speed_estimate = std::fmax(res_.max_patient_speed_estimate, patient_speed);
+    res_.max_patient_angular_speed_estimate =
+        std::fmax(res_.max_patient_angular_speed_estimate, patient_angular_speed);
+  }
   if (static_cast<double>(r.t_ns) * 1e-9 > 0.5) {  // after the sensor's start-up
     res_.max_free_air_force = std::fmax(res_.max_free_air_force, r.wrench_F.head<3>().norm());
     res_.max_free_air_torque = std::fmax(res_.max_free_air_torque, r.wrench_F.tail<3>().norm());

@@ -71,6 +71,11 @@ struct PatientPoseEstimatorConfig {
   double initial_angular_speed_sigma = 0.01745;   // rad/s
 };
 
+// |x| - sigmas * sqrt(x^T C x) / |x|, floored at 0 (0 for x = 0): the norm
+// of a vector estimate x with covariance C, lowered by its uncertainty along
+// x. Non-finite input gives NaN (a check against a limit then fails safe).
+double speedLowerBound(const Vec3& x, const Mat3& covariance, double sigmas);
+
 using Vec12 = Eigen::Matrix<double, 12, 1>;
 using Mat12 = Eigen::Matrix<double, 12, 12>;
 
@@ -92,6 +97,13 @@ class PatientPoseEstimator {
   const Vec3& linearVelocity() const { return v_; }         // m/s, of the tooth's origin, in {G}
   const Vec3& angularVelocity() const { return w_; }        // rad/s, in {G}
   const Mat12& covariance() const { return P_; }
+  // The speeds the estimate is sure of: |v| less sigmas times the standard
+  // deviation of the velocity's estimate along v (sqrt(v^T P_vv v) / |v|),
+  // never below 0. A check of these against a limit fires only when the
+  // jaw is beyond it by more than the estimate's own uncertainty
+  // (speedLowerBound; the supervisor's S3 speeds, docs/pose-estimator.md).
+  double linearSpeedLowerBound(double sigmas) const;   // m/s
+  double angularSpeedLowerBound(double sigmas) const;  // rad/s
   double lastInnovationNis() const { return nis_; }         // y^T S^-1 y of the last update
   const Mat6& lastMeasurementCovariance() const { return R_z_; }
   const PatientPoseEstimatorConfig& config() const { return cfg_; }

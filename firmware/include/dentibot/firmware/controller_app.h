@@ -32,7 +32,6 @@
 #include "dentibot/control/joint_command_sanitizer.h"
 #include "dentibot/control/patient_pose_estimator.h"
 #include "dentibot/control/patient_pose_filter.h"
-#include "dentibot/control/patient_speed_estimator.h"
 #include "dentibot/control/ptm.h"
 #include "dentibot/control/system_geometry.h"
 #include "dentibot/control/twist_mapping.h"
@@ -76,15 +75,24 @@ struct ControllerConfig {
   control::PtmSolverConfig ptm;
   control::GravityParams gravity;  // identified at start-up (SPEC 4.2)
   fsm::SupervisorConfig supervisor;  // S2 limits and margins, S3 speeds, data age (2 ticks)
-  double patient_speed_window = 1.0;  // s, of the patient speed estimate
+  // The supervisor's S3 speeds are the Kalman estimator's speeds lowered
+  // by this many standard deviations of its velocity estimate
+  // (PatientPoseEstimator::linearSpeedLowerBound): S3 freezes once the jaw
+  // is beyond the limit by more than the estimate's uncertainty. Five:
+  // the strings' quantisation steps are not the white noise the filter
+  // assumes, and its speed reads up to 1.2 (angular: 1.9) times the true
+  // peak (docs/pose-estimator.md); three sigmas, with S3's limits taken
+  // without tolerance, froze most nominal alignment runs at 2.5 mm/s.
+  double patient_speed_sigmas = 5.0;
   // The tooth's pose in the world is filtered before the relative pose is
   // recomposed with the arm's (control/patient_pose_filter.h); theta 0: the
   // raw PTM pose, as published.
   control::PatientPoseFilterConfig pose_filter;
   // The Kalman patient-pose estimator (control/patient_pose_estimator.h)
   // runs beside that filter on every PTM solution: its pose and velocity
-  // are reported (patientEstimate, docs/pose-estimator.md), not yet used by
-  // the loop or the supervisor.
+  // are reported (patientEstimate, docs/pose-estimator.md); the supervisor
+  // takes S3's speeds and the PTM-consistency check from it, the position
+  // loop still takes the filter's pose.
   control::PatientPoseEstimatorConfig pose_estimator;
   // The procedure of SPEC 8: the state machine decides the mode (HRC:
   // admittance only; automatic: the hybrid controller with the desired
@@ -191,8 +199,10 @@ class ControllerApp {
   const fsm::SupervisorVerdict& lastCheck() const { return safety_.last_check; }
   const fsm::ProcedureState& procedureState() const { return proc_.state; }
   const fsm::ProcedureTimers& procedureTimers() const { return proc_.timers; }
-  double patientSpeed() const { return est_.speed.linearSpeed(cfg_.params.inner_period); }
-  double patientAngularSpeed() const { return est_.speed.angularSpeed(cfg_.params.inner_period); }
+  // The speeds the supervisor checks against S3 (0 until the estimator has
+  // settled): m/s, rad/s.
+  double patientSpeed() const { return est_.patient.speed_bound; }
+  double patientAngularSpeed() const { return est_.patient.angular_speed_bound; }
   // The Kalman estimate of the tooth in the controller's world, and what
   // the loop uses beside it, for comparison against the plant's truth.
   struct PatientEstimate {
@@ -205,6 +215,8 @@ class ControllerApp {
     double nis = 0.0;                    // of its last update
     double nis_window_sum = 0.0;         // over the last kInnovationWindow updates
     bool nis_window_valid = false;       // the estimator has settled (kInnovationSettle updates)
+    // The speeds less patient_speed_sigmas of their uncertainty (m/s, rad/s).
+    double speed_bound = 0.0, angular_speed_bound = 0.0;
   };
   const PatientEstimate& patientEstimate() const { return est_.patient; }
   std::uint32_t commandFailures() const { return safety_.command_failures; }
@@ -266,7 +278,6 @@ class ControllerApp {
     int nis_next = 0;
     int nis_updates = 0;
     PatientEstimate patient;
-    control::PatientSpeedEstimator speed;
     bool have_pose = false;
     control::Transform T_F_P;          // the latest tooth pose in {F}
     control::Wrench wrench_F;          // the latest compensated wrench

@@ -111,6 +111,13 @@ struct SupervisorConfig {
   bool check_patient_speed = true;
   double patient_speed_limit = 2.5e-3;        // m/s (S3)
   double patient_angular_speed_limit = 0.017453292519943295;  // rad/s (1 deg/s)
+  // S3 freezes beyond its limits times (1 + this). The limits are the
+  // speeds the controller is built to follow; the published evaluation
+  // moves the patient at a mean of 2.5 mm/s on a path whose tooth speed
+  // peaks 6 % above it (2.59-2.66 mm/s in the simulated runs, the jaw's
+  // rotation adding to its translation at the tooth), as nominal motion.
+  // 10 % covers that (2.75 mm/s, 1.1 deg/s; docs/pose-estimator.md).
+  double patient_speed_tolerance = 0.10;
   double stroke_margin = 2e-3;                // m
   // A string cannot move further per sample than the patient and the arm
   // together (well under 150 mm/s) plus the pots' 0.2 mm quantisation.

@@ -131,10 +131,10 @@ struct SimRunConfig {
   double k_f = -1.0;                       // N/m, flexibility gain on x and y; < 0: the published 800 N/m
   double k_a_lateral = -1.0;               // admittance gain k_a on x and y; < 0: the published 0.8
   double torque_prediction_horizon = -1.0; // s, the state machine's predictive Reverse; < 0: its default (off)
-  // The supervisor's S3 patient-speed freeze: on in a procedure; off (the
-  // default) for the evaluation runs of SPEC 11, whose 2.5 mm/s mean speed
-  // peaks above the limit by design.
-  bool patient_speed_check = false;
+  // The supervisor's S3 patient-speed freeze, on the pose estimator's speeds
+  // less their uncertainty (ControllerConfig::patient_speed_sigmas,
+  // docs/pose-estimator.md): on by default.
+  bool patient_speed_check = true;
   // The supervisor's file-fracture check (docs/fracture.md): off by default.
   bool file_fracture_check = false;
   // The supervisor's PTM-consistency check (docs/pose-estimator.md): on by default.
@@ -261,7 +261,9 @@ struct SimRunResult {
   double max_apical_force_until_non_ok = 0; // N
   double peak_true_speed = 0, peak_true_angular_speed = 0;            // m/s, rad/s
   double peak_estimator_speed = 0, peak_estimator_angular_speed = 0;  // m/s, rad/s
-  double max_patient_speed_estimate = 0;          // m/s, the supervisor's estimate over the run
+  // The speeds S3 judged (ControllerApp::patientSpeed), their largest up to
+  // the first FREEZE (the FREEZE's tick included).
+  double max_patient_speed_estimate = 0;          // m/s
   double max_patient_angular_speed_estimate = 0;  // rad/s
   std::uint64_t hrc_ticks = 0;                    // ticks with an HRC verdict
   bool file_fractured = false, ledge = false;
