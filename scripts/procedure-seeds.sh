@@ -9,24 +9,16 @@
 # outputs under a temporary directory and removes it.
 set -euo pipefail
 cd "$(dirname "$0")/.."
+. scripts/lib/sim-seeds.sh
 canal=A1 files=SX,S1,S2 seeds="1 2 3 4 5" duration=600 bin=build/host-release
 while [ $# -gt 0 ]; do
   case "$1" in
     --canal) canal=$2; shift 2 ;;
     --file) files=$2; shift 2 ;;
-    --seeds) seeds=$2; shift 2 ;;
-    --duration) duration=$2; shift 2 ;;
-    --bin) bin=$2; shift 2 ;;
-    *) echo "procedure-seeds.sh: unknown option $1 (see the script's header)" >&2; exit 2 ;;
+    *) sim_seeds_option procedure-seeds.sh "$1" "${2-}"; shift 2 ;;
   esac
 done
-dentibot=$bin/firmware/robot_root/dentibot
-if [ ! -x "$dentibot" ]; then
-  echo "procedure-seeds.sh: $dentibot not found: build it first (cmake --build --preset host-release --target dentibot)" >&2
-  exit 2
-fi
-tmp=$(mktemp -d)
-trap 'rm -rf "$tmp"' EXIT
+sim_seeds_start procedure-seeds.sh "$bin"
 rounds=$(awk -F, '{ print NF }' <<<"$files")
 echo "\`$dentibot sim --procedure --canal $canal --file $files --depth -1 --kf 0 --duration $duration --seed N --out DIR\`"
 echo

@@ -15,22 +15,14 @@
 # outputs under a temporary directory and removes it.
 set -euo pipefail
 cd "$(dirname "$0")/.."
+. scripts/lib/sim-seeds.sh
 seeds=$(seq -s ' ' 1 20) duration=60 bin=build/host-release
 while [ $# -gt 0 ]; do
   case "$1" in
-    --seeds) seeds=$2; shift 2 ;;
-    --duration) duration=$2; shift 2 ;;
-    --bin) bin=$2; shift 2 ;;
-    *) echo "speed-check-seeds.sh: unknown option $1 (see the script's header)" >&2; exit 2 ;;
+    *) sim_seeds_option speed-check-seeds.sh "$1" "${2-}"; shift 2 ;;
   esac
 done
-dentibot=$bin/firmware/robot_root/dentibot
-if [ ! -x "$dentibot" ]; then
-  echo "speed-check-seeds.sh: $dentibot not found: build it first (cmake --build --preset host-release --target dentibot)" >&2
-  exit 2
-fi
-tmp=$(mktemp -d)
-trap 'rm -rf "$tmp"' EXIT
+sim_seeds_start speed-check-seeds.sh "$bin"
 n=$(wc -w <<<"$seeds")
 echo "\`scripts/speed-check-seeds.sh\`: \`$dentibot sim ... --seed N\` for N = $(awk '{print $1 "–" $NF}' <<<"$seeds"), $duration s each (the procedure: until the treatment ends)"
 echo
