@@ -8,6 +8,7 @@ check "help" 0 "--procedure" "$bin" sim --help
 check "a short run" 0 "OK throughout" "$bin" sim --duration 0.5
 check "duration zero" 2 "--duration: 0 is out of range" "$bin" sim --duration 0
 check "duration huge" 2 "--duration: 1e12 is out of range" "$bin" sim --duration 1e12
+check "S3 tolerance out of range" 2 "--speed-tolerance: 0.7 is out of range \[0, 0.5\]" "$bin" sim --speed-tolerance 0.7
 check "trailing junk" 2 "\"0.5abc\" is not a decimal number" "$bin" sim --speed 0.5abc
 check "nan" 2 "--kf: \"nan\" is not a decimal number" "$bin" sim --kf nan
 check "inf" 2 "--ka: \"inf\" is not a decimal number" "$bin" sim --ka inf

@@ -362,6 +362,29 @@ TEST(SimClosedLoop, AJerkOfTheJawFreezesAndTheArmStops) {
   EXPECT_LT(r.max_joint_speed_after_freeze, 1e-6);
 }
 
+TEST(SimClosedLoop, S3sToleranceLetsThePublishedMotionThrough) {
+  // The README's main job at seed 9 (A1, SX, S1, S2, the jaw on the circle
+  // at a mean of 2.5 mm/s): the tooth's true speed peaks above 2.5 mm/s,
+  // and with S3's limits taken without tolerance the run froze on it
+  // (docs/pose-estimator.md). With the 10 % tolerance it ends OK, and the
+  // speeds S3 judged stay below the tolerated limit and the true peak.
+  SimRunConfig cfg = acrylicProcedure("SX");
+  cfg.duration = 600.0;
+  cfg.seed = 9;
+  const char* files[] = {"SX", "S1", "S2"};
+  for (int i = 0; i < 3; ++i) cfg.dentist.files[static_cast<std::size_t>(i)] = dentibot::sim::findFileSize(files[i]);
+  cfg.dentist.file_count = 3;
+  const SimRunResult r = runSimulation(cfg);
+  EXPECT_EQ(r.verdict, Verdict::kOk) << toString(r.reason);
+  EXPECT_GT(r.peak_true_speed, 2.5e-3);
+  EXPECT_LT(r.max_patient_speed_estimate, 2.75e-3);
+  EXPECT_LT(r.max_patient_speed_estimate, r.peak_true_speed);
+  cfg.patient_speed_tolerance = 0.0;
+  const SimRunResult strict = runSimulation(cfg);
+  EXPECT_EQ(strict.verdict, Verdict::kFreeze);
+  EXPECT_EQ(strict.reason, FreezeReason::kPatientTooFast) << toString(strict.reason);
+}
+
 TEST(SimClosedLoop, ProcedureInsertsAtTheBoundedFeedInFreeAir) {
   // The procedure with nothing to touch: the dentist starts at 0.5 s, the
   // state machine asks 0.4 N along the file, nothing pushes back, so the

@@ -274,6 +274,7 @@ firmware::SimRunConfig treatmentConfig(const char* model, const PreclinicalOptio
   c.sensors = o.sensors;
   c.duration = o.max_duration;
   c.torque_prediction_horizon = o.torque_prediction_horizon;
+  c.patient_speed_tolerance = o.patient_speed_tolerance;
   c.file_fracture_check = o.file_fracture_check;
   c.file_section = o.file_section;
   file_count = acrylic ? 3 : 6;

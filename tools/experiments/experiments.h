@@ -96,6 +96,7 @@ struct PreclinicalOptions {
   double start_depth = -1e-3; // m: the tip above the entrance
   double max_duration = 900;  // s per model
   double torque_prediction_horizon = -1.0;  // s, the predictive Reverse (< 0: the controller's default, off)
+  double patient_speed_tolerance = -1.0;    // S3's tolerance (< 0: the supervisor's default)
   bool file_fracture_check = false;         // the supervisor's fracture check (docs/fracture.md)
   firmware::FileSection file_section = firmware::FileSection::kSpecUniform;
   std::uint32_t seed = 1;

@@ -75,6 +75,7 @@ struct Options {
   bool plots = true;
   int count = 1000;
   double reverse_prediction_s = -1.0;  // < 0: the controller's default (off)
+  double speed_tolerance = -1.0;       // < 0: the supervisor's default
   double hours = 24.0;
   int threads = 2;
   bool fracture_check = false;
@@ -118,6 +119,7 @@ std::string commandLine(const Options& o, const std::string& cmd) {
   if ((cmd == "params" || cmd == "preclinical") && o.file_section == firmware::FileSection::kTapered) {
     s << " --file-section tapered";
   }
+  if (cmd == "preclinical" && o.speed_tolerance >= 0) s << " --speed-tolerance " << o.speed_tolerance;
   if (cmd == "faults" && o.after != FaultCampaignOptions{}.run_after) s << " --after " << o.after;
   if (cmd == "soak" && o.hours != 24.0) s << " --hours " << o.hours;
   if (cmd == "soak" && o.threads != 2) s << " --threads " << o.threads;
@@ -303,6 +305,7 @@ void preclinical(const Options& o) {
   p.sensors = o.sensors;
   if (o.kf_N_mm >= 0) p.k_f = o.kf_N_mm * 1e3;
   if (o.reverse_prediction_s >= 0) p.torque_prediction_horizon = o.reverse_prediction_s;
+  p.patient_speed_tolerance = o.speed_tolerance;
   p.file_fracture_check = o.fracture_check;
   p.trace_dir = o.out + "/traces";
   std::cout << "preclinical: ten canal models, the full procedure each\n";
@@ -533,6 +536,8 @@ int main(int argc, char** argv) {
   dentibot::cli::addReversePrediction(app, o.reverse_prediction_s)
       ->description("preclinical, faults: the state machine's predictive Reverse with this horizon, ms (0: off, the "
                     "default; docs/obstruction.md)");
+  dentibot::cli::addSpeedTolerance(app, o.speed_tolerance)
+      ->description("preclinical: S3's tolerance over its limits (default 0.10; docs/pose-estimator.md)");
   app.add_option("--after", o.after, "faults: seconds each run goes on after its injection")
       ->check(CLI::Range(0.1, 600.0))
       ->capture_default_str();

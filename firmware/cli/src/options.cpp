@@ -106,6 +106,14 @@ CLI::Option* addReversePrediction(CLI::App& app, double& horizon_s) {
       ->check(Number(0.0, 200.0));
 }
 
+CLI::Option* addSpeedTolerance(CLI::App& app, double& tolerance) {
+  return app
+      .add_option("--speed-tolerance", tolerance,
+                  "S3's tolerance over its limits: it freezes beyond (1 + T) times 2.5 mm/s and 1 deg/s\n"
+                  "(default 0.10; docs/pose-estimator.md)")
+      ->check(Number(0.0, 0.5));
+}
+
 CLI::Option* addSensors(CLI::App& app, bool& ideal) {
   return app
       .add_option_function<std::string>(

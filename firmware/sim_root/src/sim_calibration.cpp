@@ -269,6 +269,8 @@ ControllerConfig controllerConfigFor(const SimRunConfig& cfg, const SystemGeomet
   cc.pose_estimator = cfg.pose_estimator;
   if (!cfg.lateral_gain_schedule) cc.max_lateral_loop_gain = 0.0;
   cc.supervisor.check_patient_speed = cfg.patient_speed_check;
+  if (cfg.patient_speed_tolerance >= 0) cc.supervisor.patient_speed_tolerance = cfg.patient_speed_tolerance;
+  if (cfg.patient_speed_sigmas >= 0) cc.patient_speed_sigmas = cfg.patient_speed_sigmas;
   cc.supervisor.check_file_fracture = cfg.file_fracture_check;
   cc.supervisor.check_ptm_consistency = cfg.ptm_consistency_check;
   cc.run_procedure = cfg.procedure;

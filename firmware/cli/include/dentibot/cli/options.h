@@ -26,6 +26,7 @@ CLI::Option* addInnerRate(CLI::App& app, double& hz);                     // --i
 CLI::Option* addFlexibilityGain(CLI::App& app, double& kf_N_per_mm);        // --kf N_PER_MM, [0, 10]; < 0 stays "published"
 CLI::Option* addPoseFilter(CLI::App& app, double& theta);                  // --pose-filter T in [0, 0.999] | off (0)
 CLI::Option* addReversePrediction(CLI::App& app, double& horizon_s);       // --reverse-prediction MS, [0, 200]; < 0 stays "default"
+CLI::Option* addSpeedTolerance(CLI::App& app, double& tolerance);          // --speed-tolerance T, [0, 0.5]; < 0 stays "default"
 CLI::Option* addSensors(CLI::App& app, bool& ideal);                       // --sensors realistic | ideal
 CLI::Option* addRig(CLI::App& app, bool& design);                          // --rig toleranced | design
 CLI::Option* addOnOff(CLI::App& app, const std::string& name, bool& value, const std::string& help);

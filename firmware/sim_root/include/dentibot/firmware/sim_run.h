@@ -135,6 +135,12 @@ struct SimRunConfig {
   // less their uncertainty (ControllerConfig::patient_speed_sigmas,
   // docs/pose-estimator.md): on by default.
   bool patient_speed_check = true;
+  // S3's tolerance over its limits (SupervisorConfig::patient_speed_tolerance);
+  // < 0: the supervisor's default.
+  double patient_speed_tolerance = -1.0;
+  // The sigmas S3's speeds are lowered by (ControllerConfig::patient_speed_sigmas);
+  // < 0: the controller's default.
+  double patient_speed_sigmas = -1.0;
   // The supervisor's file-fracture check (docs/fracture.md): off by default.
   bool file_fracture_check = false;
   // The supervisor's PTM-consistency check (docs/pose-estimator.md): on by default.
