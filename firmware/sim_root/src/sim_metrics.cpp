@@ -61,6 +61,7 @@ SimMetrics::SimMetrics(const SimRunConfig& config, const sim::Plant& plant, doub
 
 void SimMetrics::observe(const ControllerRecord& r, const sim::Plant& plant, double patient_speed,
                          double patient_angular_speed) {
+  const bool not_frozen_before = res_.freeze_time < 0;  // this tick may be the first FREEZE
   const Vec6 e = toothPoseError(plant.trueToothInFile(), T_F_P_start_);
   last_error_ = e;
   tooth_moved_G_ = plant.trueToothInGround().t - tooth_start_G_;
@@ -133,7 +134,7 @@ void SimMetrics::observe(const ControllerRecord& r, const sim::Plant& plant, dou
   }
   res_.max_abs_cutting_torque = std::fmax(res_.max_abs_cutting_torque, std::fabs(plant.cutting().torque));
   // What S3 judged, up to its own or any other FREEZE (that tick included).
-  if (res_.freeze_time < 0 || res_.freeze_time == static_cast<double>(r.t_ns) * 1e-9) {
+  if (not_frozen_before) {
     res_.max_patient_speed_estimate = std::fmax(res_.max_patient_speed_estimate, patient_speed);
     res_.max_patient_angular_speed_estimate =
         std::fmax(res_.max_patient_angular_speed_estimate, patient_angular_speed);
