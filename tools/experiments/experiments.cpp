@@ -13,8 +13,12 @@
 #include <sstream>
 #include <thread>
 
+#include <Eigen/Eigenvalues>
+
+#include "dentibot/control/patient_pose_estimator.h"
 #include "dentibot/control/ptm.h"
 #include "dentibot/control/ptm_workspace.h"
+#include "dentibot/control/system_geometry.h"
 #include "dentibot/firmware/sim_calibration.h"
 #include "dentibot/firmware/sim_fault_injector.h"
 #include "dentibot/firmware/sim_metrics.h"
@@ -1152,6 +1156,20 @@ void writeEstimatorMarkdown(std::ostream& out, const std::vector<EstimatorRow>& 
         << fixed(ratio(r.peak_estimator_speed, r.peak_true_speed), 2) << " | "
         << fixed(ratio(r.peak_estimator_angular_speed, r.peak_true_angular_speed), 2) << " | "
         << fixed(r.mean_estimator_nis, 2) << " |\n";
+  }
+  // The measurement's translation noise at the tooth, by direction: what
+  // bounds how fast a jump of the jaw can be told from it
+  // (docs/pose-estimator.md).
+  const double sigma_l = PatientPoseEstimatorConfig{}.string_sigma;
+  Mat6 C_B;
+  if (ptmPoseCovariance(ptmPublishedGeometry(), ptmNominalPose(), sigma_l, &C_B)) {
+    const Mat6 R_z = toothPoseCovariance(C_B, Transform{}, ptmNominalPose(), nominalSystemGeometry(0.006).T_A_P);
+    const Eigen::SelfAdjointEigenSolver<Mat3> eig(R_z.topLeftCorner<3, 3>());
+    out << "\nOne PTM solution's translation error at the tooth (the estimator's measurement covariance at the "
+           "PTM's nominal pose, the tooth of the file 6 mm deep, strings of "
+        << fixed(sigma_l * 1e3, 3) << " mm): standard deviations " << fixed(std::sqrt(eig.eigenvalues()[0]) * 1e3, 3)
+        << ", " << fixed(std::sqrt(eig.eigenvalues()[1]) * 1e3, 3) << " and "
+        << fixed(std::sqrt(eig.eigenvalues()[2]) * 1e3, 3) << " mm along its principal directions.\n";
   }
 }
 
