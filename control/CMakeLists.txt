@@ -19,6 +19,7 @@ add_library(dentibot_control STATIC
   src/patient_pose_filter.cpp
   src/patient_pose_estimator.cpp
   src/canal_path.cpp
+  src/freeze_yield.cpp
 )
 add_library(dentibot::control ALIAS dentibot_control)
 target_include_directories(dentibot_control PUBLIC include)

@@ -12,6 +12,7 @@ add_executable(dentibot_unit_tests
   unit/test_gravity_compensation.cpp
   unit/test_file_flexibility.cpp
   unit/test_lateral_force_loop.cpp
+  unit/test_freeze_yield.cpp
   unit/test_admittance_filter.cpp
   unit/test_hybrid_controller.cpp
   unit/test_hal.cpp

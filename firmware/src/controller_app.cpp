@@ -253,6 +253,7 @@ fsm::SupervisorVerdict ControllerApp::supervise(const TickSamples& s, const Esti
                       in.apical_force >= cfg_.supervisor.fracture_loaded_push;
   safety_.loaded_ticks = loaded ? std::min(safety_.loaded_ticks + 1, 1000) : 0;
   const fsm::SupervisorVerdict v = fsm::supervise(cfg_.supervisor, in);
+  safety_.yield_inputs_ok = fsm::yieldInputsTrustworthy(cfg_.supervisor, in);
   safety_.command_failed = false;  // judged
   if (safety_.verdict == Verdict::kFreeze) {
     // Latched until the dentist acknowledges with the cause cleared.
@@ -375,11 +376,25 @@ ControllerApp::Command ControllerApp::control(const Estimate& e, const Decision&
                           : spin < 0 ? hal::SpinDirection::kReverse
                                      : hal::SpinDirection::kStopped;
   // Motion starts once every sensor has delivered.
-  if ((usesPtm() && !e.pose_valid) || !e.arm_valid || !e.wrench_valid || safety_.verdict == Verdict::kFreeze) return c;
-  if (cfg_.run_procedure && proc_.state == fsm::ProcedureState::kFrozen) return c;
-  // HRC (the supervisor's verdict or the procedure's mode): admittance only, the dentist guides the arm.
-  const ControlScheme scheme = safety_.verdict == Verdict::kHrc ? ControlScheme::kAdmittanceOnly : d.scheme;
-  c.twist_F = innerLoopStep(cfg_.params, scheme, InnerLoopInputs{est_.T_F_P, proc_.T_F_P_desired}, hybrid_);
+  if ((usesPtm() && !e.pose_valid) || !e.arm_valid || !e.wrench_valid) return c;
+  const bool frozen = safety_.verdict == Verdict::kFreeze ||
+                      (cfg_.run_procedure && proc_.state == fsm::ProcedureState::kFrozen);
+  if (frozen) {
+    // Halted; only a load growing on the file moves it, away from the load.
+    // The yield starts from rest: the rate limit must not carry the motion
+    // the FREEZE interrupted into it.
+    if (!safety_.frozen_before) qdot_prev_.setZero();
+    safety_.frozen_before = true;
+    if (!safety_.yield_inputs_ok || !fsm::freezeAllowsYield(safety_.reason)) return c;
+    c.twist_F = Twist{freezeYieldVelocity(cfg_.freeze_yield, est_.wrench_F.f), Vec3::Zero()};
+    if (c.twist_F.v.isZero(0.0)) return c;
+    c.yielding = true;
+  } else {
+    safety_.frozen_before = false;
+    // HRC (the supervisor's verdict or the procedure's mode): admittance only, the dentist guides the arm.
+    const ControlScheme scheme = safety_.verdict == Verdict::kHrc ? ControlScheme::kAdmittanceOnly : d.scheme;
+    c.twist_F = innerLoopStep(cfg_.params, scheme, InnerLoopInputs{est_.T_F_P, proc_.T_F_P_desired}, hybrid_);
+  }
   const JointVelocitySolution js =
       dampedInverse(e.arm.J_G_R, flangeTwistFromFileTwist(c.twist_F, e.arm.T_G_R, cfg_.geometry.T_R_F), cfg_.dls);
   const SanitizedCommand s =
@@ -406,7 +421,7 @@ ControllerApp::Command ControllerApp::control(const Estimate& e, const Decision&
 
 void ControllerApp::actuate(const Command& c) {
   bool ok = true;
-  if (safety_.verdict == Verdict::kFreeze || !c.send) {
+  if (!c.send) {
     // Not moving under our command before the first one: a refusal then is
     // no fault (the arm still configuring itself).
     ok = dev_.arm.stop() || !feeds_.arm.started;
@@ -442,7 +457,7 @@ ControllerRecord ControllerApp::record(std::uint64_t tick, hal::TimeNs now) cons
   r.twist_F = tick_.command.valid ? tick_.command.twist_F.vector() : Vec6::Zero();
   r.condition = tick_.command.condition;
   r.rate_limited = tick_.command.rate_limited;
-  r.qdot = tick_.command.send && safety_.verdict != Verdict::kFreeze ? tick_.command.qdot : JointVector::Zero();
+  r.qdot = tick_.command.send ? tick_.command.qdot : JointVector::Zero();
   r.p_adm = hybrid_.outer.p_adm;
   r.wrench_F = est_.wrench_F.vector();
   r.ptm_status = static_cast<std::uint8_t>(est_.ptm.status);

@@ -100,6 +100,47 @@ SupervisorVerdict supervise(const SupervisorConfig& c, const SupervisorInputs& i
   return {};
 }
 
+bool freezeAllowsYield(SafetyReason r) {
+  switch (r) {
+    case SafetyReason::kStaleArm:
+    case SafetyReason::kStaleWrench:
+    case SafetyReason::kTimingFault:
+    case SafetyReason::kStalePtm:
+    case SafetyReason::kPtmDevice:
+    case SafetyReason::kPtmSolver:
+    case SafetyReason::kPtmImplausible:
+    case SafetyReason::kPatientTooFast:
+    case SafetyReason::kPatientTurningTooFast:
+    case SafetyReason::kApicalForceLimit:
+    case SafetyReason::kAxialTorqueLimit:
+    case SafetyReason::kApicalForceNearLimit:
+    case SafetyReason::kAxialTorqueNearLimit:
+    case SafetyReason::kStringsNearLimit:
+    case SafetyReason::kOperatorInputLost:
+    case SafetyReason::kRecorderLoss:
+    case SafetyReason::kFileFracture:
+    case SafetyReason::kPtmInconsistent: return true;
+    case SafetyReason::kNone:
+    case SafetyReason::kArmError:
+    case SafetyReason::kWrenchDevice:
+    case SafetyReason::kNonFiniteMeasurement:
+    case SafetyReason::kNonFiniteCommand:
+    case SafetyReason::kCommandOverLimit:
+    case SafetyReason::kInternalError:
+    case SafetyReason::kCommandRefused: return false;
+  }
+  return false;
+}
+
+bool yieldInputsTrustworthy(const SupervisorConfig& c, const SupervisorInputs& in) {
+  auto live = [&c](const DataFeed& f) { return f.started && f.device_ok && f.age_ns <= c.max_data_age_ns; };
+  return !in.internal_error && live(in.arm) && live(in.wrench) && !in.command_refused && in.measurements_finite &&
+         in.command_finite && std::isfinite(in.command_speed_ratio) &&
+         in.command_speed_ratio <= c.command_speed_tolerance &&
+         std::isfinite(in.apical_force) && std::isfinite(in.axial_torque) &&
+         in.tick_lateness_ns <= c.max_tick_lateness_ns && in.recent_timing_faults <= c.max_timing_faults_in_window;
+}
+
 SupervisorVerdict checkCommand(const SupervisorConfig& c, bool command_finite, double command_speed_ratio) {
   if (!command_finite || !std::isfinite(command_speed_ratio)) return {SafetyVerdict::kFreeze, SafetyReason::kNonFiniteCommand};
   if (command_speed_ratio > c.command_speed_tolerance) return {SafetyVerdict::kFreeze, SafetyReason::kCommandOverLimit};

@@ -73,6 +73,7 @@ struct FakeWrench final : hal::WrenchSensor {
   const hal::Clock& clock;
   bool silent = false;
   hal::TimeNs stamp_offset = 0;  // stamps in the controller's future when > 0
+  std::array<double, 3> force_S{};   // N, in {S}
   std::array<double, 3> torque_S{};  // N*m, in {S}
   explicit FakeWrench(const hal::Clock& c) : clock(c) {}
   bool read(hal::WrenchSample& s) override {
@@ -80,7 +81,7 @@ struct FakeWrench final : hal::WrenchSensor {
       s.health.status = hal::DeviceStatus::kNoData;
       return false;
     }
-    s.force_S = {0, 0, 0};
+    s.force_S = force_S;
     s.torque_S = torque_S;
     s.health.status = hal::DeviceStatus::kOk;
     s.health.stamp_ns = clock.now() + stamp_offset;
@@ -308,4 +309,112 @@ TEST(ControllerApp, ATorqueOverrideSetsNoStandingFileTurning) {
   EXPECT_EQ(b.last.verdict, Verdict::kHrc);
   EXPECT_EQ(b.last.reason, SafetyReason::kAxialTorqueNearLimit);
   EXPECT_FALSE(b.app->torqueRelief());
+}
+
+namespace {
+
+// The sensor reading a contact force f_F on the file (the payload's
+// gravity zero in this bench).
+void pressFile(Bench& b, const Vec3& f_F) {
+  const Mat3 R_F_S = (b.cfg.geometry.T_R_F.inverse() * b.cfg.geometry.T_R_S).R;
+  const Vec3 f_S = R_F_S.transpose() * f_F;
+  b.wrench.force_S = {f_S.x(), f_S.y(), f_S.z()};
+}
+
+}  // namespace
+
+// A FREEZE on the apical force leaves the arm and the sensor trustworthy:
+// the file yields along the load while it exceeds the threshold, at the
+// rate of control/freeze_yield.h, stops below it, and a second fault (the
+// sensor going silent) stops the yield.
+TEST(ControllerApp, AFrozenArmYieldsToAGrowingLoadAndStopsBelowTheThreshold) {
+  Bench b;
+  b.run(50);
+  ASSERT_EQ(b.last.verdict, Verdict::kOk) << toString(b.last.reason);
+  const Vec3 load(0.6, -0.3, -4.5);  // 4.5 N pushing the file back: beyond S2
+  pressFile(b, load);
+  b.run(3);
+  ASSERT_EQ(b.last.verdict, Verdict::kFreeze);
+  ASSERT_EQ(b.last.reason, SafetyReason::kApicalForceLimit);
+  EXPECT_EQ(b.last.state, ProcedureState::kFrozen);
+  const Vec3 f_F = b.last.wrench_F.head<3>();
+  ASSERT_NEAR((f_F - load).norm(), 0.0, 1e-9);
+  // By hand: 2.4 mm/s per N over 1 N, along the load (|load| = 4.5497 N).
+  const Vec3 expected = load * (2.4e-3 * (load.norm() - 1.0) / load.norm());
+  EXPECT_NEAR((b.last.twist_F.head<3>() - expected).norm(), 0.0, 1e-12);
+  EXPECT_EQ(b.last.twist_F.tail<3>().norm(), 0.0);
+  EXPECT_GT(b.last.qdot.norm(), 0.0);
+  EXPECT_GT(std::fabs(b.arm.last[2]) + std::fabs(b.arm.last[1]), 0.0);  // sent
+  EXPECT_EQ(b.handpiece.last.direction, hal::SpinDirection::kStopped);
+
+  pressFile(b, Vec3(0.0, 0.0, -0.9));  // relieved: below the threshold
+  const int stops = b.arm.stops;
+  b.run(2);
+  EXPECT_EQ(b.last.verdict, Verdict::kFreeze);
+  EXPECT_EQ(b.last.qdot.norm(), 0.0);
+  EXPECT_GT(b.arm.stops, stops);
+
+  pressFile(b, load);  // pressed again: yields again
+  b.run(2);
+  EXPECT_GT(b.last.qdot.norm(), 0.0);
+  b.wrench.silent = true;  // a second fault: the load can no longer be trusted
+  b.run(4);
+  EXPECT_EQ(b.last.verdict, Verdict::kFreeze);
+  EXPECT_EQ(b.last.reason, SafetyReason::kApicalForceLimit);  // the first cause is kept
+  EXPECT_EQ(b.last.qdot.norm(), 0.0);
+  const int commands = b.arm.commands;
+  b.run(5);
+  EXPECT_EQ(b.arm.commands, commands);
+}
+
+// The same load after a FREEZE whose cause is the arm itself: held still.
+TEST(ControllerApp, AFreezeOnTheArmsOwnFaultHoldsAgainstTheLoad) {
+  Bench b;
+  b.run(50);
+  b.arm.implausible = true;  // the driver refuses a record
+  b.run(2);
+  ASSERT_EQ(b.last.verdict, Verdict::kFreeze);
+  b.arm.implausible = false;
+  pressFile(b, Vec3(0.0, 0.0, -4.5));
+  const int commands = b.arm.commands;
+  b.run(10);
+  EXPECT_EQ(b.arm.commands, commands);
+  EXPECT_EQ(b.last.qdot.norm(), 0.0);
+}
+
+// Off, the frozen arm holds against any load, as a FREEZE did before.
+TEST(ControllerApp, WithTheYieldOffAFrozenArmHolds) {
+  Bench b;
+  b.cfg.freeze_yield.enabled = false;
+  b.app->~ControllerApp();
+  firmware::ControllerDevices dev{b.arm, b.pots, b.wrench, b.ring, &b.handpiece, &b.input, &b.recorder};
+  b.app = new (b.app_storage) firmware::ControllerApp(dev, b.cfg);
+  b.run(50);
+  pressFile(b, Vec3(0.0, 0.0, -4.5));
+  b.run(3);
+  ASSERT_EQ(b.last.verdict, Verdict::kFreeze);
+  const int commands = b.arm.commands;
+  b.run(10);
+  EXPECT_EQ(b.arm.commands, commands);
+}
+
+// A passing fault (the sensor silent for a few ticks) freezes; once its
+// samples are fresh again, a load on the file makes the arm yield: a halted
+// file in a moving jaw is the greater hazard.
+TEST(ControllerApp, AFreezeOnAPassingFaultYieldsOnceTheInputsHoldAgain) {
+  Bench b;
+  b.run(50);
+  b.wrench.silent = true;
+  b.run(4);
+  ASSERT_EQ(b.last.verdict, Verdict::kFreeze);
+  ASSERT_EQ(b.last.reason, SafetyReason::kStaleWrench);
+  const int commands = b.arm.commands;
+  pressFile(b, Vec3(0.0, 0.0, -4.0));
+  b.run(3);  // still silent: held
+  EXPECT_EQ(b.arm.commands, commands);
+  b.wrench.silent = false;
+  b.run(3);
+  EXPECT_EQ(b.last.reason, SafetyReason::kStaleWrench);
+  EXPECT_GT(b.arm.commands, commands);
+  EXPECT_NEAR(b.last.twist_F[2], -2.4e-3 * 3.0, 1e-12);
 }

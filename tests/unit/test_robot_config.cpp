@@ -257,6 +257,35 @@ TEST(RobotConfig, ThePtmConsistencyCheckIsRead) {
   EXPECT_TRUE(has(r, "limits.ptm_innovation_limit: 50 is out of range [100, 1e+06]")) << all(r);
 }
 
+TEST(RobotConfig, TheFreezeYieldIsReadAndBounded) {
+  // The bench's file holds the controller's defaults (docs/freeze-yield.md).
+  InSourceDir here;
+  RobotConfig c;
+  ConfigProblems p;
+  ASSERT_TRUE(parseRobotConfig(benchWith("freeze_yield_gain_mm_s_per_N = 2.4", "freeze_yield_gain_mm_s_per_N = 1.5"),
+                               "bench.toml", c, p))
+      << all(p);
+  const dentibot::control::FreezeYieldConfig defaults;
+  EXPECT_TRUE(c.controller.freeze_yield.enabled);
+  EXPECT_DOUBLE_EQ(c.controller.freeze_yield.gain, 1.5e-3);
+  EXPECT_DOUBLE_EQ(c.controller.freeze_yield.force_threshold, defaults.force_threshold);
+  EXPECT_DOUBLE_EQ(c.controller.freeze_yield.max_speed, defaults.max_speed);
+  RobotConfig off;
+  ConfigProblems q;
+  ASSERT_TRUE(parseRobotConfig(benchWith("freeze_yield = true", "freeze_yield = false"), "bench.toml", off, q)) << all(q);
+  EXPECT_FALSE(off.controller.freeze_yield.enabled);
+  RobotConfig fast;
+  ConfigProblems r;
+  EXPECT_FALSE(parseRobotConfig(benchWith("freeze_yield_gain_mm_s_per_N = 2.4", "freeze_yield_gain_mm_s_per_N = 6"),
+                                "bench.toml", fast, r));
+  EXPECT_TRUE(has(r, "limits.freeze_yield_gain_mm_s_per_N: 6 is out of range [0.1, 4.8]")) << all(r);
+  RobotConfig late;
+  ConfigProblems s;
+  EXPECT_FALSE(parseRobotConfig(benchWith("freeze_yield_force_N = 1.0", "freeze_yield_force_N = 3.0"), "bench.toml", late, s));
+  EXPECT_TRUE(has(s, "limits.freeze_yield_force_N: 3 N must be below the supervisor's HRC margin (3 N): the yield must act before S2"))
+      << all(s);
+}
+
 TEST(RobotConfig, TheTimingPolicyIsReadAndItsWindowBoundedInTicks) {
   InSourceDir here;
   RobotConfig c;

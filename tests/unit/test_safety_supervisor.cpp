@@ -4,6 +4,7 @@
 // most severe one in the fixed order decides.
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cmath>
 #include <functional>
 #include <string>
@@ -41,8 +42,8 @@ struct Case {
 };
 }  // namespace
 
-TEST(SafetySupervisor, CausesBoundariesAndPriority) {
-  const std::vector<Case> cases = {
+std::vector<Case> causeTable() {
+  return {
       {"healthy", [](auto&, auto&) {}, V::kOk, R::kNone},
       {"arm stale", [](auto& in, auto&) { in.arm.age_ns = 20'000'001; }, V::kFreeze, R::kStaleArm},
       {"arm at the age limit", [](auto& in, auto&) { in.arm.age_ns = 20'000'000; }, V::kOk, R::kNone},
@@ -116,7 +117,10 @@ TEST(SafetySupervisor, CausesBoundariesAndPriority) {
       {"freeze beats hrc", [](auto& in, auto&) { in.stroke_margin = 0; in.patient_speed = 0.01; }, V::kFreeze, R::kPatientTooFast},
       {"force before torque", [](auto& in, auto&) { in.apical_force = 3.2; in.axial_torque = 11e-3; }, V::kHrc, R::kApicalForceNearLimit},
   };
-  for (const Case& k : cases) {
+}
+
+TEST(SafetySupervisor, CausesBoundariesAndPriority) {
+  for (const Case& k : causeTable()) {
     SupervisorInputs in = healthy();
     SupervisorConfig cfg;
     k.set(in, cfg);
@@ -124,6 +128,43 @@ TEST(SafetySupervisor, CausesBoundariesAndPriority) {
     EXPECT_EQ(v.verdict, k.verdict) << k.name;
     EXPECT_EQ(v.reason, k.reason) << k.name << ": got " << toString(v.reason);
   }
+}
+
+// A frozen arm may yield to a growing load (control/freeze_yield.h) unless
+// the FREEZE's cause makes the arm, the force sensor or the controller's
+// computation suspect for good; a passing fault (a stale feed, the timing)
+// lets it yield once its inputs hold again. Checked on every FREEZE of the
+// table, made by its inputs.
+TEST(SafetySupervisor, AFreezeLetsTheArmYieldOnlyWhenItsInputsHold) {
+  const std::vector<R> lasting = {R::kArmError, R::kWrenchDevice, R::kNonFiniteMeasurement, R::kNonFiniteCommand,
+                                  R::kCommandOverLimit, R::kInternalError, R::kCommandRefused};
+  const std::vector<R> passing = {R::kStaleArm, R::kStaleWrench, R::kTimingFault};
+  auto in_list = [](const std::vector<R>& l, R r) { return std::find(l.begin(), l.end(), r) != l.end(); };
+  int allowed = 0, held = 0;
+  for (const Case& k : causeTable()) {
+    if (k.verdict != V::kFreeze) continue;
+    SupervisorInputs in = healthy();
+    SupervisorConfig cfg;
+    k.set(in, cfg);
+    const bool trustworthy = yieldInputsTrustworthy(cfg, in);
+    EXPECT_EQ(freezeAllowsYield(k.reason), !in_list(lasting, k.reason)) << k.name;
+    // The cause's own inputs: a lasting or passing fault fails them, any
+    // other cause leaves them whole.
+    EXPECT_EQ(trustworthy, !in_list(lasting, k.reason) && !in_list(passing, k.reason)) << k.name;
+    (freezeAllowsYield(k.reason) && trustworthy ? allowed : held) += 1;
+  }
+  EXPECT_GT(allowed, 5);
+  EXPECT_GT(held, 5);
+  // The reasons no input of the table makes.
+  EXPECT_FALSE(freezeAllowsYield(R::kNone));
+  EXPECT_TRUE(freezeAllowsYield(R::kApicalForceNearLimit));  // an HRC cause latched by a FREEZE after it
+  EXPECT_FALSE(freezeAllowsYield(static_cast<R>(200)));     // a reason the rule does not know
+  // Healthy inputs hold; a feed that has not started yet does not.
+  SupervisorConfig cfg;
+  EXPECT_TRUE(yieldInputsTrustworthy(cfg, healthy()));
+  SupervisorInputs in = healthy();
+  in.wrench.started = false;
+  EXPECT_FALSE(yieldInputsTrustworthy(cfg, in));
 }
 
 // The window the supervisor's count comes from: a faulted tick leaves it

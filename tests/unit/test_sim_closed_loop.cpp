@@ -362,6 +362,54 @@ TEST(SimClosedLoop, AJerkOfTheJawFreezesAndTheArmStops) {
   EXPECT_LT(r.max_joint_speed_after_freeze, 1e-6);
 }
 
+namespace {
+
+// The fault campaign's static-A1 scenario: the file 4 mm deep in the
+// SPEC-sized A1, the patient still, scheme (c) with k_f = 0.
+SimRunConfig staticA1(std::uint32_t seed, FaultInjection fault) {
+  SimRunConfig c;
+  c.k_f = 0.0;
+  c.seed = seed;
+  c.canal = dentibot::sim::findCanalModel("A1");
+  c.insertion_depth = 4e-3;
+  c.scenario = Scenario::kStatic;
+  c.fault = fault;
+  c.duration = fault.at + 1.5;
+  return c;
+}
+
+}  // namespace
+
+TEST(SimClosedLoop, AFrozenArmYieldsToTheJawMovingOnAgainstTheFile) {
+  // `dentibot-experiments faults --seed 1`, fault 736: the jaw jerks at
+  // 10 mm/s along z of the platform for 0.5 s. The supervisor freezes
+  // 100 ms into it; the jaw goes on for 400 ms against the halted file. A
+  // halted arm let the true apical force reach 6.85 N; yielding, the arm
+  // keeps it below S2's 3.9 N (docs/freeze-yield.md).
+  SimRunConfig c = staticA1(1 + 736, {FaultClass::kPatientJerk, 4.234, 2});
+  const SimRunResult yielding = runSimulation(c);
+  ASSERT_EQ(yielding.verdict, Verdict::kFreeze);
+  EXPECT_LT(yielding.max_apical_force, 3.9);
+  EXPECT_FALSE(s2ExceededInTruth(yielding));
+  c.freeze_yield = false;
+  const SimRunResult held = runSimulation(c);
+  ASSERT_EQ(held.verdict, Verdict::kFreeze);
+  EXPECT_EQ(held.freeze_time, yielding.freeze_time);
+  EXPECT_GT(held.max_apical_force, 3.9);
+}
+
+TEST(SimClosedLoop, AFreezeStopsTheArmBeforeItYields) {
+  // `dentibot-experiments faults --seed 2`, fault 352: a stuck pot sends the
+  // arm chasing a phantom jaw at 20 mm/s until the consistency check
+  // freezes it. The yield must start from rest: carried through the
+  // command's rate limit instead, the interrupted motion went on for 70 ms
+  // and drove the file into the wall to 7.95 N.
+  const SimRunResult r = runSimulation(staticA1(2 + 352, {FaultClass::kPotStuck, 4.612, 2}));
+  ASSERT_EQ(r.verdict, Verdict::kFreeze);
+  EXPECT_EQ(r.reason, FreezeReason::kPtmInconsistent) << toString(r.reason);
+  EXPECT_LT(r.max_apical_force, 3.9);
+}
+
 TEST(SimClosedLoop, S3sToleranceLetsThePublishedMotionThrough) {
   // The README's main job at seed 9 (A1, SX, S1, S2, the jaw on the circle
   // at a mean of 2.5 mm/s): the tooth's true speed peaks above 2.5 mm/s,

@@ -280,6 +280,7 @@ firmware::SimRunConfig treatmentConfig(const char* model, const PreclinicalOptio
   c.torque_prediction_horizon = o.torque_prediction_horizon;
   c.patient_speed_tolerance = o.patient_speed_tolerance;
   c.file_fracture_check = o.file_fracture_check;
+  c.freeze_yield = o.freeze_yield;
   c.file_section = o.file_section;
   file_count = acrylic ? 3 : 6;
   files.clear();
@@ -488,6 +489,7 @@ std::vector<FaultRow> runFaultCampaign(const FaultCampaignOptions& o, const Prog
     c.torque_prediction_horizon = o.torque_prediction_horizon;
     c.file_fracture_check = o.file_fracture_check;
     c.ptm_consistency_check = o.ptm_consistency_check;
+    c.freeze_yield = o.freeze_yield;
     const bool in_procedure =
         row.fault == firmware::FaultClass::kCanalObstruction || row.fault == firmware::FaultClass::kFileFracture;
     if (in_procedure) {

@@ -98,6 +98,7 @@ struct PreclinicalOptions {
   double torque_prediction_horizon = -1.0;  // s, the predictive Reverse (< 0: the controller's default, off)
   double patient_speed_tolerance = -1.0;    // S3's tolerance (< 0: the supervisor's default)
   bool file_fracture_check = false;         // the supervisor's fracture check (docs/fracture.md)
+  bool freeze_yield = true;                 // the frozen arm's yield to a growing load (docs/freeze-yield.md)
   firmware::FileSection file_section = firmware::FileSection::kSpecUniform;
   std::uint32_t seed = 1;
   firmware::SensorRealism sensors = firmware::SensorRealism::kRealistic;
@@ -148,6 +149,7 @@ struct FaultCampaignOptions {
   double torque_prediction_horizon = -1.0;  // s, the predictive Reverse (< 0: the controller's default, off)
   bool file_fracture_check = false;         // the supervisor's fracture check (docs/fracture.md)
   bool ptm_consistency_check = true;        // the supervisor's PTM-consistency check (docs/pose-estimator.md)
+  bool freeze_yield = true;                 // the frozen arm's yield to a growing load (docs/freeze-yield.md)
   // How long each run goes on after its injection (the procedure's
   // classes 1.5 s more: their fault takes effect at the file's next cut).
   double run_after = 1.5;                   // s

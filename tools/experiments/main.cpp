@@ -80,6 +80,7 @@ struct Options {
   int threads = 2;
   bool fracture_check = false;
   bool ptm_consistency = true;
+  bool freeze_yield = true;
   double after = FaultCampaignOptions{}.run_after;
   firmware::FileSection file_section = firmware::FileSection::kSpecUniform;
 };
@@ -116,6 +117,7 @@ std::string commandLine(const Options& o, const std::string& cmd) {
   if (o.sensors == firmware::SensorRealism::kIdeal) s << " --sensors ideal";
   if ((cmd == "soak" || cmd == "faults" || cmd == "preclinical") && o.fracture_check) s << " --fracture-check on";
   if (cmd == "faults" && !o.ptm_consistency) s << " --ptm-consistency off";
+  if ((cmd == "faults" || cmd == "preclinical") && !o.freeze_yield) s << " --freeze-yield off";
   if ((cmd == "params" || cmd == "preclinical") && o.file_section == firmware::FileSection::kTapered) {
     s << " --file-section tapered";
   }
@@ -307,6 +309,7 @@ void preclinical(const Options& o) {
   if (o.reverse_prediction_s >= 0) p.torque_prediction_horizon = o.reverse_prediction_s;
   p.patient_speed_tolerance = o.speed_tolerance;
   p.file_fracture_check = o.fracture_check;
+  p.freeze_yield = o.freeze_yield;
   p.trace_dir = o.out + "/traces";
   std::cout << "preclinical: ten canal models, the full procedure each\n";
   const std::vector<PreclinicalRow> rows = runPreclinical(p, printer());
@@ -352,6 +355,7 @@ void faults(const Options& o) {
   if (o.reverse_prediction_s >= 0) f.torque_prediction_horizon = o.reverse_prediction_s;
   f.file_fracture_check = o.fracture_check;
   f.ptm_consistency_check = o.ptm_consistency;
+  f.freeze_yield = o.freeze_yield;
   f.run_after = o.after;
   std::cout << "faults: " << f.count << " injections\n";
   const std::vector<FaultRow> rows = runFaultCampaign(f, printer());
@@ -374,7 +378,11 @@ void faults(const Options& o) {
         "supervisor's fracture check is "
      << (o.fracture_check ? "on" : "off (the default; --fracture-check on turns it on)")
      << "; its PTM-consistency check (docs/pose-estimator.md) is "
-     << (o.ptm_consistency ? "on (the default; --ptm-consistency off turns it off)" : "off") << ". S2 exceeded: the plant's true apical force above 3.9 N or axial torque above 12 mN·m at any plant "
+     << (o.ptm_consistency ? "on (the default; --ptm-consistency off turns it off)" : "off")
+     << "; after a FREEZE the arm "
+     << (o.freeze_yield ? "yields to a load growing on the file (the default, docs/freeze-yield.md; --freeze-yield off holds it)"
+                        : "holds against any load (--freeze-yield off)")
+     << ". S2 exceeded: the plant's true apical force above 3.9 N or axial torque above 12 mN·m at any plant "
         "step (1 ms) of the run.\n\n";
   writeFaultSummaryMarkdown(md, rows);
   writeFile(o, "faults.md", md.str());
@@ -550,6 +558,9 @@ int main(int argc, char** argv) {
                           "preclinical, faults, soak: the supervisor's file-fracture FREEZE (off by default: docs/fracture.md)");
   dentibot::cli::addOnOff(app, "--ptm-consistency", o.ptm_consistency,
                           "faults: the supervisor's FREEZE on the PTM's inconsistency with the jaw's motion (on by default: docs/pose-estimator.md)");
+  dentibot::cli::addOnOff(app, "--freeze-yield", o.freeze_yield,
+                          "preclinical, faults: after a FREEZE the arm yields to a load growing on the file (on by "
+                          "default: docs/freeze-yield.md)");
   std::string file_section = "spec";
   app.add_option("--file-section", file_section,
                  "params, preclinical: the plant's file in bending: spec (SPEC 6's uniform 0.6 mm, the default) | "

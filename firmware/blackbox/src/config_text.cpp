@@ -115,6 +115,10 @@ void visitController(V& v, C& c) {
   v.flag("supervisor.check_ptm_consistency", s.check_ptm_consistency);
   v.f64("supervisor.ptm_innovation_limit", s.ptm_innovation_limit);
   v.f64("patient_speed_sigmas", c.patient_speed_sigmas);
+  v.flag("freeze_yield.enabled", c.freeze_yield.enabled);
+  v.f64("freeze_yield.force_threshold", c.freeze_yield.force_threshold);
+  v.f64("freeze_yield.gain", c.freeze_yield.gain);
+  v.f64("freeze_yield.max_speed", c.freeze_yield.max_speed);
   v.f64("pose_filter.theta", c.pose_filter.theta);
   v.flag("run_procedure", c.run_procedure);
   auto& pr = c.procedure;

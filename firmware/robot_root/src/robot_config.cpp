@@ -484,6 +484,19 @@ void parseController(Section& root, RobotConfig& c) {
     // they should).
     l.boolean("ptm_consistency_check", cc.supervisor.check_ptm_consistency);
     l.number("ptm_innovation_limit", cc.supervisor.ptm_innovation_limit, 100.0, 1e6);
+    // After a FREEZE the file yields along a contact force beyond
+    // freeze_yield_force_N (docs/freeze-yield.md); the gain is bounded by
+    // the loop's stability through the file's axial chain.
+    l.boolean("freeze_yield", cc.freeze_yield.enabled);
+    l.number("freeze_yield_force_N", cc.freeze_yield.force_threshold, 0.3, 3.0);
+    l.number("freeze_yield_gain_mm_s_per_N", cc.freeze_yield.gain, 0.1, 4.8, false, 1e-3);
+    l.number("freeze_yield_max_speed_mm_s", cc.freeze_yield.max_speed, 1.0, 20.0, false, 1e-3);
+    if (cc.freeze_yield.force_threshold >= cc.supervisor.apical_force_limit - cc.supervisor.apical_force_margin) {
+      l.problem("freeze_yield_force_N", fmt(cc.freeze_yield.force_threshold) +
+                                            " N must be below the supervisor's HRC margin (" +
+                                            fmt(cc.supervisor.apical_force_limit - cc.supervisor.apical_force_margin) +
+                                            " N): the yield must act before S2");
+    }
   }
   {
     Section t = root.child("telemetry");

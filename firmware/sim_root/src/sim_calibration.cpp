@@ -273,6 +273,7 @@ ControllerConfig controllerConfigFor(const SimRunConfig& cfg, const SystemGeomet
   if (cfg.patient_speed_sigmas >= 0) cc.patient_speed_sigmas = cfg.patient_speed_sigmas;
   cc.supervisor.check_file_fracture = cfg.file_fracture_check;
   cc.supervisor.check_ptm_consistency = cfg.ptm_consistency_check;
+  cc.freeze_yield.enabled = cfg.freeze_yield;
   cc.run_procedure = cfg.procedure;
   cc.canal = cfg.canal;
   return cc;

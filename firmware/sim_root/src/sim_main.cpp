@@ -245,6 +245,8 @@ int main(int argc, char** argv) {
                 "procedure: the supervisor's file-fracture FREEZE (off by default: docs/fracture.md)");
   cli::addOnOff(app, "--ptm-consistency", cfg.ptm_consistency_check,
                 "the supervisor's FREEZE on the PTM's inconsistency with the jaw's motion (on by default: docs/pose-estimator.md)");
+  cli::addOnOff(app, "--freeze-yield", cfg.freeze_yield,
+                "after a FREEZE the arm yields to a load growing on the file (on by default: docs/freeze-yield.md)");
   app.add_option("--out", out_dir, "write DIR/trace.csv (per tick), DIR/summary.csv and DIR/summary.md");
   std::string canal_scan;
   app.add_option("--canal-scan", canal_scan,

@@ -27,6 +27,7 @@
 #include <cstdint>
 
 #include "dentibot/control/canal_path.h"
+#include "dentibot/control/freeze_yield.h"
 #include "dentibot/control/gravity_compensation.h"
 #include "dentibot/control/hybrid_controller.h"
 #include "dentibot/control/joint_command_sanitizer.h"
@@ -117,6 +118,11 @@ struct ControllerConfig {
   // (control/lateral_force_loop.h: 0.76), a gain margin of 2, which also
   // covers a contact twice as stiff as the entrance model says.
   double max_lateral_loop_gain = 0.38;
+  // After a FREEZE the arm yields to a load growing on the file (a jaw
+  // moving on against it), if the FREEZE's cause and this tick's inputs
+  // leave the arm and the force sensor trustworthy
+  // (control/freeze_yield.h, fsm::freezeAllowsYield; docs/freeze-yield.md).
+  control::FreezeYieldConfig freeze_yield;
 };
 
 // One published record per tick.
@@ -250,6 +256,7 @@ class ControllerApp {
   struct Command {
     bool valid = false;                // computed this tick
     bool send = false;                 // judged safe to send
+    bool yielding = false;             // frozen, the file yielding to its load (control/freeze_yield.h)
     control::JointVector qdot = control::JointVector::Zero();
     control::Twist twist_F;
     double condition = 0.0;
@@ -306,6 +313,9 @@ class ControllerApp {
     // Ticks in a row the file has cut loaded, up to the last one (the
     // fracture check, fsm::SupervisorConfig::fracture_loaded_torque).
     int loaded_ticks = 0;
+    // This tick's inputs let a frozen arm yield (fsm::yieldInputsTrustworthy).
+    bool yield_inputs_ok = false;
+    bool frozen_before = false;  // the last command was computed frozen
   };
   struct ProcedureRun {
     fsm::ProcedureState state = fsm::ProcedureState::kIdle;

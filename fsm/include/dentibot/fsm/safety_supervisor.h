@@ -175,4 +175,23 @@ SupervisorVerdict supervise(const SupervisorConfig& config, const SupervisorInpu
 // sent: non-finite, or beyond the arm's speed limits after the sanitising chain.
 SupervisorVerdict checkCommand(const SupervisorConfig& config, bool command_finite, double command_speed_ratio);
 
+// Whether a FREEZE for this reason leaves the arm free to yield to a load
+// growing on the file (control/freeze_yield.h): not after a fault that
+// makes the arm, the force sensor or the controller's own computation
+// suspect for good (the arm or the sensor reporting an error, a non-finite
+// value, a command over the arm's limits or refused, the internal-error
+// latch), nor for a reason this list does not know. The patient's motion,
+// the PTM's faults, the S2 loads, the fracture, the dentist's input or the
+// black box gone leave the arm and the sensor as trustworthy as before. A
+// feed that went stale and the executive's timing are passing faults: the
+// arm yields once this tick's inputs hold again (yieldInputsTrustworthy),
+// because a halted file in a moving jaw is the greater hazard
+// (docs/wire-bench.md: 58.8 N and a fractured file after a timing FREEZE).
+bool freezeAllowsYield(SafetyReason reason);
+// Whether this tick's inputs let a frozen arm yield: the arm's and the
+// force sensor's feeds started, healthy and fresh, no command refused, the
+// measurements and the last command finite and the command within the
+// arm's limits, the executive's timing within its bounds, no internal error. A second fault after the FREEZE stops the yield.
+bool yieldInputsTrustworthy(const SupervisorConfig& config, const SupervisorInputs& inputs);
+
 }  // namespace dentibot::fsm

@@ -145,6 +145,9 @@ struct SimRunConfig {
   bool file_fracture_check = false;
   // The supervisor's PTM-consistency check (docs/pose-estimator.md): on by default.
   bool ptm_consistency_check = true;
+  // After a FREEZE the arm yields to a load growing on the file
+  // (control/freeze_yield.h, docs/freeze-yield.md): on by default.
+  bool freeze_yield = true;
   bool admittance_deadband = true;         // false: the published admittance without the input dead-band
   double pose_filter_theta = 0.9;          // the patient-pose filter's smoothing (0: the raw PTM pose)
   control::PatientPoseEstimatorConfig pose_estimator;  // the Kalman estimator beside it (reported only)
