@@ -13,7 +13,9 @@ Vec3 freezeYieldVelocity(const FreezeYieldConfig& config, const Vec3& f_F) {
   const double excess = magnitude - config.force_threshold;
   if (!(excess > 0.0) || !(magnitude > 0.0)) return Vec3::Zero();
   const double speed = std::fmin(config.gain * excess, config.max_speed);
-  return f_F * (speed / magnitude);
+  Vec3 v = f_F * (speed / magnitude);
+  v.z() = std::fmin(v.z(), 0.0);  // never towards the apex
+  return v;
 }
 
 namespace {

@@ -31,6 +31,11 @@ TEST(FreezeYield, VelocityByHand) {
   const Vec3 w = freezeYieldVelocity(c, Vec3(3.0, 0.0, -4.0));
   EXPECT_NEAR(w.x(), 14e-3 * 0.6, 1e-15);
   EXPECT_NEAR(w.z(), -14e-3 * 0.8, 1e-15);
+  // The canal pulling the file in (+z, towards the apex): only the lateral
+  // part of the yield is kept (5 N: 14 mm/s along it, 0.6 of it along x).
+  const Vec3 in = freezeYieldVelocity(c, Vec3(3.0, 0.0, 4.0));
+  EXPECT_NEAR(in.x(), 14e-3 * 0.6, 1e-15);
+  EXPECT_EQ(in.z(), 0.0);
   // Capped.
   EXPECT_NEAR(freezeYieldVelocity(c, Vec3(0.0, 10.0, 0.0)).y(), 15e-3, 1e-15);
   // Off, or a force that is not a number: nothing.

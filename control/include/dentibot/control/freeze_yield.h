@@ -10,7 +10,10 @@
 //
 //     v_F = min(gain * (|f| - force_threshold), max_speed) * f / |f|,
 //
-// no rotation. Below the threshold it stays where it was halted. The force
+// no rotation, and never towards the apex (+z of {F}): a file the canal
+// pulls in (a turning file's screw-in, friction as it stops) is held, not
+// let in deeper; only the lateral part of such a force moves it. Below the
+// threshold it stays where it was halted. The force
 // is the one the position loop would have felt (the compensated wrench in
 // {F}); nothing else is commanded, and a FREEZE whose cause makes the force
 // or the arm untrustworthy holds the arm still instead
