@@ -1,9 +1,10 @@
 #include "dentibot/control/freeze_yield.h"
 
-#include <Eigen/Eigenvalues>
 #include <algorithm>
 #include <cmath>
 #include <limits>
+
+#include "dentibot/control/loop_stability.h"
 
 namespace dentibot::control {
 
@@ -70,29 +71,11 @@ double freezeYieldSpectralRadius(const FreezeYieldLoop& loop, double loop_gain) 
   const double stiffness = loop_gain / loop.inner_period;
   Map M;
   for (int j = 0; j < kStates; ++j) M.col(j) = oneTick(loop, stiffness, State::Unit(j));
-  const Eigen::EigenSolver<Map> eig(M, false);
-  double rho = 0.0;
-  for (int i = 0; i < kStates; ++i) rho = std::max(rho, std::abs(eig.eigenvalues()[i]));
-  return rho;
+  return spectralRadius(M);
 }
 
 double criticalFreezeYieldLoopGain(const FreezeYieldLoop& loop, double k_max) {
-  if (freezeYieldSpectralRadius(loop, k_max) < 1.0) return k_max;
-  const int grid = 400;
-  double lo = 0.0, hi = k_max;
-  for (int i = 1; i <= grid; ++i) {
-    const double k = k_max * i / grid;
-    if (freezeYieldSpectralRadius(loop, k) >= 1.0) {
-      hi = k;
-      lo = k_max * (i - 1) / grid;
-      break;
-    }
-  }
-  while (hi - lo > 1e-6) {
-    const double mid = 0.5 * (lo + hi);
-    (freezeYieldSpectralRadius(loop, mid) >= 1.0 ? hi : lo) = mid;
-  }
-  return 0.5 * (lo + hi);
+  return firstUnstableGain([&loop](double k) { return freezeYieldSpectralRadius(loop, k); }, k_max);
 }
 
 }  // namespace dentibot::control

@@ -1,10 +1,10 @@
 #include "dentibot/control/lateral_force_loop.h"
 
-#include <Eigen/Eigenvalues>
 #include <algorithm>
 #include <cmath>
 
 #include "dentibot/control/admittance_filter.h"
+#include "dentibot/control/loop_stability.h"
 #include "dentibot/control/pd_controller.h"
 
 namespace dentibot::control {
@@ -74,30 +74,11 @@ double lateralLoopSpectralRadius(const LateralForceLoop& loop, double g) {
   const double stiffness = g * loop.admittance.b_a / (loop.admittance.k_a * loop.outer_period);
   Map M;
   for (int j = 0; j < kStates; ++j) M.col(j) = onePeriod(loop, stiffness, State::Unit(j));
-  const Eigen::EigenSolver<Map> eig(M, false);
-  double rho = 0.0;
-  for (int i = 0; i < kStates; ++i) rho = std::max(rho, std::abs(eig.eigenvalues()[i]));
-  return rho;
+  return spectralRadius(M);
 }
 
 double criticalLoopGain(const LateralForceLoop& loop, double g_max) {
-  if (lateralLoopSpectralRadius(loop, g_max) < 1.0) return g_max;
-  // Find the first unstable g on a grid, then bisect below it.
-  const int grid = 400;
-  double lo = 0.0, hi = g_max;
-  for (int i = 1; i <= grid; ++i) {
-    const double g = g_max * i / grid;
-    if (lateralLoopSpectralRadius(loop, g) >= 1.0) {
-      hi = g;
-      lo = g_max * (i - 1) / grid;
-      break;
-    }
-  }
-  while (hi - lo > 1e-6) {
-    const double mid = 0.5 * (lo + hi);
-    (lateralLoopSpectralRadius(loop, mid) >= 1.0 ? hi : lo) = mid;
-  }
-  return 0.5 * (lo + hi);
+  return firstUnstableGain([&loop](double g) { return lateralLoopSpectralRadius(loop, g); }, g_max);
 }
 
 }  // namespace dentibot::control

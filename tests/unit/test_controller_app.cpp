@@ -139,8 +139,9 @@ struct Bench {
   firmware::CyclicExecutive executive{clock, ec};
   firmware::ControllerRecord last;
 
-  explicit Bench(bool procedure = true) {
+  explicit Bench(bool procedure = true, void (*configure)(firmware::ControllerConfig&) = nullptr) {
     cfg.run_procedure = procedure;
+    if (configure != nullptr) configure(cfg);
     cfg.gravity.R_R_S_nominal = cfg.geometry.T_R_S.R;
     firmware::ControllerDevices dev{arm, pots, wrench, ring, &handpiece, &input, &recorder};
     app = new (app_storage) firmware::ControllerApp(dev, cfg);
@@ -321,6 +322,14 @@ void pressFile(Bench& b, const Vec3& f_F) {
   b.wrench.force_S = {f_S.x(), f_S.y(), f_S.z()};
 }
 
+// The frozen arm sends no motion for `ticks` ticks.
+void expectHeldFor(Bench& b, int ticks) {
+  const int commands = b.arm.commands;
+  b.run(ticks);
+  EXPECT_EQ(b.arm.commands, commands);
+  EXPECT_EQ(b.last.qdot.norm(), 0.0);
+}
+
 }  // namespace
 
 // A FREEZE on the apical force leaves the arm and the sensor trustworthy:
@@ -362,9 +371,7 @@ TEST(ControllerApp, AFrozenArmYieldsToAGrowingLoadAndStopsBelowTheThreshold) {
   EXPECT_EQ(b.last.verdict, Verdict::kFreeze);
   EXPECT_EQ(b.last.reason, SafetyReason::kApicalForceLimit);  // the first cause is kept
   EXPECT_EQ(b.last.qdot.norm(), 0.0);
-  const int commands = b.arm.commands;
-  b.run(5);
-  EXPECT_EQ(b.arm.commands, commands);
+  expectHeldFor(b, 5);
 }
 
 // The same load after a FREEZE whose cause is the arm itself: held still.
@@ -376,26 +383,17 @@ TEST(ControllerApp, AFreezeOnTheArmsOwnFaultHoldsAgainstTheLoad) {
   ASSERT_EQ(b.last.verdict, Verdict::kFreeze);
   b.arm.implausible = false;
   pressFile(b, Vec3(0.0, 0.0, -4.5));
-  const int commands = b.arm.commands;
-  b.run(10);
-  EXPECT_EQ(b.arm.commands, commands);
-  EXPECT_EQ(b.last.qdot.norm(), 0.0);
+  expectHeldFor(b, 10);
 }
 
 // Off, the frozen arm holds against any load, as a FREEZE did before.
 TEST(ControllerApp, WithTheYieldOffAFrozenArmHolds) {
-  Bench b;
-  b.cfg.freeze_yield.enabled = false;
-  b.app->~ControllerApp();
-  firmware::ControllerDevices dev{b.arm, b.pots, b.wrench, b.ring, &b.handpiece, &b.input, &b.recorder};
-  b.app = new (b.app_storage) firmware::ControllerApp(dev, b.cfg);
+  Bench b(true, [](firmware::ControllerConfig& c) { c.freeze_yield.enabled = false; });
   b.run(50);
   pressFile(b, Vec3(0.0, 0.0, -4.5));
   b.run(3);
   ASSERT_EQ(b.last.verdict, Verdict::kFreeze);
-  const int commands = b.arm.commands;
-  b.run(10);
-  EXPECT_EQ(b.arm.commands, commands);
+  expectHeldFor(b, 10);
 }
 
 // A passing fault (the sensor silent for a few ticks) freezes; once its
@@ -410,8 +408,7 @@ TEST(ControllerApp, AFreezeOnAPassingFaultYieldsOnceTheInputsHoldAgain) {
   ASSERT_EQ(b.last.reason, SafetyReason::kStaleWrench);
   const int commands = b.arm.commands;
   pressFile(b, Vec3(0.0, 0.0, -4.0));
-  b.run(3);  // still silent: held
-  EXPECT_EQ(b.arm.commands, commands);
+  expectHeldFor(b, 3);  // still silent
   b.wrench.silent = false;
   b.run(3);
   EXPECT_EQ(b.last.reason, SafetyReason::kStaleWrench);

@@ -12,7 +12,9 @@
 //              spin; SPEC 8)
 //   decide     (outer loop) flexibility compensator + admittance
 //   control    Estimate + Decision -> Command (inner loop, damped inverse,
-//              sanitising chain), judged by the supervisor before it is sent
+//              sanitising chain), judged by the supervisor before it is sent;
+//              frozen, only the yield to a load on the file
+//              (control/freeze_yield.h)
 //   actuate    Command -> arm and handpiece; every refused command reaches
 //              the supervisor (the next tick freezes)
 //   publish    everything above -> one Record into the telemetry ring
