@@ -20,6 +20,9 @@ check "reverse prediction out of range" 2 "--reverse-prediction: 250 is out of r
 check "reverse prediction" 0 "state timeline" "$bin" sim --procedure --canal A1 --reverse-prediction 35 --duration 2
 check "ptm consistency neither on nor off" 2 "--ptm-consistency" "$bin" sim --ptm-consistency maybe
 check "ptm consistency off" 0 "(the supervisor's limit off)" "$bin" sim --ptm-consistency off --duration 3
+check "freeze yield neither on nor off" 2 "--freeze-yield" "$bin" sim --freeze-yield maybe
+check "freeze yield on by default" 0 "the arm yields to a load beyond 1.0 N on the file" "$bin" sim --duration 3
+check "freeze yield off" 0 "the arm holds against any load" "$bin" sim --freeze-yield off --duration 3
 check "ptm consistency on" 0 "(the supervisor's limit 1000)" "$bin" sim --duration 3
 check "depth out of range" 2 "--depth: 20 is out of range \[-5, 15\]" "$bin" sim --depth 20
 check "unknown option" 2 "--bogus" "$bin" sim --bogus 1

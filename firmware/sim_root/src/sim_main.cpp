@@ -12,6 +12,7 @@
 #include <vector>
 
 #include "dentibot/cli/options.h"
+#include "dentibot/control/freeze_yield.h"
 #include "dentibot/control/spatial.h"
 #include "dentibot/firmware/canal_file.h"
 #include "dentibot/firmware/sim_metrics.h"
@@ -141,6 +142,12 @@ void writeSummary(std::FILE* csv, std::FILE* md, const firmware::SimRunConfig& c
                  r.mean_abs_wrench[4] * 1e3, r.mean_abs_wrench[5] * 1e3);
     std::fprintf(f, "| PTM solves not converged | %u |\n", r.ptm_failures);
     std::fprintf(f, "| verdict at the end | %s (%s) |\n", firmware::toString(r.verdict), firmware::toString(r.reason));
+    if (c.freeze_yield) {
+      std::fprintf(f, "| after a FREEZE | the arm yields to a load beyond %.1f N on the file (docs/freeze-yield.md) |\n",
+                   control::FreezeYieldConfig{}.force_threshold);
+    } else {
+      std::fprintf(f, "| after a FREEZE | the arm holds against any load (--freeze-yield off) |\n");
+    }
     std::fprintf(f, "| ticks with an HRC verdict | %llu |\n", static_cast<unsigned long long>(r.hrc_ticks));
     char spin[32];
     if (c.procedure) {
