@@ -388,7 +388,6 @@ ControllerApp::Command ControllerApp::control(const Estimate& e, const Decision&
     if (!safety_.yield_inputs_ok || !fsm::freezeAllowsYield(safety_.reason)) return c;
     c.twist_F = Twist{freezeYieldVelocity(cfg_.freeze_yield, est_.wrench_F.f), Vec3::Zero()};
     if (c.twist_F.v.isZero(0.0)) return c;
-    c.yielding = true;
   } else {
     safety_.frozen_before = false;
     // HRC (the supervisor's verdict or the procedure's mode): admittance only, the dentist guides the arm.

@@ -46,6 +46,11 @@ SafetyReason feedFault(const SupervisorConfig& c, const DataFeed& f, SafetyReaso
   return SafetyReason::kNone;
 }
 
+// The executive's timing: a tick too late, or too many faulted ticks in the window.
+bool timingFault(const SupervisorConfig& c, const SupervisorInputs& in) {
+  return in.tick_lateness_ns > c.max_tick_lateness_ns || in.recent_timing_faults > c.max_timing_faults_in_window;
+}
+
 }  // namespace
 
 SupervisorVerdict supervise(const SupervisorConfig& c, const SupervisorInputs& in) {
@@ -73,9 +78,7 @@ SupervisorVerdict supervise(const SupervisorConfig& c, const SupervisorInputs& i
       v.verdict == SafetyVerdict::kFreeze) {
     return v;
   }
-  if (in.tick_lateness_ns > c.max_tick_lateness_ns || in.recent_timing_faults > c.max_timing_faults_in_window) {
-    return freeze(SafetyReason::kTimingFault);
-  }
+  if (timingFault(c, in)) return freeze(SafetyReason::kTimingFault);
   if (c.check_patient_speed && in.patient_speed_valid) {
     const double scale = 1.0 + c.patient_speed_tolerance;
     if (!(in.patient_speed <= c.patient_speed_limit * scale)) return freeze(SafetyReason::kPatientTooFast);
@@ -133,12 +136,14 @@ bool freezeAllowsYield(SafetyReason r) {
 }
 
 bool yieldInputsTrustworthy(const SupervisorConfig& c, const SupervisorInputs& in) {
-  auto live = [&c](const DataFeed& f) { return f.started && f.device_ok && f.age_ns <= c.max_data_age_ns; };
+  // The supervisor's own checks of the two feeds the yield uses; started, as
+  // there is nothing to yield to before the first sample.
+  auto live = [&c](const DataFeed& f) {
+    return f.started && feedFault(c, f, SafetyReason::kStaleArm, SafetyReason::kArmError) == SafetyReason::kNone;
+  };
   return !in.internal_error && live(in.arm) && live(in.wrench) && !in.command_refused && in.measurements_finite &&
-         in.command_finite && std::isfinite(in.command_speed_ratio) &&
-         in.command_speed_ratio <= c.command_speed_tolerance &&
          std::isfinite(in.apical_force) && std::isfinite(in.axial_torque) &&
-         in.tick_lateness_ns <= c.max_tick_lateness_ns && in.recent_timing_faults <= c.max_timing_faults_in_window;
+         checkCommand(c, in.command_finite, in.command_speed_ratio).verdict == SafetyVerdict::kOk && !timingFault(c, in);
 }
 
 SupervisorVerdict checkCommand(const SupervisorConfig& c, bool command_finite, double command_speed_ratio) {

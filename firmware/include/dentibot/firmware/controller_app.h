@@ -258,7 +258,6 @@ class ControllerApp {
   struct Command {
     bool valid = false;                // computed this tick
     bool send = false;                 // judged safe to send
-    bool yielding = false;             // frozen, the file yielding to its load (control/freeze_yield.h)
     control::JointVector qdot = control::JointVector::Zero();
     control::Twist twist_F;
     double condition = 0.0;
