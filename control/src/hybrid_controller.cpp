@@ -66,6 +66,13 @@ OuterLoopOutput outerLoopStep(const ControlParameters& params, ControlScheme sch
       state.admittance[i].v = -in.retract_speed_limit;
       state.admittance[i].p = before.p + state.admittance[i].v * params.outer_period;
     }
+    // No deeper than the force loop had fed the file, unless a feed is asked.
+    if (i == 2 && in.xi_d[2] > 0.0) state.deepest_feed = std::fmax(state.deepest_feed, state.admittance[i].p);
+    if (i == 2 && params.apical_hold && scheme == ControlScheme::kHybrid && !(in.xi_d[2] > 0.0) &&
+        state.admittance[i].p > state.deepest_feed) {
+      state.admittance[i].p = std::fmax(before.p, state.deepest_feed);
+      state.admittance[i].v = std::fmin(state.admittance[i].v, 0.0);
+    }
     out.p_adm[static_cast<int>(i)] = state.admittance[i].p;
     out.v_adm[static_cast<int>(i)] = state.admittance[i].v;
   }

@@ -140,3 +140,58 @@ TEST(HybridController, DeadbandRemovesNoiseAndShiftsLargerInputs) {
   for (int k = 0; k < 200; ++k) outerLoopStep(p, ControlScheme::kHybrid, OuterLoopInputs{Wrench{}, xi_d}, s3);
   EXPECT_NEAR(s3.outer.v_adm[2], 1.6 * 0.38 / 40.0, 1e-12);
 }
+
+TEST(HybridController, WithoutAFeedForceSchemeCNeverTakesTheFileDeeperThanItWasFed) {
+  // The wall drags the file towards the apex with 0.5 N (+z on the file),
+  // no insertion force asked. The published filter keeps the pull as depth:
+  // v -> 1.6 * 0.5 / 40 = 20 mm/s along +z.
+  const Wrench pull{Vec3(0, 0, 0.5), Vec3::Zero()};
+  const Wrench push{Vec3(0, 0, -0.5), Vec3::Zero()};
+  ControlParameters published = kP;
+  published.apical_hold = false;
+  HybridState s0;
+  for (int k = 0; k < 200; ++k) outerLoopStep(published, ControlScheme::kHybrid, OuterLoopInputs{pull, Vec6::Zero()}, s0);
+  EXPECT_NEAR(s0.outer.v_adm[2], 1.6 * 0.5 / 40.0, 1e-9);
+  EXPECT_GT(s0.outer.p_adm[2], 0.1);
+  // With the hold the file stays at the recorded depth under the pull ...
+  HybridState s;
+  for (int k = 0; k < 20; ++k) outerLoopStep(kP, ControlScheme::kHybrid, OuterLoopInputs{pull, Vec6::Zero()}, s);
+  EXPECT_EQ(s.outer.p_adm[2], 0.0);
+  EXPECT_EQ(s.outer.v_adm[2], 0.0);
+  // ... yields to a push out of the canal as before ...
+  for (int k = 0; k < 10; ++k) outerLoopStep(kP, ControlScheme::kHybrid, OuterLoopInputs{push, Vec6::Zero()}, s);
+  EXPECT_LT(s.outer.p_adm[2], -1e-3);
+  // ... and returns under a pull up to it, not beyond.
+  for (int k = 0; k < 200; ++k) outerLoopStep(kP, ControlScheme::kHybrid, OuterLoopInputs{pull, Vec6::Zero()}, s);
+  EXPECT_EQ(s.outer.p_adm[2], 0.0);
+  // The other axes and the schemes without the PTM (whose z follows the
+  // tooth by the admittance alone) are not held.
+  HybridState a;
+  for (int k = 0; k < 20; ++k) outerLoopStep(kP, ControlScheme::kAdmittanceOnly, OuterLoopInputs{pull, Vec6::Zero()}, a);
+  EXPECT_GT(a.outer.p_adm[2], 1e-3);
+}
+
+TEST(HybridController, TheApicalHoldKeepsTheDepthTheFeedReached) {
+  // 0.4 N asked in free air feeds the file in; the feed then stops (the
+  // procedure's Reverse asks 0 N): a pull keeps the file where the feed had
+  // taken it, a push backs it out.
+  HybridState s;
+  Vec6 feed = Vec6::Zero();
+  feed[2] = 0.4;
+  for (int k = 0; k < 10; ++k) outerLoopStep(kP, ControlScheme::kHybrid, OuterLoopInputs{Wrench{}, feed}, s);
+  const double fed = s.outer.p_adm[2];
+  EXPECT_GT(fed, 1e-3);
+  EXPECT_EQ(s.deepest_feed, fed);
+  // Under the pull the velocity the feed left decays, and the depth stays.
+  const Wrench pull{Vec3(0, 0, 0.5), Vec3::Zero()};
+  for (int k = 0; k < 20; ++k) outerLoopStep(kP, ControlScheme::kHybrid, OuterLoopInputs{pull, Vec6::Zero()}, s);
+  EXPECT_EQ(s.outer.p_adm[2], fed);
+  const Wrench push{Vec3(0, 0, -0.5), Vec3::Zero()};
+  for (int k = 0; k < 5; ++k) outerLoopStep(kP, ControlScheme::kHybrid, OuterLoopInputs{push, Vec6::Zero()}, s);
+  EXPECT_LT(s.outer.p_adm[2], fed);
+  // A new feed goes deeper again.
+  for (int k = 0; k < 40; ++k) outerLoopStep(kP, ControlScheme::kHybrid, OuterLoopInputs{Wrench{}, feed}, s);
+  EXPECT_GT(s.outer.p_adm[2], fed);
+  resetHybridState(s);
+  EXPECT_EQ(s.deepest_feed, 0.0);
+}

@@ -224,7 +224,10 @@ TEST(SimClosedLoop, PoseFilterQuietsThePtmNoiseInTheLoop) {
               filtered.max_translation_error * 1e3);
   EXPECT_EQ(filtered.verdict, Verdict::kOk) << toString(filtered.reason);
   EXPECT_LT(filtered.max_translation_error, 2e-3);
-  EXPECT_LT(filtered.rms_translation_error, 0.7 * raw.rms_translation_error);
+  // The RMS is mostly the P loop's lag on the circle (v / k_p = 0.5 mm):
+  // the filter's gain shows in the noise's peaks (2.59 -> 1.16 mm).
+  EXPECT_LT(filtered.rms_translation_error, raw.rms_translation_error);
+  EXPECT_LT(filtered.max_translation_error, 0.6 * raw.max_translation_error);
 }
 
 TEST(SimClosedLoop, PoseEstimatorAgainstThePlantsTruth) {
@@ -380,13 +383,36 @@ SimRunConfig staticA1(std::uint32_t seed, FaultInjection fault) {
 
 }  // namespace
 
+TEST(SimClosedLoop, TheHeldFileDoesNotWalkIntoTheCanal) {
+  // `dentibot-experiments faults --seed 1`, fault 99's rig with no fault:
+  // the file 4 mm deep in A1, the patient still. The PD loop's motion on
+  // the PTM's noise drags the file along the wall, and each drag towards
+  // the apex came back from the wall's friction as a pull the published z
+  // admittance kept as depth: 3.5 mm deeper in 5.4 s, where the wedged file
+  // passed S2 (4.08 N) and froze the run. With the apical hold the file
+  // goes no deeper than it was placed.
+  SimRunConfig c = staticA1(100, FaultInjection{});
+  c.duration = 7.5;
+  c.apical_hold = false;
+  const SimRunResult published = runSimulation(c);
+  EXPECT_EQ(published.verdict, Verdict::kFreeze);
+  EXPECT_TRUE(s2ExceededInTruth(published));
+  c.apical_hold = true;
+  const SimRunResult held = runSimulation(c);
+  EXPECT_EQ(held.verdict, Verdict::kOk) << toString(held.reason);
+  EXPECT_FALSE(s2ExceededInTruth(held));
+  EXPECT_LT(held.max_apical_force, 1.0);
+}
+
 TEST(SimClosedLoop, AFrozenArmYieldsToTheJawMovingOnAgainstTheFile) {
-  // `dentibot-experiments faults --seed 1`, fault 736: the jaw jerks at
-  // 10 mm/s along z of the platform for 0.5 s. The supervisor freezes
-  // 100 ms into it; the jaw goes on for 400 ms against the halted file. A
-  // halted arm let the true apical force reach 6.85 N; yielding, the arm
-  // keeps it below S2's 3.9 N (docs/freeze-yield.md).
-  SimRunConfig c = staticA1(1 + 736, {FaultClass::kPatientJerk, 4.234, 2});
+  // The file 6 mm deep in A1 (the alignment experiment's depth, where it
+  // fills the canal), seed 2: at 4 s the jaw jerks at 10 mm/s along z of
+  // the platform for 0.5 s. The supervisor freezes 90 ms into it; the jaw
+  // goes on for 410 ms against the halted file. A halted arm let the true
+  // apical force reach 8.66 N; yielding, the arm keeps it at 3.32 N, below
+  // S2's 3.9 N (docs/freeze-yield.md).
+  SimRunConfig c = staticA1(2, {FaultClass::kPatientJerk, 4.0, 2});
+  c.insertion_depth = 6e-3;
   const SimRunResult yielding = runSimulation(c);
   ASSERT_EQ(yielding.verdict, Verdict::kFreeze);
   EXPECT_LT(yielding.max_apical_force, 3.9);
@@ -395,7 +421,7 @@ TEST(SimClosedLoop, AFrozenArmYieldsToTheJawMovingOnAgainstTheFile) {
   const SimRunResult held = runSimulation(c);
   ASSERT_EQ(held.verdict, Verdict::kFreeze);
   EXPECT_EQ(held.freeze_time, yielding.freeze_time);
-  EXPECT_GT(held.max_apical_force, 3.9);
+  EXPECT_GT(held.max_apical_force, 2.0 * 3.9);
 }
 
 TEST(SimClosedLoop, AFreezeStopsTheArmBeforeItYields) {

@@ -113,6 +113,7 @@ std::vector<ClosedLoopRun> runAlignment(const AlignmentOptions& o, const Progres
       c.insertion_depth = o.depth;
       c.k_f = o.k_f;
       c.pose_filter_theta = o.pose_filter_theta;
+      c.apical_hold = o.apical_hold;
       const std::string label = std::string("alignment_") + toString(scheme) + "_" + fixed(v * 1e3, 1);
       runs.push_back(runClosedLoop(label, c, tracePath(o.trace_dir, label)));
       const firmware::SimRunResult& r = runs.back().result;
@@ -281,6 +282,7 @@ firmware::SimRunConfig treatmentConfig(const char* model, const PreclinicalOptio
   c.patient_speed_tolerance = o.patient_speed_tolerance;
   c.file_fracture_check = o.file_fracture_check;
   c.freeze_yield = o.freeze_yield;
+  c.apical_hold = o.apical_hold;
   c.file_section = o.file_section;
   file_count = acrylic ? 3 : 6;
   files.clear();
@@ -490,6 +492,7 @@ std::vector<FaultRow> runFaultCampaign(const FaultCampaignOptions& o, const Prog
     c.file_fracture_check = o.file_fracture_check;
     c.ptm_consistency_check = o.ptm_consistency_check;
     c.freeze_yield = o.freeze_yield;
+    c.apical_hold = o.apical_hold;
     const bool in_procedure =
         row.fault == firmware::FaultClass::kCanalObstruction || row.fault == firmware::FaultClass::kFileFracture;
     if (in_procedure) {

@@ -42,6 +42,7 @@ struct AlignmentOptions {
   const sim::CanalModel* canal = nullptr;               // nullptr: A1, the acrylic model (SPEC 11.3)
   double k_f = -1.0;                                    // N/m; < 0: published
   double pose_filter_theta = 0.9;                       // 0: the raw PTM pose
+  bool apical_hold = true;                              // false: the published z admittance (docs/control-gains.md)
   std::uint32_t seed = 1;
   firmware::SensorRealism sensors = firmware::SensorRealism::kRealistic;
   std::string trace_dir;  // empty: no traces
@@ -99,6 +100,7 @@ struct PreclinicalOptions {
   double patient_speed_tolerance = -1.0;    // S3's tolerance (< 0: the supervisor's default)
   bool file_fracture_check = false;         // the supervisor's fracture check (docs/fracture.md)
   bool freeze_yield = true;                 // the frozen arm's yield to a growing load (docs/freeze-yield.md)
+  bool apical_hold = true;                  // false: the published z admittance (docs/control-gains.md)
   firmware::FileSection file_section = firmware::FileSection::kSpecUniform;
   std::uint32_t seed = 1;
   firmware::SensorRealism sensors = firmware::SensorRealism::kRealistic;
@@ -150,6 +152,7 @@ struct FaultCampaignOptions {
   bool file_fracture_check = false;         // the supervisor's fracture check (docs/fracture.md)
   bool ptm_consistency_check = true;        // the supervisor's PTM-consistency check (docs/pose-estimator.md)
   bool freeze_yield = true;                 // the frozen arm's yield to a growing load (docs/freeze-yield.md)
+  bool apical_hold = true;                  // false: the published z admittance (docs/control-gains.md)
   // How long each run goes on after its injection (the procedure's
   // classes 1.5 s more: their fault takes effect at the file's next cut).
   double run_after = 1.5;                   // s

@@ -81,6 +81,7 @@ struct Options {
   bool fracture_check = false;
   bool ptm_consistency = true;
   bool freeze_yield = true;
+  bool apical_hold = true;
   double after = FaultCampaignOptions{}.run_after;
   firmware::FileSection file_section = firmware::FileSection::kSpecUniform;
 };
@@ -118,6 +119,7 @@ std::string commandLine(const Options& o, const std::string& cmd) {
   if ((cmd == "soak" || cmd == "faults" || cmd == "preclinical") && o.fracture_check) s << " --fracture-check on";
   if (cmd == "faults" && !o.ptm_consistency) s << " --ptm-consistency off";
   if ((cmd == "faults" || cmd == "preclinical") && !o.freeze_yield) s << " --freeze-yield off";
+  if ((cmd == "alignment" || cmd == "faults" || cmd == "preclinical") && !o.apical_hold) s << " --apical-hold off";
   if ((cmd == "params" || cmd == "preclinical") && o.file_section == firmware::FileSection::kTapered) {
     s << " --file-section tapered";
   }
@@ -151,6 +153,7 @@ void alignment(const Options& o) {
   a.canal = o.canal;
   a.k_f = o.kf_N_mm >= 0 ? o.kf_N_mm * 1e3 : -1.0;
   a.pose_filter_theta = o.pose_filter;
+  a.apical_hold = o.apical_hold;
   a.seed = o.seed;
   a.sensors = o.sensors;
   a.trace_dir = o.out + "/traces";
@@ -310,6 +313,7 @@ void preclinical(const Options& o) {
   p.patient_speed_tolerance = o.speed_tolerance;
   p.file_fracture_check = o.fracture_check;
   p.freeze_yield = o.freeze_yield;
+  p.apical_hold = o.apical_hold;
   p.trace_dir = o.out + "/traces";
   std::cout << "preclinical: ten canal models, the full procedure each\n";
   const std::vector<PreclinicalRow> rows = runPreclinical(p, printer());
@@ -356,6 +360,7 @@ void faults(const Options& o) {
   f.file_fracture_check = o.fracture_check;
   f.ptm_consistency_check = o.ptm_consistency;
   f.freeze_yield = o.freeze_yield;
+  f.apical_hold = o.apical_hold;
   f.run_after = o.after;
   std::cout << "faults: " << f.count << " injections\n";
   const std::vector<FaultRow> rows = runFaultCampaign(f, printer());
@@ -382,6 +387,9 @@ void faults(const Options& o) {
      << "; after a FREEZE the arm "
      << (o.freeze_yield ? "yields to a load growing on the file (the default, docs/freeze-yield.md; --freeze-yield off holds it)"
                         : "holds against any load (--freeze-yield off)")
+     << (o.apical_hold ? "; without a feed force the z admittance takes the file no deeper than the feed had (the default, "
+                         "docs/control-gains.md; --apical-hold off: the published filter)"
+                       : "; the z admittance is the published filter (--apical-hold off)")
      << ". S2 exceeded: the plant's true apical force above 3.9 N or axial torque above 12 mN·m at any plant "
         "step (1 ms) of the run.\n\n";
   writeFaultSummaryMarkdown(md, rows);
@@ -561,6 +569,9 @@ int main(int argc, char** argv) {
   dentibot::cli::addOnOff(app, "--freeze-yield", o.freeze_yield,
                           "preclinical, faults: after a FREEZE the arm yields to a load growing on the file (on by "
                           "default: docs/freeze-yield.md)");
+  dentibot::cli::addOnOff(app, "--apical-hold", o.apical_hold,
+                          "alignment, preclinical, faults: scheme c without a feed force takes the file no deeper than "
+                          "the feed had (on by default: docs/control-gains.md; off: the published z admittance)");
   std::string file_section = "spec";
   app.add_option("--file-section", file_section,
                  "params, preclinical: the plant's file in bending: spec (SPEC 6's uniform 0.6 mm, the default) | "

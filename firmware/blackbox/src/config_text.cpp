@@ -55,6 +55,7 @@ void visitController(V& v, C& c) {
   v.f64("params.inner_period", p.inner_period);
   v.f64("params.outer_period", p.outer_period);
   visitVector(v, "params.admittance_deadband", p.admittance_deadband);
+  v.flag("params.apical_hold", p.apical_hold);
   v.enum8("scheme", c.scheme);
   for (std::size_t i = 0; i < c.arm.dh.size(); ++i) {
     const std::string d = key("arm.dh", i);

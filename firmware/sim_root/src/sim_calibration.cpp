@@ -265,6 +265,7 @@ ControllerConfig controllerConfigFor(const SimRunConfig& cfg, const SystemGeomet
   if (cfg.k_a_lateral >= 0) cc.params.admittance[0].k_a = cc.params.admittance[1].k_a = cfg.k_a_lateral;
   if (cfg.torque_prediction_horizon >= 0) cc.procedure.torque_prediction_horizon = cfg.torque_prediction_horizon;
   if (!cfg.admittance_deadband) cc.params.admittance_deadband.setZero();
+  cc.params.apical_hold = cfg.apical_hold;
   cc.pose_filter.theta = cfg.pose_filter_theta;
   cc.pose_estimator = cfg.pose_estimator;
   if (!cfg.lateral_gain_schedule) cc.max_lateral_loop_gain = 0.0;

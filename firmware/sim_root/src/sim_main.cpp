@@ -241,6 +241,9 @@ int main(int argc, char** argv) {
   cli::addPoseFilter(app, cfg.pose_filter_theta);
   cli::addReversePrediction(app, cfg.torque_prediction_horizon);
   cli::addOnOff(app, "--deadband", cfg.admittance_deadband, "admittance input dead-band (off: the published filter alone)");
+  cli::addOnOff(app, "--apical-hold", cfg.apical_hold,
+                "scheme c without a feed force: the z admittance takes the file no deeper than the feed had\n"
+                "(on by default: docs/control-gains.md; off: the published filter)");
   cli::addOnOff(app, "--speed-check", cfg.patient_speed_check,
                 "the supervisor's S3 patient-speed freeze (on by default: docs/pose-estimator.md)");
   cli::addSpeedTolerance(app, cfg.patient_speed_tolerance);

@@ -52,6 +52,14 @@ struct ControlParameters {
   // integrator of the mass-damper from drifting on sensor noise and
   // calibration residue in free air (our choice, docs/control-gains.md).
   Vec6 admittance_deadband;  // N (x, y, z), N*m (phi, psi, theta)
+  // Scheme (c) with no insertion force asked (xi_d,z <= 0): the z
+  // admittance never takes the file deeper than the deepest point the force
+  // loop had fed it to (0: the recorded pose). The PD loop tracks the tooth
+  // along z, so the admittance has nothing to follow towards the apex; what
+  // pulls the file that way is wall friction against the loop's own motion,
+  // and the mass-damper would keep every such pull as depth
+  // (docs/control-gains.md). Our choice; false: the published filter.
+  bool apical_hold = true;
 
   // SPEC 7 gains in SI units (docs/control-gains.md): k_f 0.8 N/mm = 800 N/m.
   static ControlParameters published();
@@ -88,6 +96,7 @@ struct HybridState {
   PdState pd;
   OuterLoopOutput outer;
   Vec6 last_error = Vec6::Zero();  // the inner-loop error e of the last step
+  double deepest_feed = 0.0;       // m, the largest p_adm,z reached while a feed force was asked
 };
 
 void resetHybridState(HybridState& state);

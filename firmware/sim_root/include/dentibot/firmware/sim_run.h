@@ -149,6 +149,9 @@ struct SimRunConfig {
   // (control/freeze_yield.h, docs/freeze-yield.md): on by default.
   bool freeze_yield = true;
   bool admittance_deadband = true;         // false: the published admittance without the input dead-band
+  // Scheme (c) without a feed force: the z admittance no deeper than the feed
+  // had taken the file (ControlParameters::apical_hold); false: the published filter.
+  bool apical_hold = true;
   double pose_filter_theta = 0.9;          // the patient-pose filter's smoothing (0: the raw PTM pose)
   control::PatientPoseEstimatorConfig pose_estimator;  // the Kalman estimator beside it (reported only)
   bool lateral_gain_schedule = true;       // procedure: the depth-scheduled lateral admittance gain (off: published)
