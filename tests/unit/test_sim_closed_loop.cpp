@@ -777,3 +777,28 @@ TEST(SimClosedLoop, AStuckStringFreezesOnThePtmsInconsistency) {
   // Never other than OK: "until the first non-OK verdict" is the whole run.
   EXPECT_EQ(r.max_error_until_non_ok, r.max_translation_error);
 }
+
+TEST(SimClosedLoop, AStuckPotIsSeenOnlyOnceItsStringHasMoved) {
+  // `dentibot-experiments faults --seed 1`, faults 157 and 14. With the
+  // jaw and the arm still (static A1, string 0 stuck at 3.853 s) the
+  // string's true length does not move: the stuck count is the one a
+  // healthy pot would read, nothing can see it, and nothing comes of it.
+  const SimRunResult still = runSimulation(staticA1(1 + 157, {FaultClass::kPotStuck, 3.853, 0}));
+  EXPECT_LT(still.stuck_travel_half_second, 0.2e-3);
+  EXPECT_EQ(still.verdict, Verdict::kOk) << toString(still.reason);
+  EXPECT_LT(still.stuck_error_growth_until_non_ok, 0.2e-3);
+  // On the circle in free air (string 3 stuck at 2.292 s) the string moves
+  // more than a millimetre in the first 0.5 s, and the supervisor answers
+  // within it; the travel and the position's change stop counting there.
+  SimRunConfig c;
+  c.k_f = 0.0;
+  c.seed = 1 + 14;
+  c.fault = {FaultClass::kPotStuck, 2.292, 3};
+  c.duration = c.fault.at + 1.5;
+  const SimRunResult moving = runSimulation(c);
+  EXPECT_GT(moving.stuck_travel_half_second, 1.0e-3);
+  ASSERT_GE(moving.first_non_ok, c.fault.at);
+  EXPECT_LE(moving.first_non_ok - c.fault.at, 0.5);
+  EXPECT_LE(moving.stuck_travel_until_non_ok, moving.stuck_travel_half_second);
+  EXPECT_GT(moving.stuck_error_growth_until_non_ok, 0.0);
+}

@@ -176,6 +176,13 @@ struct FaultRow {
   // Until the first verdict other than OK (SimRunResult::max_*_until_non_ok).
   double error_until_non_ok = 0;          // m
   double apical_force_until_non_ok = 0;   // N
+  // Stuck pots: the string's true travel from where it stuck
+  // (SimRunResult::stuck_travel_*), and whether the supervisor answered
+  // within 0.5 s of the injection.
+  double stuck_travel_half_second = 0;    // m
+  double stuck_travel_until_non_ok = 0;   // m
+  double stuck_error_growth = 0;          // m, SimRunResult::stuck_error_growth_until_non_ok
+  bool detected_within_half_second = false;
   std::string final_verdict;
 };
 

@@ -92,6 +92,20 @@ void SimMetrics::observe(const ControllerRecord& r, const sim::Plant& plant, dou
     res_.first_non_ok = static_cast<double>(r.t_ns) * 1e-9;
     res_.first_non_ok_reason = r.reason;
   }
+  if (cfg_.fault.fault == FaultClass::kPotStuck && plant.time() >= cfg_.fault.at) {
+    const double l = plant.trueStringLengths()[static_cast<std::size_t>(cfg_.fault.channel % 6)];
+    if (stuck_length_ < 0) {
+      stuck_length_ = l;
+      stuck_error_ = e.head<3>();
+    }
+    const double travel = std::fabs(l - stuck_length_);
+    if (plant.time() <= cfg_.fault.at + 0.5) res_.stuck_travel_half_second = std::fmax(res_.stuck_travel_half_second, travel);
+    if (res_.first_non_ok < 0) {
+      res_.stuck_travel_until_non_ok = std::fmax(res_.stuck_travel_until_non_ok, travel);
+      res_.stuck_error_growth_until_non_ok =
+          std::fmax(res_.stuck_error_growth_until_non_ok, (e.head<3>() - stuck_error_).norm());
+    }
+  }
   if (res_.first_non_ok < 0) {
     res_.max_error_until_non_ok = std::fmax(res_.max_error_until_non_ok, et);
     res_.max_apical_force_until_non_ok = std::fmax(res_.max_apical_force_until_non_ok, -plant.contact().wrench_F.f.z());

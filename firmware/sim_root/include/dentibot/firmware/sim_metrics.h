@@ -74,6 +74,8 @@ class SimMetrics {
   control::Vec3 tooth_start_G_, file_start_G_;
   control::Vec3 tooth_moved_G_ = control::Vec3::Zero(), file_moved_G_ = control::Vec3::Zero();
   SimRunResult res_;
+  double stuck_length_ = -1.0;  // m, the stuck string's true length at the injection
+  control::Vec3 stuck_error_ = control::Vec3::Zero();  // the true error at the injection
   VerdictChange last_verdict_;
   double sum_t2_ = 0, sum_r2_ = 0;
   double sum_offset2_ = 0, sum_tilt2_ = 0;

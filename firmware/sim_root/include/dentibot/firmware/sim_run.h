@@ -271,6 +271,16 @@ struct SimRunResult {
   // it was answered.
   double max_error_until_non_ok = 0;        // m
   double max_apical_force_until_non_ok = 0; // N
+  // A stuck pot (FaultClass::kPotStuck): how far its string's true length
+  // moved from where it stuck, at most, within 0.5 s of the injection and
+  // until the first verdict other than OK. A healthy pot would have read
+  // that change; less than one of its steps (0.2 mm), none can tell.
+  double stuck_travel_half_second = 0;      // m
+  double stuck_travel_until_non_ok = 0;     // m
+  // And how far the true tooth-in-file position moved from where it was at
+  // the injection, until then: what the stale length did to the alignment
+  // (with the tracking's own variation).
+  double stuck_error_growth_until_non_ok = 0;  // m
   double peak_true_speed = 0, peak_true_angular_speed = 0;            // m/s, rad/s
   double peak_estimator_speed = 0, peak_estimator_angular_speed = 0;  // m/s, rad/s
   // The speeds S3 judged (ControllerApp::patientSpeed), their largest up to
