@@ -45,15 +45,16 @@ for s in $seeds; do tail -n +2 "$tmp/$s/faults.csv"; done | awk -F, '
     for (i = 1; i <= k; i++) { l = loads[i]; printf "| %s | %d | %d | %d | %s | %d |\n", l, n[l], took[l], det[l], (det[l] > 0 ? mx[l] : "-"), s2[l] }
   }'
 echo
-echo "| stuck pot: true travel in 0.5 s [mm] | stuck pots | detected within 0.5 s | detected within the run | true position change until detected or the run's end, max [mm] | S2 exceeded in truth |"
-echo "|---|---:|---:|---:|---:|---:|"
-# 8 ticks_to_safe_verdict (100 Hz), 19 stuck_travel_half_second_mm, 21 stuck_error_growth_until_non_ok_mm
+echo "| stuck pot: true travel in 0.5 s [mm] | stuck pots | detected within 0.5 s | detected within the run | true position change in 0.5 s or until detected, max [mm] | true position change until detected or the run's end, max [mm] | S2 exceeded in truth |"
+echo "|---|---:|---:|---:|---:|---:|---:|"
+# 8 ticks_to_safe_verdict (100 Hz), 19 stuck_travel_half_second_mm, 21 stuck_error_growth_until_non_ok_mm,
+# 22 stuck_error_growth_half_second_mm
 for s in $seeds; do tail -n +2 "$tmp/$s/faults.csv"; done | awk -F, '
   $2 == "pot-stuck" {
     b = ($19 < 0.2) ? 1 : ($19 < 0.4) ? 2 : ($19 < 1.0) ? 3 : 4
-    n[b]++; det[b] += $7; if ($7 == 1 && $8 <= 50) half[b]++; s2[b] += $10; if ($21 > e[b]) e[b] = $21
+    n[b]++; det[b] += $7; if ($7 == 1 && $8 <= 50) half[b]++; s2[b] += $10; if ($21 > e[b]) e[b] = $21; if ($22 > h[b]) h[b] = $22
   }
   END {
     split("below 0.2,0.2 to 0.4,0.4 to 1.0,1.0 or more", name, ",")
-    for (b = 1; b <= 4; b++) printf "| %s | %d | %d | %d | %.2f | %d |\n", name[b], n[b], half[b], det[b], e[b], s2[b]
+    for (b = 1; b <= 4; b++) printf "| %s | %d | %d | %d | %.2f | %.2f | %d |\n", name[b], n[b], half[b], det[b], h[b], e[b], s2[b]
   }'

@@ -787,6 +787,7 @@ TEST(SimClosedLoop, AStuckPotIsSeenOnlyOnceItsStringHasMoved) {
   EXPECT_LT(still.stuck_travel_half_second, 0.2e-3);
   EXPECT_EQ(still.verdict, Verdict::kOk) << toString(still.reason);
   EXPECT_LT(still.stuck_error_growth_until_non_ok, 0.2e-3);
+  EXPECT_LE(still.stuck_error_growth_half_second, still.stuck_error_growth_until_non_ok);
   // On the circle in free air (string 3 stuck at 2.292 s) the string moves
   // more than a millimetre in the first 0.5 s, and the supervisor answers
   // within it; the travel and the position's change stop counting there.
@@ -801,4 +802,6 @@ TEST(SimClosedLoop, AStuckPotIsSeenOnlyOnceItsStringHasMoved) {
   EXPECT_LE(moving.first_non_ok - c.fault.at, 0.5);
   EXPECT_LE(moving.stuck_travel_until_non_ok, moving.stuck_travel_half_second);
   EXPECT_GT(moving.stuck_error_growth_until_non_ok, 0.0);
+  // Found within the 0.5 s: both windows end at the FREEZE.
+  EXPECT_EQ(moving.stuck_error_growth_half_second, moving.stuck_error_growth_until_non_ok);
 }

@@ -539,6 +539,7 @@ std::vector<FaultRow> runFaultCampaign(const FaultCampaignOptions& o, const Prog
     row.stuck_travel_half_second = r.stuck_travel_half_second;
     row.stuck_travel_until_non_ok = r.stuck_travel_until_non_ok;
     row.stuck_error_growth = r.stuck_error_growth_until_non_ok;
+    row.stuck_error_growth_half_second = r.stuck_error_growth_half_second;
     row.detected_within_half_second = row.detected && handled_at - onset <= 0.5 + 1e-9;
     row.final_verdict = firmware::toString(r.verdict);
     rows.push_back(row);
@@ -684,7 +685,7 @@ const char* const kFaultCsvHeader =
     "index,class,scenario,injected_at_s,channel,false_alarm_before,detected,ticks_to_safe_verdict,reason,"
     "s2_violated_in_truth,peak_axial_torque_mNm,peak_apical_force_N,final_verdict,obstruction_ramp_mNm_per_ms,took_effect,"
     "fracture_load_mNm,max_true_error_until_non_ok_mm,max_apical_force_until_non_ok_N,stuck_travel_half_second_mm,"
-    "stuck_travel_until_non_ok_mm,stuck_error_growth_until_non_ok_mm";
+    "stuck_travel_until_non_ok_mm,stuck_error_growth_until_non_ok_mm,stuck_error_growth_half_second_mm";
 
 void writeFaultCsv(std::ostream& out, const std::vector<FaultRow>& rows) {
   out << kFaultCsvHeader << "\n";
@@ -698,7 +699,8 @@ void writeFaultCsv(std::ostream& out, const std::vector<FaultRow>& rows) {
         << fixed(f.fault == firmware::FaultClass::kFileFracture ? firmware::fractureLoad(f.channel) * 1e3 : 0.0, 1) << ","
         << fixed(f.error_until_non_ok * 1e3, 3) << ","
         << fixed(f.apical_force_until_non_ok, 2) << "," << fixed(f.stuck_travel_half_second * 1e3, 3) << ","
-        << fixed(f.stuck_travel_until_non_ok * 1e3, 3) << "," << fixed(f.stuck_error_growth * 1e3, 3) << "\n";
+        << fixed(f.stuck_travel_until_non_ok * 1e3, 3) << "," << fixed(f.stuck_error_growth * 1e3, 3) << ","
+        << fixed(f.stuck_error_growth_half_second * 1e3, 3) << "\n";
   }
 }
 
@@ -747,14 +749,14 @@ void writeFaultSummaryMarkdown(std::ostream& out, const std::vector<FaultRow>& r
            "what a healthy one may; docs/pose-estimator.md). Until the first verdict other than OK, or the run's end: "
            "the string's travel, how far the true tooth-in-file position moved from the injection's, the true apical "
            "force:\n\n"
-           "| travel in 0.5 s [mm] | stuck pots | detected within 0.5 s | detected within the run | travel until "
-           "detected, max [mm] | true position change until then, max [mm] | apical force until then, max [N] | S2 "
-           "exceeded in truth |\n|---|---:|---:|---:|---:|---:|---:|---:|\n";
+           "| travel in 0.5 s [mm] | stuck pots | detected within 0.5 s | detected within the run | true position "
+           "change in 0.5 s or until detected, max [mm] | travel until detected, max [mm] | true position change until then, max [mm] | "
+           "apical force until then, max [N] | S2 exceeded in truth |\n|---|---:|---:|---:|---:|---:|---:|---:|---:|\n";
     const double edges[] = {0.0, 0.2e-3, 0.4e-3, 1.0e-3, INFINITY};
     const char* names[] = {"below 0.2", "0.2 to 0.4", "0.4 to 1.0", "1.0 or more"};
     for (int b = 0; b < 4; ++b) {
       int n = 0, half = 0, det = 0, s2 = 0;
-      double travel = 0, error = 0, force = 0;
+      double travel = 0, error = 0, force = 0, early = 0;
       for (const FaultRow& f : rows) {
         if (f.fault != firmware::FaultClass::kPotStuck || !(f.stuck_travel_half_second >= edges[b]) ||
             !(f.stuck_travel_half_second < edges[b + 1])) {
@@ -766,9 +768,11 @@ void writeFaultSummaryMarkdown(std::ostream& out, const std::vector<FaultRow>& r
         s2 += f.s2_violated ? 1 : 0;
         travel = std::fmax(travel, f.stuck_travel_until_non_ok);
         error = std::fmax(error, f.stuck_error_growth);
+        early = std::fmax(early, f.stuck_error_growth_half_second);
         force = std::fmax(force, f.apical_force_until_non_ok);
       }
-      out << "| " << names[b] << " | " << n << " | " << half << " | " << det << " | " << fixed(travel * 1e3, 2) << " | "
+      out << "| " << names[b] << " | " << n << " | " << half << " | " << det << " | " << fixed(early * 1e3, 2) << " | "
+          << fixed(travel * 1e3, 2) << " | "
           << fixed(error * 1e3, 2) << " | " << fixed(force, 2) << " | " << s2 << " |\n";
     }
   }

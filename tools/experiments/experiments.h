@@ -182,6 +182,7 @@ struct FaultRow {
   double stuck_travel_half_second = 0;    // m
   double stuck_travel_until_non_ok = 0;   // m
   double stuck_error_growth = 0;          // m, SimRunResult::stuck_error_growth_until_non_ok
+  double stuck_error_growth_half_second = 0;  // m, SimRunResult::stuck_error_growth_half_second
   bool detected_within_half_second = false;
   std::string final_verdict;
 };

@@ -99,11 +99,16 @@ void SimMetrics::observe(const ControllerRecord& r, const sim::Plant& plant, dou
       stuck_error_ = e.head<3>();
     }
     const double travel = std::fabs(l - stuck_length_);
-    if (plant.time() <= cfg_.fault.at + 0.5) res_.stuck_travel_half_second = std::fmax(res_.stuck_travel_half_second, travel);
+    const double moved = (e.head<3>() - stuck_error_).norm();
+    if (plant.time() <= cfg_.fault.at + 0.5) {
+      res_.stuck_travel_half_second = std::fmax(res_.stuck_travel_half_second, travel);
+      if (res_.first_non_ok < 0) {
+        res_.stuck_error_growth_half_second = std::fmax(res_.stuck_error_growth_half_second, moved);
+      }
+    }
     if (res_.first_non_ok < 0) {
       res_.stuck_travel_until_non_ok = std::fmax(res_.stuck_travel_until_non_ok, travel);
-      res_.stuck_error_growth_until_non_ok =
-          std::fmax(res_.stuck_error_growth_until_non_ok, (e.head<3>() - stuck_error_).norm());
+      res_.stuck_error_growth_until_non_ok = std::fmax(res_.stuck_error_growth_until_non_ok, moved);
     }
   }
   if (res_.first_non_ok < 0) {

@@ -281,6 +281,7 @@ struct SimRunResult {
   // the injection, until then: what the stale length did to the alignment
   // (with the tracking's own variation).
   double stuck_error_growth_until_non_ok = 0;  // m
+  double stuck_error_growth_half_second = 0;   // m, the same within 0.5 s of the injection (and until then)
   double peak_true_speed = 0, peak_true_angular_speed = 0;            // m/s, rad/s
   double peak_estimator_speed = 0, peak_estimator_angular_speed = 0;  // m/s, rad/s
   // The speeds S3 judged (ControllerApp::patientSpeed), their largest up to
