@@ -73,6 +73,20 @@ OuterLoopOutput outerLoopStep(const ControlParameters& params, ControlScheme sch
       state.admittance[i].p = std::fmax(before.p, state.deepest_feed);
       state.admittance[i].v = std::fmin(state.admittance[i].v, 0.0);
     }
+    // The feed stops where the file is, not where the command had run ahead
+    // of it: the inner loop's remaining z error (the P loop's lag behind the
+    // feed, v / k_p) is dropped once, with the PD's memory of it (no
+    // derivative kick), and the hold starts from there.
+    if (i == 2 && params.stop_feed_at_file && scheme == ControlScheme::kHybrid && state.feeding &&
+        !(in.xi_d[2] > 0.0) && state.last_error[2] > 0.0) {
+      const double lag = state.last_error[2];
+      state.admittance[i].p -= lag;
+      state.admittance[i].v = std::fmin(state.admittance[i].v, 0.0);
+      state.deepest_feed = std::fmin(state.deepest_feed, state.admittance[i].p);
+      state.pd.e_prev[2] -= lag;
+      state.last_error[2] = 0.0;
+    }
+    if (i == 2) state.feeding = in.xi_d[2] > 0.0;
     out.p_adm[static_cast<int>(i)] = state.admittance[i].p;
     out.v_adm[static_cast<int>(i)] = state.admittance[i].v;
   }
@@ -88,6 +102,13 @@ Vec6 toothPoseError(const Transform& T_F_P, const Transform& T_F_P_desired) {
   return e;
 }
 
+Twist toothTwistInFile(const Transform& T_G_F, const Transform& T_G_P, const Vec3& v_G, const Vec3& w_G) {
+  Twist out;
+  out.v = T_G_F.R.transpose() * (v_G + w_G.cross(T_G_F.t - T_G_P.t));
+  out.w = T_G_F.R.transpose() * w_G;
+  return out;
+}
+
 Twist innerLoopStep(const ControlParameters& params, ControlScheme scheme, const InnerLoopInputs& in,
                     HybridState& state) {
   if (scheme != ControlScheme::kHybrid) {
@@ -96,7 +117,9 @@ Twist innerLoopStep(const ControlParameters& params, ControlScheme scheme, const
   }
   const Vec6 e = toothPoseError(in.T_F_P, in.T_F_P_desired) + state.outer.p_adm;
   state.last_error = e;
-  return Twist::fromVector(pdStep(params.pd, params.inner_period, e, state.pd));
+  Vec6 twist = pdStep(params.pd, params.inner_period, e, state.pd);
+  if (params.tooth_feedforward) twist += in.tooth_twist_F.vector();
+  return Twist::fromVector(twist);
 }
 
 }  // namespace dentibot::control

@@ -366,6 +366,14 @@ void ControllerApp::decide(const Decision& d) {
 
 // --- control: estimate + decision -> a command, judged before it is sent.
 
+// The estimated motion of the tooth, seen from the file at the arm's pose of
+// this tick; none until the estimator has settled (the S3 check's window).
+control::Twist ControllerApp::toothTwist(const Estimate& e) const {
+  const PatientEstimate& p = est_.patient;
+  if (!p.valid || !p.nis_window_valid || !e.arm_valid) return control::Twist{};
+  return control::toothTwistInFile(e.arm.T_G_R * cfg_.geometry.T_R_F, p.T_G_P_estimator, p.v_G, p.w_G);
+}
+
 ControllerApp::Command ControllerApp::control(const Estimate& e, const Decision& d) {
   Command c;
   // The file: the procedure's spin, stopped by either override.
@@ -396,7 +404,7 @@ ControllerApp::Command ControllerApp::control(const Estimate& e, const Decision&
     safety_.frozen_before = false;
     // HRC (the supervisor's verdict or the procedure's mode): admittance only, the dentist guides the arm.
     const ControlScheme scheme = safety_.verdict == Verdict::kHrc ? ControlScheme::kAdmittanceOnly : d.scheme;
-    c.twist_F = innerLoopStep(cfg_.params, scheme, InnerLoopInputs{est_.T_F_P, proc_.T_F_P_desired}, hybrid_);
+    c.twist_F = innerLoopStep(cfg_.params, scheme, InnerLoopInputs{est_.T_F_P, proc_.T_F_P_desired, toothTwist(e)}, hybrid_);
   }
   const JointVelocitySolution js =
       dampedInverse(e.arm.J_G_R, flangeTwistFromFileTwist(c.twist_F, e.arm.T_G_R, cfg_.geometry.T_R_F), cfg_.dls);

@@ -195,3 +195,107 @@ TEST(HybridController, TheApicalHoldKeepsTheDepthTheFeedReached) {
   resetHybridState(s);
   EXPECT_EQ(s.deepest_feed, 0.0);
 }
+
+TEST(HybridController, ToothTwistInFileIsTheMotionOfTheToothsPointAtTheFile) {
+  // A second formulation: move the tooth rigidly by (v dt, Exp(w dt)) about
+  // its own origin in {G}, follow the point of the tooth that sits at the
+  // origin of {F}, and differentiate by central differences.
+  const Transform T_G_F = Transform::fromParts(rotationFromEuler(0.3, -0.5, 1.1), Vec3(0.21, -0.04, 0.33));
+  const Transform T_G_P = Transform::fromParts(rotationFromEuler(-0.2, 0.4, 0.1), Vec3(0.20, -0.03, 0.345));
+  const Vec3 v_G(0.0021, -0.0013, 0.0008);
+  const Vec3 w_G(0.012, 0.004, -0.009);
+  const Twist t = toothTwistInFile(T_G_F, T_G_P, v_G, w_G);
+  const double h = 1e-3;
+  auto moved = [&](double dt) {
+    const Transform T_G_P_dt = Transform::fromParts(rotationFromVector(w_G * dt) * T_G_P.R, T_G_P.t + v_G * dt);
+    return T_G_P_dt * T_G_P.inverse();  // the tooth's displacement in {G}
+  };
+  const Transform D_plus = moved(h), D_minus = moved(-h);
+  const Vec3 v_fd_G = (D_plus.apply(T_G_F.t) - D_minus.apply(T_G_F.t)) / (2 * h);
+  const Vec3 w_fd_G = rotationVector(D_plus.R * D_minus.R.transpose()) / (2 * h);
+  EXPECT_LT((T_G_F.R * t.v - v_fd_G).norm(), 1e-9);
+  EXPECT_LT((T_G_F.R * t.w - w_fd_G).norm(), 1e-9);
+  // A tooth at rest gives no twist; a pure translation is seen unchanged in size.
+  EXPECT_EQ(toothTwistInFile(T_G_F, T_G_P, Vec3::Zero(), Vec3::Zero()).vector().norm(), 0.0);
+  EXPECT_NEAR(toothTwistInFile(T_G_F, T_G_P, v_G, Vec3::Zero()).v.norm(), v_G.norm(), 1e-15);
+}
+
+TEST(HybridController, TheToothFeedforwardRemovesTheInnerLoopsVelocityLag) {
+  // The file integrates the commanded twist exactly (an ideal arm) while the
+  // tooth translates at 2.5 mm/s along y of {G} and turns at 1 deg/s. The P
+  // loop alone trails by v / k_p = 0.5 mm and w / k_p = 0.0116 rad; with the
+  // tooth's twist added the file keeps its pose relative to the tooth.
+  const double dt = kP.inner_period;
+  const Vec3 v_G(0.0, 0.0025, 0.0);
+  const Vec3 w_G(0.0, 0.0, 0.01745);
+  for (const bool ff : {false, true}) {
+    ControlParameters p = kP;
+    p.tooth_feedforward = ff;
+    HybridState s;
+    outerLoopStep(p, ControlScheme::kHybrid, OuterLoopInputs{}, s);
+    Transform T_G_F = Transform::fromParts(Mat3::Identity(), Vec3(0.2, 0.0, 0.3));
+    Transform T_G_P = Transform::fromParts(Mat3::Identity(), Vec3(0.2, 0.0, 0.318));
+    InnerLoopInputs in;
+    in.T_F_P_desired = T_G_F.inverse() * T_G_P;
+    Vec6 e = Vec6::Zero();
+    for (int k = 0; k < 1000; ++k) {  // 10 s: twenty time constants
+      in.T_F_P = T_G_F.inverse() * T_G_P;
+      in.tooth_twist_F = toothTwistInFile(T_G_F, T_G_P, v_G, w_G);
+      const Twist t = innerLoopStep(p, ControlScheme::kHybrid, in, s);
+      e = s.last_error;
+      // The file moves by its twist (about its own origin, components in {F}).
+      T_G_F = Transform::fromParts(T_G_F.R * rotationFromVector(t.w * dt), T_G_F.t + T_G_F.R * t.v * dt);
+      T_G_P = Transform::fromParts(rotationFromVector(w_G * dt) * T_G_P.R, T_G_P.t + v_G * dt);
+    }
+    if (ff) {
+      EXPECT_LT(e.head<3>().norm(), 1e-5) << "the feedforward leaves a lag";
+      EXPECT_LT(e.tail<3>().norm(), 1e-4);
+    } else {
+      // Translation: the tooth's speed at the file's origin, 18 mm from its
+      // own, adds w x r = 0.01745 * 0.018 = 0.31 mm/s to the 2.5.
+      EXPECT_NEAR(e.tail<3>().norm(), 0.01745 / 1.5, 0.02 * 0.01745 / 1.5);
+      EXPECT_GT(e.head<3>().norm(), 0.9 * 0.0025 / 5.0);
+    }
+  }
+}
+
+TEST(HybridController, AFeedStopsWhereTheFileIsNotWhereTheCommandWas) {
+  // The file trails the feed by 0.3 mm (the inner loop's z error); the feed
+  // stops (xi_d,z = 0). The published loop keeps p_adm,z and so drives the
+  // file 0.3 mm further in: the first twist is k_p * 0.3 mm = 1.5 mm/s.
+  // With the stop at the file p_adm,z drops by the lag, once, and the z
+  // twist is zero; the hold then keeps the file at that depth.
+  for (const bool stop : {false, true}) {
+    ControlParameters p = kP;
+    p.stop_feed_at_file = stop;
+    HybridState s;
+    Vec6 feed = Vec6::Zero();
+    feed[2] = 0.4;  // in free air: the admittance feeds at 1.6 * 0.4 / 40 = 16 mm/s
+    for (int k = 0; k < 20; ++k) outerLoopStep(p, ControlScheme::kHybrid, OuterLoopInputs{Wrench{}, feed}, s);
+    InnerLoopInputs in;
+    in.T_F_P_desired = Transform::fromParts(Mat3::Identity(), Vec3(0.0, 0.0, 0.018));
+    // The tooth seen 0.3 mm less deep than the admittance asks: e_z = 0.3 mm.
+    in.T_F_P = in.T_F_P_desired;
+    in.T_F_P.t.z() += 0.3e-3 - s.outer.p_adm[2];
+    innerLoopStep(p, ControlScheme::kHybrid, in, s);
+    ASSERT_NEAR(s.last_error[2], 0.3e-3, 1e-12);
+    const double p_fed = s.outer.p_adm[2];
+    outerLoopStep(p, ControlScheme::kHybrid, OuterLoopInputs{Wrench{}, Vec6::Zero()}, s);
+    const Twist t = innerLoopStep(p, ControlScheme::kHybrid, in, s);
+    if (stop) {
+      EXPECT_NEAR(s.outer.p_adm[2], p_fed - 0.3e-3, 1e-12);
+      EXPECT_NEAR(t.v.z(), 0.0, 1e-12);
+      EXPECT_NEAR(s.deepest_feed, p_fed - 0.3e-3, 1e-12);
+    } else {
+      EXPECT_NEAR(s.outer.p_adm[2], p_fed, 1e-12);
+      EXPECT_NEAR(t.v.z(), 5.0 * 0.3e-3, 1e-9);
+    }
+    // Once only: the next steps without a feed leave p_adm,z where it is.
+    const double p_after = s.outer.p_adm[2];
+    for (int k = 0; k < 5; ++k) {
+      outerLoopStep(p, ControlScheme::kHybrid, OuterLoopInputs{Wrench{}, Vec6::Zero()}, s);
+      innerLoopStep(p, ControlScheme::kHybrid, in, s);
+    }
+    EXPECT_NEAR(s.outer.p_adm[2], p_after, 1e-12);
+  }
+}

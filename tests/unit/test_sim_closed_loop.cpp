@@ -61,6 +61,16 @@ TEST(SimClosedLoop, TrackingErrorIsTheVelocityLagOfTheInnerLoop) {
     // a few percent.
     EXPECT_NEAR(r.rms_translation_error, r.predicted_lag_error, 0.10 * r.predicted_lag_error) << "v " << v;
   }
+  // With the tooth's estimated velocity added to the PD (off by default,
+  // docs/control-gains.md) the lag goes once the estimator has settled (its
+  // first 2 s, 200 updates, where the lag builds up as without it, are what
+  // is left of the RMS over 120 s).
+  cfg.tooth_feedforward = true;
+  cfg.duration = 120.0;
+  const SimRunResult ff = runSimulation(cfg);
+  std::printf("v 2.5 mm/s with the tooth feedforward: RMS error %.4f mm over 120 s\n", ff.rms_translation_error * 1e3);
+  EXPECT_EQ(ff.verdict, Verdict::kOk) << toString(ff.reason);
+  EXPECT_LT(ff.rms_translation_error, 0.2 * ff.predicted_lag_error);
 }
 
 TEST(SimClosedLoop, RealisticSensorsTrackWellInsideS3OnAverage) {
@@ -402,6 +412,42 @@ TEST(SimClosedLoop, TheHeldFileDoesNotWalkIntoTheCanal) {
   EXPECT_EQ(held.verdict, Verdict::kOk) << toString(held.reason);
   EXPECT_FALSE(s2ExceededInTruth(held));
   EXPECT_LT(held.max_apical_force, 1.0);
+}
+
+TEST(SimClosedLoop, AFeedStopsWhereTheFileIsAsTheDriveReverses) {
+  // The pre-clinical A2 at seed 2: at 126.52 s the dentist signals the apex,
+  // the procedure disengages and the drive reverses. The P loop trailed the
+  // feed, so the published loop went on driving the file into the narrow
+  // canal (1.3-2.0 mm/s) while the spin passed through zero, where the
+  // wall's friction turns from the file's rotation to its feed: the apical
+  // force jumped from 0.7 N to the 3.9 N limit within 20 ms and froze the
+  // treatment. Stopped where the file is, the feed leaves nothing to close.
+  SimRunConfig cfg;
+  cfg.procedure = true;
+  cfg.canal = dentibot::sim::findCanalModel("A2");
+  cfg.insertion_depth = -1e-3;
+  cfg.k_f = 0.0;
+  cfg.seed = 2;
+  cfg.duration = 130.0;
+  const char* files[] = {"SX", "S1", "S2"};
+  for (int i = 0; i < 3; ++i) cfg.dentist.files[static_cast<std::size_t>(i)] = dentibot::sim::findFileSize(files[i]);
+  cfg.dentist.file_count = 3;
+  cfg.file_size = cfg.dentist.files[0];
+  cfg.stop_feed_at_file = false;
+  const SimRunResult published = runSimulation(cfg);
+  ASSERT_EQ(published.verdict, Verdict::kFreeze) << toString(published.reason);
+  EXPECT_EQ(published.reason, FreezeReason::kApicalForceLimit) << toString(published.reason);
+  EXPECT_NEAR(published.freeze_time, 126.54, 0.05);
+  bool from_disengage = false;
+  for (int i = 0; i < published.timeline_count; ++i) {
+    const auto& c = published.timeline[static_cast<std::size_t>(i)];
+    if (c.to == dentibot::fsm::ProcedureState::kFrozen) from_disengage = c.from == dentibot::fsm::ProcedureState::kDisengage;
+  }
+  EXPECT_TRUE(from_disengage);
+  cfg.stop_feed_at_file = true;
+  const SimRunResult stopped = runSimulation(cfg);
+  EXPECT_EQ(stopped.verdict, Verdict::kOk) << toString(stopped.reason) << " at " << stopped.freeze_time << " s";
+  EXPECT_LT(stopped.max_apical_force, 3.9);
 }
 
 TEST(SimClosedLoop, AFrozenArmYieldsToTheJawMovingOnAgainstTheFile) {

@@ -114,6 +114,8 @@ std::vector<ClosedLoopRun> runAlignment(const AlignmentOptions& o, const Progres
       c.k_f = o.k_f;
       c.pose_filter_theta = o.pose_filter_theta;
       c.apical_hold = o.apical_hold;
+      c.tooth_feedforward = o.tooth_feedforward;
+      c.stop_feed_at_file = o.stop_feed_at_file;
       const std::string label = std::string("alignment_") + toString(scheme) + "_" + fixed(v * 1e3, 1);
       runs.push_back(runClosedLoop(label, c, tracePath(o.trace_dir, label)));
       const firmware::SimRunResult& r = runs.back().result;
@@ -283,6 +285,8 @@ firmware::SimRunConfig treatmentConfig(const char* model, const PreclinicalOptio
   c.file_fracture_check = o.file_fracture_check;
   c.freeze_yield = o.freeze_yield;
   c.apical_hold = o.apical_hold;
+  c.tooth_feedforward = o.tooth_feedforward;
+  c.stop_feed_at_file = o.stop_feed_at_file;
   c.file_section = o.file_section;
   file_count = acrylic ? 3 : 6;
   files.clear();
@@ -496,6 +500,8 @@ std::vector<FaultRow> runFaultCampaign(const FaultCampaignOptions& o, const Prog
     c.ptm_consistency_check = o.ptm_consistency_check;
     c.freeze_yield = o.freeze_yield;
     c.apical_hold = o.apical_hold;
+    c.tooth_feedforward = o.tooth_feedforward;
+    c.stop_feed_at_file = o.stop_feed_at_file;
     const bool in_procedure =
         row.fault == firmware::FaultClass::kCanalObstruction || row.fault == firmware::FaultClass::kFileFracture;
     if (in_procedure) {

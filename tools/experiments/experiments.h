@@ -43,6 +43,8 @@ struct AlignmentOptions {
   double k_f = -1.0;                                    // N/m; < 0: published
   double pose_filter_theta = 0.9;                       // 0: the raw PTM pose
   bool apical_hold = true;                              // false: the published z admittance (docs/control-gains.md)
+  bool tooth_feedforward = false;                       // scheme c: the tooth's velocity added to the PD (docs/control-gains.md)
+  bool stop_feed_at_file = true;                        // scheme c: a feed stops where the file is (docs/control-gains.md)
   std::uint32_t seed = 1;
   firmware::SensorRealism sensors = firmware::SensorRealism::kRealistic;
   std::string trace_dir;  // empty: no traces
@@ -101,6 +103,8 @@ struct PreclinicalOptions {
   bool file_fracture_check = false;         // the supervisor's fracture check (docs/fracture.md)
   bool freeze_yield = true;                 // the frozen arm's yield to a growing load (docs/freeze-yield.md)
   bool apical_hold = true;                  // false: the published z admittance (docs/control-gains.md)
+  bool tooth_feedforward = false;           // scheme c: the tooth's velocity added to the PD (docs/control-gains.md)
+  bool stop_feed_at_file = true;            // scheme c: a feed stops where the file is (docs/control-gains.md)
   firmware::FileSection file_section = firmware::FileSection::kSpecUniform;
   std::uint32_t seed = 1;
   firmware::SensorRealism sensors = firmware::SensorRealism::kRealistic;
@@ -153,6 +157,8 @@ struct FaultCampaignOptions {
   bool ptm_consistency_check = true;        // the supervisor's PTM-consistency check (docs/pose-estimator.md)
   bool freeze_yield = true;                 // the frozen arm's yield to a growing load (docs/freeze-yield.md)
   bool apical_hold = true;                  // false: the published z admittance (docs/control-gains.md)
+  bool tooth_feedforward = false;           // scheme c: the tooth's velocity added to the PD (docs/control-gains.md)
+  bool stop_feed_at_file = true;            // scheme c: a feed stops where the file is (docs/control-gains.md)
   // How long each run goes on after its injection (the procedure's
   // classes 1.5 s more: their fault takes effect at the file's next cut).
   double run_after = 1.5;                   // s

@@ -82,6 +82,8 @@ struct Options {
   bool ptm_consistency = true;
   bool freeze_yield = true;
   bool apical_hold = true;
+  bool tooth_feedforward = false;
+  bool stop_feed_at_file = true;
   double after = FaultCampaignOptions{}.run_after;
   firmware::FileSection file_section = firmware::FileSection::kSpecUniform;
 };
@@ -120,6 +122,8 @@ std::string commandLine(const Options& o, const std::string& cmd) {
   if (cmd == "faults" && !o.ptm_consistency) s << " --ptm-consistency off";
   if ((cmd == "faults" || cmd == "preclinical") && !o.freeze_yield) s << " --freeze-yield off";
   if ((cmd == "alignment" || cmd == "faults" || cmd == "preclinical") && !o.apical_hold) s << " --apical-hold off";
+  if ((cmd == "alignment" || cmd == "faults" || cmd == "preclinical") && o.tooth_feedforward) s << " --tooth-feedforward on";
+  if ((cmd == "alignment" || cmd == "faults" || cmd == "preclinical") && !o.stop_feed_at_file) s << " --stop-feed-at-file off";
   if ((cmd == "params" || cmd == "preclinical") && o.file_section == firmware::FileSection::kTapered) {
     s << " --file-section tapered";
   }
@@ -154,6 +158,8 @@ void alignment(const Options& o) {
   a.k_f = o.kf_N_mm >= 0 ? o.kf_N_mm * 1e3 : -1.0;
   a.pose_filter_theta = o.pose_filter;
   a.apical_hold = o.apical_hold;
+  a.tooth_feedforward = o.tooth_feedforward;
+  a.stop_feed_at_file = o.stop_feed_at_file;
   a.seed = o.seed;
   a.sensors = o.sensors;
   a.trace_dir = o.out + "/traces";
@@ -314,6 +320,8 @@ void preclinical(const Options& o) {
   p.file_fracture_check = o.fracture_check;
   p.freeze_yield = o.freeze_yield;
   p.apical_hold = o.apical_hold;
+  p.tooth_feedforward = o.tooth_feedforward;
+  p.stop_feed_at_file = o.stop_feed_at_file;
   p.trace_dir = o.out + "/traces";
   std::cout << "preclinical: ten canal models, the full procedure each\n";
   const std::vector<PreclinicalRow> rows = runPreclinical(p, printer());
@@ -361,6 +369,8 @@ void faults(const Options& o) {
   f.ptm_consistency_check = o.ptm_consistency;
   f.freeze_yield = o.freeze_yield;
   f.apical_hold = o.apical_hold;
+  f.tooth_feedforward = o.tooth_feedforward;
+  f.stop_feed_at_file = o.stop_feed_at_file;
   f.run_after = o.after;
   std::cout << "faults: " << f.count << " injections\n";
   const std::vector<FaultRow> rows = runFaultCampaign(f, printer());
@@ -572,6 +582,12 @@ int main(int argc, char** argv) {
   dentibot::cli::addOnOff(app, "--apical-hold", o.apical_hold,
                           "alignment, preclinical, faults: scheme c without a feed force takes the file no deeper than "
                           "the feed had (on by default: docs/control-gains.md; off: the published z admittance)");
+  dentibot::cli::addOnOff(app, "--tooth-feedforward", o.tooth_feedforward,
+                          "alignment, preclinical, faults: scheme c adds the tooth's estimated velocity to the position "
+                          "loop's twist (off by default, the published PD alone: docs/control-gains.md says why)");
+  dentibot::cli::addOnOff(app, "--stop-feed-at-file", o.stop_feed_at_file,
+                          "alignment, preclinical, faults: scheme c stops a feed where the file is, not where the "
+                          "command had run ahead of it (on by default: docs/control-gains.md)");
   std::string file_section = "spec";
   app.add_option("--file-section", file_section,
                  "params, preclinical: the plant's file in bending: spec (SPEC 6's uniform 0.6 mm, the default) | "

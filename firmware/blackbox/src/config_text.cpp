@@ -56,6 +56,8 @@ void visitController(V& v, C& c) {
   v.f64("params.outer_period", p.outer_period);
   visitVector(v, "params.admittance_deadband", p.admittance_deadband);
   v.flag("params.apical_hold", p.apical_hold);
+  v.flag("params.tooth_feedforward", p.tooth_feedforward);
+  v.flag("params.stop_feed_at_file", p.stop_feed_at_file);
   v.enum8("scheme", c.scheme);
   for (std::size_t i = 0; i < c.arm.dh.size(); ++i) {
     const std::string d = key("arm.dh", i);

@@ -266,6 +266,8 @@ ControllerConfig controllerConfigFor(const SimRunConfig& cfg, const SystemGeomet
   if (cfg.torque_prediction_horizon >= 0) cc.procedure.torque_prediction_horizon = cfg.torque_prediction_horizon;
   if (!cfg.admittance_deadband) cc.params.admittance_deadband.setZero();
   cc.params.apical_hold = cfg.apical_hold;
+  cc.params.tooth_feedforward = cfg.tooth_feedforward;
+  cc.params.stop_feed_at_file = cfg.stop_feed_at_file;
   cc.pose_filter.theta = cfg.pose_filter_theta;
   cc.pose_estimator = cfg.pose_estimator;
   if (!cfg.lateral_gain_schedule) cc.max_lateral_loop_gain = 0.0;

@@ -244,6 +244,12 @@ int main(int argc, char** argv) {
   cli::addOnOff(app, "--apical-hold", cfg.apical_hold,
                 "scheme c without a feed force: the z admittance takes the file no deeper than the feed had\n"
                 "(on by default: docs/control-gains.md; off: the published filter)");
+  cli::addOnOff(app, "--tooth-feedforward", cfg.tooth_feedforward,
+                "scheme c: the tooth's estimated velocity added to the position loop's twist\n"
+                "(off by default, the published PD alone: docs/control-gains.md says why)");
+  cli::addOnOff(app, "--stop-feed-at-file", cfg.stop_feed_at_file,
+                "scheme c: a feed stops where the file is, not where the command had run ahead of it\n"
+                "(on by default: docs/control-gains.md)");
   cli::addOnOff(app, "--speed-check", cfg.patient_speed_check,
                 "the supervisor's S3 patient-speed freeze (on by default: docs/pose-estimator.md)");
   cli::addSpeedTolerance(app, cfg.patient_speed_tolerance);

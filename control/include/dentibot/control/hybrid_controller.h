@@ -16,7 +16,7 @@
 // - Inner loop (period T_inner), scheme (c): the file must move by the pose
 //   error e between the measured and the recorded tooth pose in {F}, plus p_adm:
 //     R_c = R_F_P R_F_Pd^T,  e = [t_F_P - R_c t_F_Pd ; rotvec(R_c)] + p_adm
-//     twist_F = C_PD(z) e
+//     twist_F = C_PD(z) e  (+ the tooth's own twist, with tooth_feedforward)
 //   Schemes (a) and (b) have no PTM: twist_F = dp_adm/dt (the admittance
 //   velocity), which is also HRC mode.
 // The returned twist is of the origin of {F}, components in {F}; joint
@@ -60,6 +60,21 @@ struct ControlParameters {
   // and the mass-damper would keep every such pull as depth
   // (docs/control-gains.md). Our choice; false: the published filter.
   bool apical_hold = true;
+  // Scheme (c): the estimated velocity of the tooth (InnerLoopInputs) added
+  // to the PD's twist, so the file moves with the jaw instead of trailing it
+  // by v / k_p. Off (the published PD alone): the velocity comes from the
+  // PTM, whose faults it would then integrate into the arm's motion; a
+  // stuck string sees the arm's own motion as the jaw's and the feedforward
+  // follows it (docs/control-gains.md has the measurements).
+  bool tooth_feedforward = false;
+  // Scheme (c), the step where a feed force stops being asked (the
+  // procedure's Reverse and Disengage): the z admittance's position drops by
+  // the inner loop's remaining z error, once. While feeding, the P loop
+  // trails the admittance by v_feed / k_p (0.2 mm at 1 mm/s), so the file
+  // would go on into the canal by that much after the feed had stopped, as
+  // the drive reverses (docs/control-gains.md). Our choice; false: the
+  // published loop, which closes that lag.
+  bool stop_feed_at_file = true;
 
   // SPEC 7 gains in SI units (docs/control-gains.md): k_f 0.8 N/mm = 800 N/m.
   static ControlParameters published();
@@ -89,6 +104,9 @@ struct OuterLoopOutput {
 struct InnerLoopInputs {
   Transform T_F_P;          // measured tooth pose in {F}
   Transform T_F_P_desired;  // recorded when leaving Idle
+  // The tooth's estimated rigid motion, taken at the origin of {F}, in {F}:
+  // the twist that would keep the file still relative to the tooth.
+  Twist tooth_twist_F;
 };
 
 struct HybridState {
@@ -97,6 +115,7 @@ struct HybridState {
   OuterLoopOutput outer;
   Vec6 last_error = Vec6::Zero();  // the inner-loop error e of the last step
   double deepest_feed = 0.0;       // m, the largest p_adm,z reached while a feed force was asked
+  bool feeding = false;            // the last outer step asked a feed force (xi_d,z > 0)
 };
 
 void resetHybridState(HybridState& state);
@@ -106,6 +125,11 @@ OuterLoopOutput outerLoopStep(const ControlParameters& params, ControlScheme sch
 
 // Pose error (without p_adm) between measured and desired tooth pose, in {F}.
 Vec6 toothPoseError(const Transform& T_F_P, const Transform& T_F_P_desired);
+
+// The tooth's rigid motion (v_G of the origin of {P}, w_G, both in {G})
+// taken at the origin of {F} and put in {F}'s components:
+//   v_F = R_G_F^T (v_G + w_G x (t_G_F - t_G_P)),   w_F = R_G_F^T w_G.
+Twist toothTwistInFile(const Transform& T_G_F, const Transform& T_G_P, const Vec3& v_G, const Vec3& w_G);
 
 Twist innerLoopStep(const ControlParameters& params, ControlScheme scheme, const InnerLoopInputs& in,
                     HybridState& state);

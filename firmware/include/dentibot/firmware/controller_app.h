@@ -349,6 +349,7 @@ class ControllerApp {
   fsm::SupervisorVerdict supervise(const TickSamples& s, const Estimate& e, hal::TimeNs now);
   Decision stepProcedure(const TickSamples& s, const Estimate& e);
   void decide(const Decision& d);
+  control::Twist toothTwist(const Estimate& e) const;
   Command control(const Estimate& e, const Decision& d);
   void actuate(const Command& c);
   ControllerRecord record(std::uint64_t tick, hal::TimeNs now) const;

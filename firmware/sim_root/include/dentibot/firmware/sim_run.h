@@ -152,6 +152,12 @@ struct SimRunConfig {
   // Scheme (c) without a feed force: the z admittance no deeper than the feed
   // had taken the file (ControlParameters::apical_hold); false: the published filter.
   bool apical_hold = true;
+  // Scheme (c): the tooth's estimated velocity added to the PD's twist
+  // (ControlParameters::tooth_feedforward); off by default: the published PD alone.
+  bool tooth_feedforward = false;
+  // Scheme (c): a feed stops where the file is, not where the command had
+  // run ahead of it (ControlParameters::stop_feed_at_file).
+  bool stop_feed_at_file = true;
   double pose_filter_theta = 0.9;          // the patient-pose filter's smoothing (0: the raw PTM pose)
   control::PatientPoseEstimatorConfig pose_estimator;  // the Kalman estimator beside it (reported only)
   bool lateral_gain_schedule = true;       // procedure: the depth-scheduled lateral admittance gain (off: published)
