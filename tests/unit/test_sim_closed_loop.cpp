@@ -43,6 +43,20 @@ SimRunConfig acrylicProcedure(const char* file) {
   cfg.k_f = 0.0;
   return cfg;
 }
+// The pre-clinical evaluation's run on a canal model (docs/experiments/README.md):
+// the procedure above with the model's published file sequence, one round each.
+SimRunConfig preclinicalProcedure(const char* canal) {
+  SimRunConfig cfg = acrylicProcedure("SX");
+  cfg.canal = dentibot::sim::findCanalModel(canal);
+  const char* a_files[] = {"SX", "S1", "S2"};
+  const char* b_files[] = {"SX", "S1", "S2", "F1", "F2", "F3"};
+  const bool b = canal[0] == 'B';
+  cfg.dentist.file_count = b ? 6 : 3;
+  for (int i = 0; i < cfg.dentist.file_count; ++i) {
+    cfg.dentist.files[static_cast<std::size_t>(i)] = dentibot::sim::findFileSize(b ? b_files[i] : a_files[i]);
+  }
+  return cfg;
+}
 }  // namespace
 
 TEST(SimClosedLoop, TrackingErrorIsTheVelocityLagOfTheInnerLoop) {
@@ -422,17 +436,9 @@ TEST(SimClosedLoop, AFeedStopsWhereTheFileIsAsTheDriveReverses) {
   // wall's friction turns from the file's rotation to its feed: the apical
   // force jumped from 0.7 N to the 3.9 N limit within 20 ms and froze the
   // treatment. Stopped where the file is, the feed leaves nothing to close.
-  SimRunConfig cfg;
-  cfg.procedure = true;
-  cfg.canal = dentibot::sim::findCanalModel("A2");
-  cfg.insertion_depth = -1e-3;
-  cfg.k_f = 0.0;
+  SimRunConfig cfg = preclinicalProcedure("A2");
   cfg.seed = 2;
   cfg.duration = 130.0;
-  const char* files[] = {"SX", "S1", "S2"};
-  for (int i = 0; i < 3; ++i) cfg.dentist.files[static_cast<std::size_t>(i)] = dentibot::sim::findFileSize(files[i]);
-  cfg.dentist.file_count = 3;
-  cfg.file_size = cfg.dentist.files[0];
   cfg.stop_feed_at_file = false;
   const SimRunResult published = runSimulation(cfg);
   ASSERT_EQ(published.verdict, Verdict::kFreeze) << toString(published.reason);
@@ -491,12 +497,9 @@ TEST(SimClosedLoop, S3LetsThePublishedMotionThrough) {
   // Idle, the arm moving fast in the dentist's hand
   // (TheArmInTheDentistsHandIsNotFrozenOnThePatientsSpeed). Judged only
   // while the loop tracks the tooth, the run ends OK without it as well.
-  SimRunConfig cfg = acrylicProcedure("SX");
+  SimRunConfig cfg = preclinicalProcedure("A1");
   cfg.duration = 600.0;
   cfg.seed = 9;
-  const char* files[] = {"SX", "S1", "S2"};
-  for (int i = 0; i < 3; ++i) cfg.dentist.files[static_cast<std::size_t>(i)] = dentibot::sim::findFileSize(files[i]);
-  cfg.dentist.file_count = 3;
   const SimRunResult r = runSimulation(cfg);
   EXPECT_EQ(r.verdict, Verdict::kOk) << toString(r.reason);
   EXPECT_GT(r.peak_true_speed, 2.5e-3);
@@ -517,17 +520,9 @@ TEST(SimClosedLoop, TheArmInTheDentistsHandIsNotFrozenOnThePatientsSpeed) {
   // HRC too, froze the run at 157.29 s. The arm in HRC does not track the
   // tooth, so S3 does not freeze it; the automated states around it are
   // judged, and stay within the tolerated limit.
-  SimRunConfig cfg;
-  cfg.procedure = true;
-  cfg.canal = dentibot::sim::findCanalModel("B4");
-  cfg.insertion_depth = -1e-3;
-  cfg.k_f = 0.0;
+  SimRunConfig cfg = preclinicalProcedure("B4");
   cfg.seed = 6;
   cfg.duration = 165.0;
-  const char* files[] = {"SX", "S1", "S2", "F1", "F2", "F3"};
-  for (int i = 0; i < 6; ++i) cfg.dentist.files[static_cast<std::size_t>(i)] = dentibot::sim::findFileSize(files[i]);
-  cfg.dentist.file_count = 6;
-  cfg.file_size = cfg.dentist.files[0];
   const SimRunResult r = runSimulation(cfg);
   EXPECT_EQ(r.verdict, Verdict::kOk) << toString(r.reason) << " at " << r.freeze_time << " s";
   EXPECT_LT(r.peak_true_speed, 2.75e-3);
@@ -675,12 +670,8 @@ TEST(SimClosedLoop, ProcedureTreatmentWithReverseEvents) {
   // length and comes back to Idle; the last round cuts hard enough to
   // Reverse and goes on to the apex after it; no override, the file intact,
   // the true apical force inside S2.
-  SimRunConfig cfg = acrylicProcedure("SX");
-  cfg.canal = dentibot::sim::findCanalModel("B4");
+  SimRunConfig cfg = preclinicalProcedure("B4");
   cfg.duration = 300.0;
-  const char* files[] = {"SX", "S1", "S2", "F1", "F2", "F3"};
-  for (int i = 0; i < 6; ++i) cfg.dentist.files[static_cast<std::size_t>(i)] = dentibot::sim::findFileSize(files[i]);
-  cfg.dentist.file_count = 6;
   const SimRunResult r = runSimulation(cfg);
   using dentibot::fsm::Transition;
   std::string seen;
