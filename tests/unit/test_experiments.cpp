@@ -212,6 +212,13 @@ TEST(Experiments, DeviceFaultsAreDetectedWithinAFewTicks) {
       case firmware::FaultClass::kCanalObstruction:
         // Answered by the state machine's Reverse once the torque passes 8 mN*m.
         EXPECT_TRUE(f.detected) << f.reason;
+        // Its own torque when the file let go is its ramp over that time,
+        // and the peak holds it and the torque the file met it on.
+        ASSERT_GT(f.obstruction_released_after, 0.0);
+        EXPECT_NEAR(f.obstruction_torque_at_release, firmware::obstructionRamp(f.channel) * f.obstruction_released_after,
+                    0.0015 * firmware::obstructionRamp(f.channel));
+        EXPECT_GE(f.peak_torque + 1e-6, f.obstruction_torque_at_release);
+        EXPECT_GE(f.obstruction_base_torque, 0.0);
         break;
       case firmware::FaultClass::kFileFracture:
         EXPECT_TRUE(f.detected) << f.reason;
@@ -254,6 +261,29 @@ TEST(Experiments, TheObstructionStudyTimesTheReactionChain) {
   EXPECT_EQ(split(csv.str(), '\n').size(), rows.size() + 1);
   EXPECT_EQ(split(csv.str(), '\n')[0], kObstructionCsvHeader);
   EXPECT_NE(md.str().find("| threshold | 0.12 | 2 | 2 |"), std::string::npos) << md.str();
+}
+
+TEST(Experiments, TheObstructionStudyRunsThePlantAndLoopItIsGiven) {
+  // The same seeds and onsets with the lateral friction through the feed
+  // chain: the file meets the obstructions in another cut, so the torques
+  // differ; the reaction chain is the same.
+  ObstructionOptions rigid;
+  rigid.rates_mNm_per_ms = {0.12};
+  rigid.prediction_horizons = {0.0};
+  rigid.runs_per_rate = 3;
+  ObstructionOptions chain = rigid;
+  chain.variant.side_friction_in_chain = true;
+  const std::vector<ObstructionRow> a = runObstructionStudy(rigid, nullptr);
+  const std::vector<ObstructionRow> b = runObstructionStudy(chain, nullptr);
+  ASSERT_EQ(a.size(), b.size());
+  double largest_difference = 0.0;
+  for (std::size_t i = 0; i < a.size(); ++i) {
+    EXPECT_EQ(a[i].armed_at, b[i].armed_at);
+    ASSERT_GE(b[i].released, b[i].reaction);
+    EXPECT_NEAR(b[i].released - b[i].reaction, 0.013, 0.0015);
+    largest_difference = std::fmax(largest_difference, std::fabs(a[i].peak_torque - b[i].peak_torque));
+  }
+  EXPECT_GT(largest_difference, 1e-4);  // N*m: 0.1 mN*m
 }
 
 // The soak's bookkeeping: the continuous run's hours hold every tick; the

@@ -540,6 +540,11 @@ std::vector<FaultRow> runFaultCampaign(const FaultCampaignOptions& o, const Prog
       const firmware::SafeReaction safe = firmware::firstSafeReaction(r, onset);
       handled_at = safe.t;
       if (safe.t >= 0) row.reason = reactionName(safe);
+      row.obstruction_base_torque = r.obstruction_base_torque;
+      row.obstruction_torque_at_release = r.obstruction_torque_at_release;
+      if (r.fault_onset >= 0 && r.obstruction_released_at >= 0) {
+        row.obstruction_released_after = r.obstruction_released_at - r.fault_onset;
+      }
     }
     row.detected = applied && !row.false_alarm && handled_at >= onset;
     if (row.detected) row.latency_ticks = std::round((handled_at - onset) * c.inner_rate_hz);
@@ -572,12 +577,12 @@ std::vector<FaultRow> runFaultCampaign(const FaultCampaignOptions& o, const Prog
 
 namespace {
 
-firmware::SimRunConfig obstructionRun(firmware::SensorRealism sensors, std::uint32_t seed, double at, double rate,
+firmware::SimRunConfig obstructionRun(const ObstructionOptions& o, std::uint32_t seed, double at, double rate,
                                       double prediction_horizon) {
   firmware::SimRunConfig c;
   c.scheme = ControlScheme::kHybrid;
   c.k_f = 0.0;
-  c.sensors = sensors;
+  c.sensors = o.sensors;
   c.seed = seed;
   c.procedure = true;
   c.canal = sim::findCanalModel("A1");
@@ -587,6 +592,7 @@ firmware::SimRunConfig obstructionRun(firmware::SensorRealism sensors, std::uint
   c.fault = {firmware::FaultClass::kCanalObstruction, at, 0, rate};
   c.duration = at + 3.0;
   c.torque_prediction_horizon = prediction_horizon;
+  o.variant.applyTo(c);
   return c;
 }
 
@@ -607,7 +613,7 @@ std::vector<ObstructionRow> runObstructionStudy(const ObstructionOptions& o, con
         row.rate_mNm_per_ms = rate;
         row.armed_at = 1.0 + 1.5 * (rng.uniformSigned() + 1.0);  // 1-4 s: while the file cuts
         const firmware::SimRunConfig c =
-            obstructionRun(o.sensors, o.seed + run++, row.armed_at, rate, horizon);  // mN*m/ms = N*m/s
+            obstructionRun(o, o.seed + run++, row.armed_at, rate, horizon);  // mN*m/ms = N*m/s
         const firmware::SimRunResult r = firmware::runSimulation(c);
         row.onset = r.fault_onset;
         row.base_torque = r.obstruction_base_torque;
@@ -697,7 +703,8 @@ const char* const kFaultCsvHeader =
     "index,class,scenario,injected_at_s,channel,false_alarm_before,detected,ticks_to_safe_verdict,reason,"
     "s2_violated_in_truth,peak_axial_torque_mNm,peak_apical_force_N,final_verdict,obstruction_ramp_mNm_per_ms,took_effect,"
     "fracture_load_mNm,max_true_error_until_non_ok_mm,max_apical_force_until_non_ok_N,stuck_travel_half_second_mm,"
-    "stuck_travel_until_non_ok_mm,stuck_error_growth_until_non_ok_mm,stuck_error_growth_half_second_mm";
+    "stuck_travel_until_non_ok_mm,stuck_error_growth_until_non_ok_mm,stuck_error_growth_half_second_mm,"
+    "obstruction_base_torque_mNm,obstruction_torque_at_release_mNm,obstruction_released_ms";
 
 void writeFaultCsv(std::ostream& out, const std::vector<FaultRow>& rows) {
   out << kFaultCsvHeader << "\n";
@@ -712,7 +719,9 @@ void writeFaultCsv(std::ostream& out, const std::vector<FaultRow>& rows) {
         << fixed(f.error_until_non_ok * 1e3, 3) << ","
         << fixed(f.apical_force_until_non_ok, 2) << "," << fixed(f.stuck_travel_half_second * 1e3, 3) << ","
         << fixed(f.stuck_travel_until_non_ok * 1e3, 3) << "," << fixed(f.stuck_error_growth * 1e3, 3) << ","
-        << fixed(f.stuck_error_growth_half_second * 1e3, 3) << "\n";
+        << fixed(f.stuck_error_growth_half_second * 1e3, 3) << "," << fixed(f.obstruction_base_torque * 1e3, 2) << ","
+        << fixed(f.obstruction_torque_at_release * 1e3, 2) << ","
+        << fixed(f.obstruction_released_after >= 0 ? f.obstruction_released_after * 1e3 : -1.0, 0) << "\n";
   }
 }
 

@@ -198,6 +198,12 @@ struct FaultRow {
   double stuck_error_growth_half_second = 0;  // m, SimRunResult::stuck_error_growth_half_second
   bool detected_within_half_second = false;
   std::string final_verdict;
+  // Obstructions: the torque the file met it on, and the obstruction's own
+  // torque and time after its onset when the file let go (-1: never); the
+  // peak less these two is how far the cutting torque rose beside the ramp.
+  double obstruction_base_torque = 0;        // N*m
+  double obstruction_torque_at_release = 0;  // N*m
+  double obstruction_released_after = -1;    // s
 };
 
 std::vector<FaultRow> runFaultCampaign(const FaultCampaignOptions& options, const Progress& progress);
@@ -221,6 +227,7 @@ struct ObstructionOptions {
   int runs_per_rate = 10;
   std::uint32_t seed = 1;
   firmware::SensorRealism sensors = firmware::SensorRealism::kRealistic;
+  LoopVariant variant;
 };
 
 struct ObstructionRow {

@@ -121,13 +121,14 @@ std::string commandLine(const Options& o, const std::string& cmd) {
   if ((cmd == "faults" || cmd == "preclinical") && !o.freeze_yield) s << " --freeze-yield off";
   // The loop variant's options, where the command takes them.
   const LoopVariant& v = o.variant;
-  if (cmd == "alignment" || cmd == "faults" || cmd == "preclinical") {
+  if (cmd == "alignment" || cmd == "faults" || cmd == "preclinical" || cmd == "obstruction") {
     if (!v.apical_hold) s << " --apical-hold off";
     if (v.tooth_feedforward) s << " --tooth-feedforward on";
     if (v.loop_on_estimator) s << " --loop-pose estimator";
     if (!v.stop_feed_at_file) s << " --stop-feed-at-file off";
   }
-  if ((cmd == "alignment" || cmd == "faults" || cmd == "preclinical" || cmd == "params") && v.side_friction_in_chain) {
+  if ((cmd == "alignment" || cmd == "faults" || cmd == "preclinical" || cmd == "params" || cmd == "obstruction") &&
+      v.side_friction_in_chain) {
     s << " --side-friction chain";
   }
   if ((cmd == "params" || cmd == "preclinical") && o.file_section == firmware::FileSection::kTapered) {
@@ -411,12 +412,12 @@ void obstruction(const Options& o) {
   ObstructionOptions b;
   b.seed = o.seed;
   b.sensors = o.sensors;
+  b.variant = o.variant;
   const std::vector<ObstructionRow> rows = runObstructionStudy(b, printer());
   std::ostringstream csv, md;
   writeObstructionCsv(csv, rows);
   writeFile(o, "obstruction.csv", csv.str());
-  md << "# Canal obstruction: the reaction chain by ramp, simulated\n\n`dentibot-experiments obstruction --seed " << b.seed
-     << " --out " << o.out << "`\n\n"
+  md << "# Canal obstruction: the reaction chain by ramp, simulated\n\n`" << commandLine(o, "obstruction") << "`\n\n"
      << "The procedure on A1 (the F1 file started 7 mm deep, the patient still); at a seeded time between 1 and 4 s an "
         "obstruction is armed: the next time the file turns forward it grips it with a torque rising at the ramp, up to "
         "30 mN·m, until the file stops or turns back. Times from its onset, in the plant's truth; the reaction is the "
@@ -561,10 +562,10 @@ int main(int argc, char** argv) {
       ->description("alignment: flexibility gain, N/mm (default 0.8, as published); preclinical: default 0");
   dentibot::cli::addPoseFilter(app, o.pose_filter);
   dentibot::cli::addSideFriction(app, o.variant.side_friction_in_chain)
-      ->description("alignment, params, preclinical, faults: the plant's wall friction on the bent file's lateral contacts: rigid "
+      ->description("alignment, params, preclinical, faults, obstruction: the plant's wall friction on the bent file's lateral contacts: rigid "
                     "(the default) | chain (through the feed chain's compliance; docs/file-model.md)");
   dentibot::cli::addLoopPose(app, o.variant.loop_on_estimator)
-      ->description("alignment, preclinical, faults: the tooth pose the position loop follows: estimator (the Kalman "
+      ->description("alignment, preclinical, faults, obstruction: the tooth pose the position loop follows: estimator (the Kalman "
                     "patient-pose estimator) | tracker (the alpha-beta filter, the default; docs/pose-estimator.md)");
   dentibot::cli::addReversePrediction(app, o.reverse_prediction_s)
       ->description("preclinical, faults: the state machine's predictive Reverse with this horizon, ms (0: off, the "
@@ -587,13 +588,13 @@ int main(int argc, char** argv) {
                           "preclinical, faults: after a FREEZE the arm yields to a load growing on the file (on by "
                           "default: docs/freeze-yield.md)");
   dentibot::cli::addOnOff(app, "--apical-hold", o.variant.apical_hold,
-                          "alignment, preclinical, faults: scheme c without a feed force takes the file no deeper than "
+                          "alignment, preclinical, faults, obstruction: scheme c without a feed force takes the file no deeper than "
                           "the feed had (on by default: docs/control-gains.md; off: the published z admittance)");
   dentibot::cli::addOnOff(app, "--tooth-feedforward", o.variant.tooth_feedforward,
-                          "alignment, preclinical, faults: scheme c adds the tooth's estimated velocity to the position "
+                          "alignment, preclinical, faults, obstruction: scheme c adds the tooth's estimated velocity to the position "
                           "loop's twist (off by default, the published PD alone: docs/control-gains.md says why)");
   dentibot::cli::addOnOff(app, "--stop-feed-at-file", o.variant.stop_feed_at_file,
-                          "alignment, preclinical, faults: scheme c stops a feed where the file is, not where the "
+                          "alignment, preclinical, faults, obstruction: scheme c stops a feed where the file is, not where the "
                           "command had run ahead of it (on by default: docs/control-gains.md)");
   std::string file_section = "spec";
   app.add_option("--file-section", file_section,
