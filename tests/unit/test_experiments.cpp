@@ -355,6 +355,15 @@ TEST(Experiments, ASoakTreatmentNamesTheCommandThatRerunsIt) {
   EXPECT_EQ(soakProcedureCommand(p),
             "dentibot sim --procedure --canal B3 --file SX,S1,S2,F1,F2,F3 --scenario random --speed 2.13 --kf 0 "
             "--depth -1 --duration 900 --seed 42");
+  // A soak run with other options names them too, as dentibot sim spells them.
+  p.fracture_check = true;
+  p.variant.apical_hold = false;
+  p.variant.side_friction_in_chain = true;
+  p.torque_prediction_horizon = 0.035;
+  EXPECT_EQ(soakProcedureCommand(p),
+            "dentibot sim --procedure --canal B3 --file SX,S1,S2,F1,F2,F3 --scenario random --speed 2.13 --kf 0 "
+            "--depth -1 --duration 900 --seed 42 --fracture-check on --apical-hold off --side-friction chain "
+            "--reverse-prediction 35");
 }
 
 TEST(Experiments, TheFileStiffnessTableIsTheCantileverAtTheEntrance) {

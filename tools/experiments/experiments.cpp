@@ -133,6 +133,25 @@ const char* const kAlignmentCsvHeader =
     "rms_error_mm,max_error_mm,rms_rotation_deg,max_rotation_deg,verdict,freeze_reason,freeze_time_s,"
     "canal,depth_mm,k_f_N_mm,sensors,seed,duration_s";
 
+std::string variantOptions(const LoopVariant& v) {
+  const LoopVariant defaults;
+  std::string s;
+  if (v.apical_hold != defaults.apical_hold) s += v.apical_hold ? " --apical-hold on" : " --apical-hold off";
+  if (v.tooth_feedforward != defaults.tooth_feedforward) {
+    s += v.tooth_feedforward ? " --tooth-feedforward on" : " --tooth-feedforward off";
+  }
+  if (v.loop_on_estimator != defaults.loop_on_estimator) {
+    s += v.loop_on_estimator ? " --loop-pose estimator" : " --loop-pose tracker";
+  }
+  if (v.side_friction_in_chain != defaults.side_friction_in_chain) {
+    s += v.side_friction_in_chain ? " --side-friction chain" : " --side-friction rigid";
+  }
+  if (v.stop_feed_at_file != defaults.stop_feed_at_file) {
+    s += v.stop_feed_at_file ? " --stop-feed-at-file on" : " --stop-feed-at-file off";
+  }
+  return s;
+}
+
 void LoopVariant::applyTo(firmware::SimRunConfig& c) const {
   c.apical_hold = apical_hold;
   c.tooth_feedforward = tooth_feedforward;
@@ -1337,9 +1356,9 @@ class SoakObserver final : public firmware::SimRunObserver {
 constexpr double kSoakMaxTreatment = 900.0;  // s, as the pre-clinical evaluation
 
 // The index-th randomized treatment of the soak (deterministic in seed and index).
-SoakProcedure soakProcedure(std::uint32_t seed, int index, firmware::SensorRealism sensors, bool fracture_check,
-                            firmware::SimRunConfig& config) {
-  sim::Xorshift64Star rng(0x5eed0000ULL + static_cast<std::uint64_t>(seed) * 1000003ULL + static_cast<std::uint64_t>(index));
+SoakProcedure soakProcedure(const SoakOptions& soak, int index, firmware::SimRunConfig& config) {
+  sim::Xorshift64Star rng(0x5eed0000ULL + static_cast<std::uint64_t>(soak.seed) * 1000003ULL +
+                          static_cast<std::uint64_t>(index));
   for (int i = 0; i < 4; ++i) rng.next();  // nearby states: let them part first
   SoakProcedure p;
   p.index = index;
@@ -1350,13 +1369,17 @@ SoakProcedure soakProcedure(std::uint32_t seed, int index, firmware::SensorReali
   // Whole hundredths of mm/s, so that the command line carries it exactly.
   p.speed = std::round(150.0 + rng.uniformOpen() * 100.0) * 1e-5;
   p.seed = static_cast<std::uint32_t>(rng.next() & 0x7fffffffU);
-  p.fracture_check = fracture_check;
+  p.fracture_check = soak.file_fracture_check;
+  p.variant = soak.variant;
+  p.torque_prediction_horizon = soak.torque_prediction_horizon;
   PreclinicalOptions o;
   o.speed = p.speed;
   o.seed = p.seed;
-  o.sensors = sensors;
+  o.sensors = soak.sensors;
   o.max_duration = kSoakMaxTreatment;
-  o.file_fracture_check = fracture_check;
+  o.file_fracture_check = soak.file_fracture_check;
+  o.variant = soak.variant;
+  o.torque_prediction_horizon = soak.torque_prediction_horizon;
   config = treatmentConfig(p.model.c_str(), o, p.files, p.file_count);
   config.scenario = circle ? firmware::Scenario::kAlignmentCircle : firmware::Scenario::kRandom;
   return p;
@@ -1387,7 +1410,8 @@ std::string soakProcedureCommand(const SoakProcedure& p) {
   return "dentibot sim --procedure --canal " + p.model + " --file " + files + " --scenario " +
          (p.motion == "circle" ? "alignment" : "random") + " --speed " + fixed(p.speed * 1e3, 2) +
          " --kf 0 --depth -1 --duration " + fixed(kSoakMaxTreatment, 0) + " --seed " + std::to_string(p.seed) +
-         (p.fracture_check ? " --fracture-check on" : "");
+         (p.fracture_check ? " --fracture-check on" : "") + variantOptions(p.variant) +
+         (p.torque_prediction_horizon >= 0 ? " --reverse-prediction " + fixed(p.torque_prediction_horizon * 1e3, 0) : "");
 }
 
 SoakResult runSoak(const SoakOptions& o, const Progress& progress) {
@@ -1441,7 +1465,7 @@ SoakResult runSoak(const SoakOptions& o, const Progress& progress) {
         continue;
       }
       firmware::SimRunConfig c;
-      SoakProcedure p = soakProcedure(o.seed, index, o.sensors, o.file_fracture_check, c);
+      SoakProcedure p = soakProcedure(o, index, c);
       SoakObserver observer(0.0, 1, o.thread_heap_allocations);
       c.observer = &observer;
       p.result = firmware::runSimulation(c);
@@ -1470,7 +1494,7 @@ SoakResult runSoak(const SoakOptions& o, const Progress& progress) {
   }
   if (!soak.procedures.empty()) {
     firmware::SimRunConfig c;
-    soakProcedure(o.seed, 0, o.sensors, o.file_fracture_check, c);
+    soakProcedure(o, 0, c);
     const firmware::SimRunResult again = firmware::runSimulation(c);
     soak.repeat_difference = resultDifference(soak.procedures.front().result, again);
     soak.repeat_identical = soak.repeat_difference.empty();

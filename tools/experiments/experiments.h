@@ -41,6 +41,11 @@ struct LoopVariant {
   void applyTo(firmware::SimRunConfig& c) const;
 };
 
+// The command-line options (as `dentibot sim` and `dentibot-experiments`
+// spell them, each with its leading space) that set the variant's
+// departures from the defaults; empty for the defaults.
+std::string variantOptions(const LoopVariant& v);
+
 // ------------------------------------------------------------ alignment
 // SPEC 11.3: schemes (a), (b), (c) x mean patient speeds, the file sitting
 // `depth` into the canal, the jaw on the slanted circle.
@@ -356,6 +361,10 @@ struct SoakOptions {
   long (*thread_heap_allocations)() = nullptr;
   bool file_fracture_check = false;  // the treatments' supervisor checks for a broken file (docs/fracture.md)
   firmware::SensorRealism sensors = firmware::SensorRealism::kRealistic;
+  // The treatments' loop and plant options, and their predictive Reverse
+  // (s; < 0: the controller's default, off; docs/obstruction.md).
+  LoopVariant variant;
+  double torque_prediction_horizon = -1.0;
 };
 
 // A span of a run: an hour of the continuous run, or a whole procedure.
@@ -386,6 +395,8 @@ struct SoakProcedure {
   double speed = 0;                  // m/s, the patient's mean speed
   std::uint32_t seed = 0;
   bool fracture_check = false;       // the supervisor's fracture check was on
+  LoopVariant variant;               // the loop's and the plant's options it ran with
+  double torque_prediction_horizon = -1.0;  // s, its predictive Reverse (< 0: the default)
   firmware::SimRunResult result;
   bool success = false;              // as in the pre-clinical evaluation
   std::string outcome;

@@ -121,15 +121,10 @@ std::string commandLine(const Options& o, const std::string& cmd) {
   if ((cmd == "faults" || cmd == "preclinical") && !o.freeze_yield) s << " --freeze-yield off";
   // The loop variant's options, where the command takes them.
   const LoopVariant& v = o.variant;
-  if (cmd == "alignment" || cmd == "faults" || cmd == "preclinical" || cmd == "obstruction") {
-    if (!v.apical_hold) s << " --apical-hold off";
-    if (v.tooth_feedforward) s << " --tooth-feedforward on";
-    if (v.loop_on_estimator) s << " --loop-pose estimator";
-    if (!v.stop_feed_at_file) s << " --stop-feed-at-file off";
-  }
-  if ((cmd == "alignment" || cmd == "faults" || cmd == "preclinical" || cmd == "params" || cmd == "obstruction") &&
-      v.side_friction_in_chain) {
-    s << " --side-friction chain";
+  if (cmd == "alignment" || cmd == "faults" || cmd == "preclinical" || cmd == "obstruction" || cmd == "soak") {
+    s << variantOptions(v);
+  } else if (cmd == "params" && v.side_friction_in_chain != LoopVariant{}.side_friction_in_chain) {
+    s << (v.side_friction_in_chain ? " --side-friction chain" : " --side-friction rigid");
   }
   if ((cmd == "params" || cmd == "preclinical") && o.file_section == firmware::FileSection::kTapered) {
     s << " --file-section tapered";
@@ -139,7 +134,7 @@ std::string commandLine(const Options& o, const std::string& cmd) {
   if (cmd == "soak" && o.hours != 24.0) s << " --hours " << o.hours;
   if (cmd == "soak" && o.threads != 2) s << " --threads " << o.threads;
   if (cmd == "estimator" && o.duration != 60.0) s << " --duration " << o.duration;
-  if ((cmd == "preclinical" || cmd == "faults") && o.reverse_prediction_s >= 0) {
+  if ((cmd == "preclinical" || cmd == "faults" || cmd == "soak") && o.reverse_prediction_s >= 0) {
     s << " --reverse-prediction " << o.reverse_prediction_s * 1e3;
   }
   if (cmd == "alignment") {
@@ -461,6 +456,8 @@ void soak(const Options& o) {
   k.threads = o.threads;
   k.sensors = o.sensors;
   k.file_fracture_check = o.fracture_check;
+  k.variant = o.variant;
+  if (o.reverse_prediction_s >= 0) k.torque_prediction_horizon = o.reverse_prediction_s;
 #ifdef DENTIBOT_HEAP_COUNTER
   k.thread_heap_allocations = &dentibot::tools::threadHeapAllocations;
 #endif
@@ -562,13 +559,13 @@ int main(int argc, char** argv) {
       ->description("alignment: flexibility gain, N/mm (default 0.8, as published); preclinical: default 0");
   dentibot::cli::addPoseFilter(app, o.pose_filter);
   dentibot::cli::addSideFriction(app, o.variant.side_friction_in_chain)
-      ->description("alignment, params, preclinical, faults, obstruction: the plant's wall friction on the bent file's lateral contacts: rigid "
+      ->description("alignment, params, preclinical, faults, obstruction, soak: the plant's wall friction on the bent file's lateral contacts: rigid "
                     "(the default) | chain (through the feed chain's compliance; docs/file-model.md)");
   dentibot::cli::addLoopPose(app, o.variant.loop_on_estimator)
-      ->description("alignment, preclinical, faults, obstruction: the tooth pose the position loop follows: estimator (the Kalman "
+      ->description("alignment, preclinical, faults, obstruction, soak: the tooth pose the position loop follows: estimator (the Kalman "
                     "patient-pose estimator) | tracker (the alpha-beta filter, the default; docs/pose-estimator.md)");
   dentibot::cli::addReversePrediction(app, o.reverse_prediction_s)
-      ->description("preclinical, faults: the state machine's predictive Reverse with this horizon, ms (0: off, the "
+      ->description("preclinical, faults, soak: the state machine's predictive Reverse with this horizon, ms (0: off, the "
                     "default; docs/obstruction.md)");
   dentibot::cli::addSpeedTolerance(app, o.speed_tolerance)
       ->description("preclinical: S3's tolerance over its limits (default 0.10; docs/pose-estimator.md)");
@@ -588,13 +585,13 @@ int main(int argc, char** argv) {
                           "preclinical, faults: after a FREEZE the arm yields to a load growing on the file (on by "
                           "default: docs/freeze-yield.md)");
   dentibot::cli::addOnOff(app, "--apical-hold", o.variant.apical_hold,
-                          "alignment, preclinical, faults, obstruction: scheme c without a feed force takes the file no deeper than "
+                          "alignment, preclinical, faults, obstruction, soak: scheme c without a feed force takes the file no deeper than "
                           "the feed had (on by default: docs/control-gains.md; off: the published z admittance)");
   dentibot::cli::addOnOff(app, "--tooth-feedforward", o.variant.tooth_feedforward,
-                          "alignment, preclinical, faults, obstruction: scheme c adds the tooth's estimated velocity to the position "
+                          "alignment, preclinical, faults, obstruction, soak: scheme c adds the tooth's estimated velocity to the position "
                           "loop's twist (off by default, the published PD alone: docs/control-gains.md says why)");
   dentibot::cli::addOnOff(app, "--stop-feed-at-file", o.variant.stop_feed_at_file,
-                          "alignment, preclinical, faults, obstruction: scheme c stops a feed where the file is, not where the "
+                          "alignment, preclinical, faults, obstruction, soak: scheme c stops a feed where the file is, not where the "
                           "command had run ahead of it (on by default: docs/control-gains.md)");
   std::string file_section = "spec";
   app.add_option("--file-section", file_section,
