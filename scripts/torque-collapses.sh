@@ -7,16 +7,20 @@
 # many ticks in a row before it the file cut loaded (|tau_z| >= 1 mN*m and
 # a push >= 0.35 N). The check needs 3; the table gives the most a nominal
 # collapse had, and how many collapses from >= 1 mN*m there were.
-#   scripts/torque-collapses.sh [--seeds "1 2 3 4 5"] [--bin DIR]
+#   scripts/torque-collapses.sh [--seeds "1 2 3 4 5"] [--bin DIR] [-- OPTIONS]
+# OPTIONS go to every `dentibot-experiments preclinical` run (for example
+# --side-friction chain).
 # Needs a built dentibot-experiments (build/host-release by default).
 set -euo pipefail
 cd "$(dirname "$0")/.."
 seeds="1 2 3 4 5"
 bin=build/host-release
+extra=()
 while [ $# -gt 0 ]; do
   case "$1" in
     --seeds) seeds=$2; shift 2 ;;
     --bin) bin=$2; shift 2 ;;
+    --) shift; extra=("$@"); break ;;
     *) echo "torque-collapses.sh: unknown option $1 (see the script's header)" >&2; exit 2 ;;
   esac
 done
@@ -28,7 +32,7 @@ echo "| seed | model | collapses from >= 1 mN*m | most loaded ticks before one |
 echo "|---:|---|---:|---:|---:|"
 for s in $seeds; do
   echo "seed $s ..." >&2
-  "$experiments" preclinical --seed "$s" --out "$tmp/$s" --no-plots > "$tmp/$s.log" 2>&1 || { cat "$tmp/$s.log" >&2; exit 2; }
+  "$experiments" preclinical --seed "$s" --out "$tmp/$s" --no-plots "${extra[@]}" > "$tmp/$s.log" 2>&1 || { cat "$tmp/$s.log" >&2; exit 2; }
   for f in "$tmp/$s"/traces/preclinical_*.csv; do
     m=$(basename "$f" .csv); m=${m#preclinical_}
     # trace.csv: 1 t_s, 34 f_z_N (+: pulling the file in), 37 tau_z_mNm, 38 state, 39 depth_mm, 41 spin_rpm
