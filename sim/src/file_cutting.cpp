@@ -63,13 +63,11 @@ CanalShaping::Engagement CanalShaping::engagement(const FileSize& file, const Tr
 
 double CanalShaping::solveCompression(const Engagement& e, const SideContact& side, double omega, double v_axial,
                                       double dt) const {
-  const double k = cfg_.axial_stiffness;
-  const double cut_friction = cfg_.rub_friction * e.radial;
-  const double side_friction = side.friction * side.normal;
   // With a lateral contact in the chain, the two-term balance; without one
   // the closed form below, which the default plant has always run.
-  if (side_friction > 0.0) return solveCompressionWithSide(e, side, omega, v_axial, dt);
-  const double friction = cut_friction;
+  if (side.friction * side.normal > 0.0) return solveCompressionWithSide(e, side, omega, v_axial, dt);
+  const double k = cfg_.axial_stiffness;
+  const double friction = cfg_.rub_friction * e.radial;
   if (friction <= 0.0) return e.wedge / k;  // nothing holds the file: the spring carries the wedge's push only
   // Balance of the spring and the wall on the engaged part, which slides in
   // at v_e:  k d = wedge + mu Fr v_e / |(v_e, omega r, eps)|.  With

@@ -119,10 +119,12 @@ void Plant::sampleSensors() {
     const double v_axial = steps_ > 0 ? (tip_P.z() - prev_tip_depth_) / config_.dt : 0.0;
     prev_tip_depth_ = tip_P.z();
     contact_ = fileCanalContact(profile_, config_.file, bending_, T_P_F, v_axial, file_speed_);
-    SideContact side;
-    if (config_.cutting.chain_carries_side_friction) side.normal = contact_.normal_sum;
-    side.radius = contact_.normal_sum > 0.0 ? contact_.normal_moment / contact_.normal_sum : 0.0;
-    side.friction = config_.file.friction;
+    SideContact side;  // none unless the chain carries the lateral contact's friction
+    if (config_.cutting.chain_carries_side_friction && contact_.normal_sum > 0.0) {
+      side.normal = contact_.normal_sum;
+      side.radius = contact_.normal_moment / contact_.normal_sum;
+      side.friction = config_.file.friction;
+    }
     cutting_ = shaping_.step(size_, T_P_F, file_speed_, v_axial, contact_.tip_force, config_.dt, side);
     // The wall's friction on the bent file goes through the same feed chain:
     // it acts at the engaged file's sliding speed, not the handpiece's.
