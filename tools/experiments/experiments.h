@@ -30,8 +30,8 @@ ClosedLoopRun runClosedLoop(const std::string& label, const firmware::SimRunConf
                             const std::string& trace_path);
 
 // The options of the position loop and the plant that alignment,
-// preclinical and faults share, with the programs' defaults; applyTo sets
-// them on a run.
+// preclinical, faults, obstruction and soak share, with the programs'
+// defaults; applyTo sets them on a run.
 struct LoopVariant {
   bool apical_hold = true;              // false: the published z admittance (docs/control-gains.md)
   bool tooth_feedforward = false;       // scheme c: the tooth's velocity added to the PD (docs/control-gains.md)

@@ -123,8 +123,10 @@ std::string commandLine(const Options& o, const std::string& cmd) {
   const LoopVariant& v = o.variant;
   if (cmd == "alignment" || cmd == "faults" || cmd == "preclinical" || cmd == "obstruction" || cmd == "soak") {
     s << variantOptions(v);
-  } else if (cmd == "params" && v.side_friction_in_chain != LoopVariant{}.side_friction_in_chain) {
-    s << (v.side_friction_in_chain ? " --side-friction chain" : " --side-friction rigid");
+  } else if (cmd == "params") {
+    LoopVariant plant_only;  // params takes the plant's option alone
+    plant_only.side_friction_in_chain = v.side_friction_in_chain;
+    s << variantOptions(plant_only);
   }
   if ((cmd == "params" || cmd == "preclinical") && o.file_section == firmware::FileSection::kTapered) {
     s << " --file-section tapered";
