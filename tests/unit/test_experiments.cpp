@@ -271,6 +271,7 @@ TEST(Experiments, TheObstructionStudyRunsThePlantAndLoopItIsGiven) {
   rigid.rates_mNm_per_ms = {0.12};
   rigid.prediction_horizons = {0.0};
   rigid.runs_per_rate = 3;
+  rigid.variant.side_friction_in_chain = false;
   ObstructionOptions chain = rigid;
   chain.variant.side_friction_in_chain = true;
   const std::vector<ObstructionRow> a = runObstructionStudy(rigid, nullptr);
@@ -358,12 +359,12 @@ TEST(Experiments, ASoakTreatmentNamesTheCommandThatRerunsIt) {
   // A soak run with other options names them too, as dentibot sim spells them.
   p.fracture_check = true;
   p.variant.apical_hold = false;
-  p.variant.side_friction_in_chain = true;
-  p.torque_prediction_horizon = 0.035;
+  p.variant.side_friction_in_chain = false;
+  p.torque_prediction_horizon = 0.0;
   EXPECT_EQ(soakProcedureCommand(p),
             "dentibot sim --procedure --canal B3 --file SX,S1,S2,F1,F2,F3 --scenario random --speed 2.13 --kf 0 "
-            "--depth -1 --duration 900 --seed 42 --fracture-check on --apical-hold off --side-friction chain "
-            "--reverse-prediction 35");
+            "--depth -1 --duration 900 --seed 42 --fracture-check on --apical-hold off --side-friction rigid "
+            "--reverse-prediction 0");
 }
 
 TEST(Experiments, TheFileStiffnessTableIsTheCantileverAtTheEntrance) {

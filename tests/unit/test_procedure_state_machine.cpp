@@ -145,13 +145,17 @@ TEST(ProcedureStateMachine, TransitionTable) {
   }
 }
 
-TEST(ProcedureStateMachine, TheDefaultReverseIsOnTheTorqueAloneWhateverItsRate) {
-  // The predictive trigger is off by default: 7.9 mN*m rising at 1 mN*m per
-  // ms stays in Cleaning & Shaping, as at rest.
-  const ProcedureConfig cfg;
+TEST(ProcedureStateMachine, TheDefaultReverseLooksAheadAndWithoutItIsOnTheTorqueAlone) {
+  // By default the predictive trigger looks 35 ms ahead: 7.9 mN*m rising at
+  // 1 mN*m per ms reverses. With the horizon at 0 it stays in Cleaning &
+  // Shaping, as at rest, and only the threshold reverses.
+  ProcedureConfig cfg;
+  EXPECT_DOUBLE_EQ(cfg.torque_prediction_horizon, 0.035);
   ProcedureInputs in = nominal();
   in.axial_torque = 7.9e-3;
   in.axial_torque_rate = 1.0;  // N*m/s
+  EXPECT_TRUE(torqueOverLimit(cfg, in));
+  cfg.torque_prediction_horizon = 0.0;
   EXPECT_FALSE(torqueOverLimit(cfg, in));
   EXPECT_EQ(step(cfg, S::kCleaningShaping, in, ProcedureTimers{}).transition, T::kNone);
   in.axial_torque = 8.01e-3;

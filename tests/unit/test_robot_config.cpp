@@ -145,7 +145,7 @@ TEST(RobotConfig, EveryKindOfMistakeIsNamed) {
        "limits.max_tick_lateness_ms: 60 ms must be below [devices.meca500] velocity_timeout_s (0.05 s)"},
       {"velocity_timeout_s = 0.05", "velocity_timeout_s = 0.015",
        "limits.max_tick_lateness_ms: 20 ms must be below [devices.meca500] velocity_timeout_s (0.015 s)"},
-      {"reverse_prediction_horizon_ms = 0.0", "reverse_prediction_horizon_ms = 250",
+      {"reverse_prediction_horizon_ms = 35.0", "reverse_prediction_horizon_ms = 250",
        "control.reverse_prediction_horizon_ms: 250 is out of range [0, 200]"},
       {"axial_torque_mNm = 12.0", "axial_torque_mNm = 10.0",
        "limits.axial_torque_mNm: 10 mN*m is below [control] reverse_prediction_torque_mNm (11 mN*m): the file would "
@@ -195,22 +195,23 @@ TEST(RobotConfig, EveryKindOfMistakeIsNamed) {
 
 TEST(RobotConfig, TheReverseTriggersAreRead) {
   // The bench's file: the torque threshold at 8 mN*m, the predictive
-  // trigger off (docs/obstruction.md); then on at 35 ms, 10.5 mN*m.
+  // trigger on at 35 ms to 11 mN*m (docs/obstruction.md); then off, with
+  // its torque read as 10.5 mN*m.
   InSourceDir here;
   RobotConfig c;
   ConfigProblems p;
   ASSERT_TRUE(parseRobotConfig(benchWith("reverse_torque_mNm = 8.0", "reverse_torque_mNm = 8.0"), "bench.toml", c, p))
       << all(p);
   EXPECT_DOUBLE_EQ(c.controller.procedure.torque_limit, 8e-3);
-  EXPECT_DOUBLE_EQ(c.controller.procedure.torque_prediction_horizon, 0.0);
+  EXPECT_DOUBLE_EQ(c.controller.procedure.torque_prediction_horizon, 0.035);
   EXPECT_DOUBLE_EQ(c.controller.procedure.torque_prediction_limit, 11e-3);
-  std::string text = benchWith("reverse_prediction_horizon_ms = 0.0", "reverse_prediction_horizon_ms = 35");
+  std::string text = benchWith("reverse_prediction_horizon_ms = 35.0", "reverse_prediction_horizon_ms = 0");
   const std::size_t i = text.find("reverse_prediction_torque_mNm = 11.0");
   ASSERT_NE(i, std::string::npos);
   text.replace(i, 36, "reverse_prediction_torque_mNm = 10.5");
   ConfigProblems q;
   ASSERT_TRUE(parseRobotConfig(text, "bench.toml", c, q)) << all(q);
-  EXPECT_DOUBLE_EQ(c.controller.procedure.torque_prediction_horizon, 0.035);
+  EXPECT_DOUBLE_EQ(c.controller.procedure.torque_prediction_horizon, 0.0);
   EXPECT_DOUBLE_EQ(c.controller.procedure.torque_prediction_limit, 10.5e-3);
 }
 

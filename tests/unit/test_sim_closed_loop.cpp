@@ -239,6 +239,7 @@ TEST(SimClosedLoop, PoseFilterQuietsThePtmNoiseInTheLoop) {
   cfg.duration = 40.0;
   cfg.canal = dentibot::sim::findCanalModel("L1");
   cfg.k_f = 0.0;
+  cfg.side_friction_in_chain = false;
   cfg.pose_filter_theta = 0.0;
   const SimRunResult raw = runSimulation(cfg);
   cfg.pose_filter_theta = 0.9;
@@ -249,7 +250,10 @@ TEST(SimClosedLoop, PoseFilterQuietsThePtmNoiseInTheLoop) {
   EXPECT_EQ(filtered.verdict, Verdict::kOk) << toString(filtered.reason);
   EXPECT_LT(filtered.max_translation_error, 2e-3);
   // The RMS is mostly the P loop's lag on the circle (v / k_p = 0.5 mm):
-  // the filter's gain shows in the noise's peaks (2.59 -> 1.16 mm).
+  // the filter's gain shows in the noise's peaks (2.59 -> 1.16 mm). Those
+  // peaks are the file's touches on the hole's wall, measured with the wall's
+  // lateral friction reaching the handpiece rigidly; carried by the feed
+  // chain (the default) the touches are softer and the peaks 2.01 -> 1.28 mm.
   EXPECT_LT(filtered.rms_translation_error, raw.rms_translation_error);
   EXPECT_LT(filtered.max_translation_error, 0.6 * raw.max_translation_error);
 }
@@ -414,9 +418,13 @@ TEST(SimClosedLoop, TheHeldFileDoesNotWalkIntoTheCanal) {
   // the apex came back from the wall's friction as a pull the published z
   // admittance kept as depth: 3.5 mm deeper in 5.4 s, where the wedged file
   // passed S2 (4.08 N) and froze the run. With the apical hold the file
-  // goes no deeper than it was placed.
+  // goes no deeper than it was placed. Found, and kept, on the plant whose
+  // lateral wall friction reaches the handpiece rigidly: carried by the feed
+  // chain the drag is softer, and the published loop's run no longer passes
+  // S2 here.
   SimRunConfig c = staticA1(100, FaultInjection{});
   c.duration = 7.5;
+  c.side_friction_in_chain = false;
   c.apical_hold = false;
   const SimRunResult published = runSimulation(c);
   EXPECT_EQ(published.verdict, Verdict::kFreeze);
@@ -436,9 +444,13 @@ TEST(SimClosedLoop, AFeedStopsWhereTheFileIsAsTheDriveReverses) {
   // wall's friction turns from the file's rotation to its feed: the apical
   // force jumped from 0.7 N to the 3.9 N limit within 20 ms and froze the
   // treatment. Stopped where the file is, the feed leaves nothing to close.
+  // Kept on the rig it was found on: the lateral friction reaching the
+  // handpiece rigidly and the Reverse on the torque threshold alone.
   SimRunConfig cfg = preclinicalProcedure("A2");
   cfg.seed = 2;
   cfg.duration = 130.0;
+  cfg.side_friction_in_chain = false;
+  cfg.torque_prediction_horizon = 0.0;
   cfg.stop_feed_at_file = false;
   const SimRunResult published = runSimulation(cfg);
   ASSERT_EQ(published.verdict, Verdict::kFreeze) << toString(published.reason);
@@ -462,9 +474,13 @@ TEST(SimClosedLoop, TheFeedChainCarryingTheBentFilesFrictionTakesAwayTheApicalSp
   // apical force spikes as the file's spin and feed change and the treatment
   // freezes on S2's limit; carried by the feed chain, as the cutting
   // engagement's friction is, it stays below the supervisor's HRC margin.
+  // The Reverse on the torque threshold alone in both, as the spike was
+  // found (docs/obstruction.md has the two options together).
   SimRunConfig cfg = preclinicalProcedure("A4");
   cfg.seed = 5;
   cfg.duration = 600.0;
+  cfg.torque_prediction_horizon = 0.0;
+  cfg.side_friction_in_chain = false;
   const SimRunResult rigid = runSimulation(cfg);
   ASSERT_EQ(rigid.verdict, Verdict::kFreeze);
   EXPECT_EQ(rigid.reason, FreezeReason::kApicalForceLimit) << toString(rigid.reason);
@@ -479,10 +495,14 @@ TEST(SimClosedLoop, TheEstimatorInTheLoopTracksTheCanalBetterAndItselfWorse) {
   // docs/pose-estimator.md, "The estimator in the position loop". A4 at
   // seed 4: following the alpha-beta tracker the tip presses sideways into
   // the wall long enough for a ledge (113.70 s, in S1); following the Kalman
-  // estimator, whose tooth pose is nearer the truth, it does not.
+  // estimator, whose tooth pose is nearer the truth, it does not. On the rig
+  // it was found on: the lateral friction reaching the handpiece rigidly and
+  // the Reverse on the torque threshold alone.
   SimRunConfig cfg = preclinicalProcedure("A4");
   cfg.seed = 4;
   cfg.duration = 600.0;
+  cfg.side_friction_in_chain = false;
+  cfg.torque_prediction_horizon = 0.0;
   const SimRunResult tracker = runSimulation(cfg);
   EXPECT_TRUE(tracker.ledge);
   cfg.loop_on_estimator = true;
@@ -513,9 +533,11 @@ TEST(SimClosedLoop, AFrozenArmYieldsToTheJawMovingOnAgainstTheFile) {
   // the platform for 0.5 s. The supervisor freezes 90 ms into it; the jaw
   // goes on for 410 ms against the halted file. A halted arm let the true
   // apical force reach 8.66 N; yielding, the arm keeps it at 3.32 N, below
-  // S2's 3.9 N (docs/freeze-yield.md).
+  // S2's 3.9 N (docs/freeze-yield.md). On the plant whose lateral friction
+  // reaches the handpiece rigidly, where the halted arm's force is largest.
   SimRunConfig c = staticA1(2, {FaultClass::kPatientJerk, 4.0, 2});
   c.insertion_depth = 6e-3;
+  c.side_friction_in_chain = false;
   const SimRunResult yielding = runSimulation(c);
   ASSERT_EQ(yielding.verdict, Verdict::kFreeze);
   EXPECT_LT(yielding.max_apical_force, 3.9);

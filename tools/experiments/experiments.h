@@ -36,7 +36,7 @@ struct LoopVariant {
   bool apical_hold = true;              // false: the published z admittance (docs/control-gains.md)
   bool tooth_feedforward = false;       // scheme c: the tooth's velocity added to the PD (docs/control-gains.md)
   bool loop_on_estimator = false;       // the loop follows the Kalman estimator (false: the tracker)
-  bool side_friction_in_chain = false;  // the plant: lateral wall friction through the feed chain (docs/file-model.md)
+  bool side_friction_in_chain = true;   // the plant: lateral wall friction through the feed chain (docs/file-model.md)
   bool stop_feed_at_file = true;        // scheme c: a feed stops where the file is (docs/control-gains.md)
   void applyTo(firmware::SimRunConfig& c) const;
 };
@@ -88,7 +88,7 @@ struct ParamsOptions {
   double duration = 15.0;       // s per run (ramp from 1 s)
   double touch_depth = 1e-3;    // m, what depth 0 runs as
   firmware::FileSection file_section = firmware::FileSection::kSpecUniform;
-  bool side_friction_in_chain = false;  // the plant: lateral wall friction through the feed chain
+  bool side_friction_in_chain = true;   // the plant: lateral wall friction through the feed chain
   std::uint32_t seed = 1;
   firmware::SensorRealism sensors = firmware::SensorRealism::kRealistic;
   std::string trace_dir;
@@ -114,7 +114,7 @@ struct PreclinicalOptions {
   double k_f = 0.0;           // N/m (the published 800 N/m is unstable in the canal)
   double start_depth = -1e-3; // m: the tip above the entrance
   double max_duration = 900;  // s per model
-  double torque_prediction_horizon = -1.0;  // s, the predictive Reverse (< 0: the controller's default, off)
+  double torque_prediction_horizon = -1.0;  // s, the predictive Reverse (< 0: the controller's default, 35 ms)
   double patient_speed_tolerance = -1.0;    // S3's tolerance (< 0: the supervisor's default)
   bool file_fracture_check = false;         // the supervisor's fracture check (docs/fracture.md)
   bool freeze_yield = true;                 // the frozen arm's yield to a growing load (docs/freeze-yield.md)
@@ -166,7 +166,7 @@ void writeFileStiffnessMarkdown(std::ostream& out, const std::vector<FileStiffne
 struct FaultCampaignOptions {
   int count = 1000;
   std::uint32_t seed = 1;
-  double torque_prediction_horizon = -1.0;  // s, the predictive Reverse (< 0: the controller's default, off)
+  double torque_prediction_horizon = -1.0;  // s, the predictive Reverse (< 0: the controller's default, 35 ms)
   bool file_fracture_check = false;         // the supervisor's fracture check (docs/fracture.md)
   bool ptm_consistency_check = true;        // the supervisor's PTM-consistency check (docs/pose-estimator.md)
   bool freeze_yield = true;                 // the frozen arm's yield to a growing load (docs/freeze-yield.md)
@@ -362,7 +362,7 @@ struct SoakOptions {
   bool file_fracture_check = false;  // the treatments' supervisor checks for a broken file (docs/fracture.md)
   firmware::SensorRealism sensors = firmware::SensorRealism::kRealistic;
   // The treatments' loop and plant options, and their predictive Reverse
-  // (s; < 0: the controller's default, off; docs/obstruction.md).
+  // (s; < 0: the controller's default, 35 ms; docs/obstruction.md).
   LoopVariant variant;
   double torque_prediction_horizon = -1.0;
 };

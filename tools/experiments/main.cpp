@@ -561,14 +561,14 @@ int main(int argc, char** argv) {
       ->description("alignment: flexibility gain, N/mm (default 0.8, as published); preclinical: default 0");
   dentibot::cli::addPoseFilter(app, o.pose_filter);
   dentibot::cli::addSideFriction(app, o.variant.side_friction_in_chain)
-      ->description("alignment, params, preclinical, faults, obstruction, soak: the plant's wall friction on the bent file's lateral contacts: rigid "
-                    "(the default) | chain (through the feed chain's compliance; docs/file-model.md)");
+      ->description("alignment, params, preclinical, faults, obstruction, soak: the plant's wall friction on the bent file's lateral contacts: chain "
+                    "(through the feed chain's compliance, the default) | rigid (docs/file-model.md)");
   dentibot::cli::addLoopPose(app, o.variant.loop_on_estimator)
       ->description("alignment, preclinical, faults, obstruction, soak: the tooth pose the position loop follows: estimator (the Kalman "
                     "patient-pose estimator) | tracker (the alpha-beta filter, the default; docs/pose-estimator.md)");
   dentibot::cli::addReversePrediction(app, o.reverse_prediction_s)
-      ->description("preclinical, faults, soak: the state machine's predictive Reverse with this horizon, ms (0: off, the "
-                    "default; docs/obstruction.md)");
+      ->description("preclinical, faults, soak: the state machine's predictive Reverse with this horizon, ms (default 35; "
+                    "0: off, the threshold alone; docs/obstruction.md)");
   dentibot::cli::addSpeedTolerance(app, o.speed_tolerance)
       ->description("preclinical: S3's tolerance over its limits (default 0.10; docs/pose-estimator.md)");
   app.add_option("--after", o.after, "faults: seconds each run goes on after its injection")

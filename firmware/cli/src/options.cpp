@@ -110,9 +110,9 @@ CLI::Option* addSideFriction(CLI::App& app, bool& in_chain) {
   return app
       .add_option_function<std::string>(
           "--side-friction", [&in_chain](const std::string& v) { in_chain = v == "chain"; },
-          "the plant: the wall's friction on the bent file's lateral contacts reaches the handpiece rigid\n"
-          "(the default) or through the feed chain's compliance, as the cutting engagement's does\n"
-          "(chain; docs/file-model.md)")
+          "the plant: the wall's friction on the bent file's lateral contacts reaches the handpiece through\n"
+          "the feed chain's compliance, as the cutting engagement's does (chain, the default), or rigidly\n"
+          "(rigid; docs/file-model.md)")
       ->check(CLI::IsMember({"rigid", "chain"}));
 }
 
@@ -120,8 +120,8 @@ CLI::Option* addReversePrediction(CLI::App& app, double& horizon_s) {
   return app
       .add_option_function<double>(
           "--reverse-prediction", [&horizon_s](double ms) { horizon_s = ms * 1e-3; },
-          "procedure: the state machine's predictive Reverse with this horizon, ms (0: off, the default;\n"
-          "docs/obstruction.md)")
+          "procedure: the state machine's predictive Reverse with this horizon, ms (default 35; 0: off, the\n"
+          "threshold alone; docs/obstruction.md)")
       ->check(Number(0.0, 200.0));
 }
 

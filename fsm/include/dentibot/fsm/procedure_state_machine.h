@@ -90,7 +90,7 @@ struct ProcedureConfig {
   // default: it stops obstruction ramps up to about twice as fast, but it
   // also reverses on the cutting's own brief torque surges, and a Reverse
   // in the middle of one can press the file into the canal beyond S2.
-  double torque_prediction_horizon = 0.0;                // s, 0: off
+  double torque_prediction_horizon = 0.035;              // s, 0: off
   double torque_prediction_limit = 11e-3;                // N*m, 1 mN*m below S2's 12
   double contact_force_fraction = 0.9;                   // "desired force detected": >= fraction * insertion_force
   double depth_tolerance = 0.2e-3;                       // m, "previous depth reached", "back to 0"

@@ -62,7 +62,7 @@ struct CuttingConfig {
   // carried by the same chain (Plant::step passes them to step()); false:
   // that friction reaches the handpiece rigidly, at the handpiece's own
   // sliding speed (docs/file-model.md, "One chain for both wall forces").
-  bool chain_carries_side_friction = false;
+  bool chain_carries_side_friction = true;
 
   // The wall of the training blocks of SPEC 11.4 (acrylic and resin):
   // E ~ 3 GPa, hardness ~0.2 GPa; Archard's dimensional coefficient scales

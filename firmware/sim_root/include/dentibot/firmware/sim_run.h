@@ -130,7 +130,7 @@ struct SimRunConfig {
   bool end_with_treatment = true;  // procedure: the run ends 0.5 s after the treatment's end or a FREEZE
   double k_f = -1.0;                       // N/m, flexibility gain on x and y; < 0: the published 800 N/m
   double k_a_lateral = -1.0;               // admittance gain k_a on x and y; < 0: the published 0.8
-  double torque_prediction_horizon = -1.0; // s, the state machine's predictive Reverse; < 0: its default (off)
+  double torque_prediction_horizon = -1.0; // s, the state machine's predictive Reverse; < 0: its default (35 ms)
   // The supervisor's S3 patient-speed freeze, on the pose estimator's speeds
   // less their uncertainty (ControllerConfig::patient_speed_sigmas,
   // docs/pose-estimator.md): on by default.
@@ -163,7 +163,7 @@ struct SimRunConfig {
   bool loop_on_estimator = false;          // the position loop follows the estimator's pose (false: the filter's)
   // The plant: the wall's friction on the bent file's lateral contacts goes
   // through the feed chain's compliance (sim::CuttingConfig::chain_carries_side_friction).
-  bool side_friction_in_chain = false;
+  bool side_friction_in_chain = true;
   bool lateral_gain_schedule = true;       // procedure: the depth-scheduled lateral admittance gain (off: published)
   double open_pot_at = -1.0;      // s: string pot open_pot_channel reads open from then on (-1: never)
   int open_pot_channel = 0;
