@@ -178,10 +178,11 @@ TEST(Experiments, DeviceFaultsAreDetectedWithinAFewTicks) {
     // Not for the patient jerk: a FREEZE holds the arm while the jaw goes on,
     // and in the narrow A1 the jerk then drags the file against the wall
     // beyond S2 (docs/experiments/faults.md counts them).
-    // Nor for an obstruction ramp past the fastest the Reverse stops below
-    // S2 (docs/obstruction.md).
+    // Nor for an obstruction ramp past the fastest the default Reverse (the
+    // torque threshold and the predictive trigger) stops below S2: 0.23 mN*m
+    // per ms from the largest cutting torque measured (docs/obstruction.md).
     const bool beyond_bound =
-        f.fault == firmware::FaultClass::kCanalObstruction && firmware::obstructionRamp(f.channel) > 0.121;
+        f.fault == firmware::FaultClass::kCanalObstruction && firmware::obstructionRamp(f.channel) > 0.23;
     if (f.fault != firmware::FaultClass::kPatientJerk && !beyond_bound) {
       EXPECT_FALSE(f.s2_violated) << firmware::toString(f.fault);
     }
