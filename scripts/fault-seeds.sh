@@ -7,7 +7,7 @@
 # the file fractures by the torque they broke under; the stuck pots by how far
 # the string's true length moved in the first 0.5 s.
 #   scripts/fault-seeds.sh [--seeds "1 2 3 4 5"] [--bin DIR] [-- OPTIONS]
-# OPTIONS go to every run (for example --reverse-prediction 35). Needs a
+# OPTIONS go to every run (for example --reverse-prediction 0). Needs a
 # built dentibot-experiments (build/host-release by default); its runs go to
 # a temporary directory, removed at the end.
 set -euo pipefail

@@ -14,10 +14,14 @@ b=build/host-release
 work=$(mktemp -d)
 trap 'rm -rf "$work"' EXIT
 x() { xvfb-run -a -s "-screen 0 1600x1000x24" "$@"; }
+# A4 at seed 5 on the plant whose lateral friction reaches the handpiece rigidly, with the Reverse on
+# the torque threshold alone: its S2 round freezes, which the window's FREEZE view needs (on the
+# default plant the treatment ends well; docs/file-model.md).
 "$b/firmware/robot_root/dentibot" sim --procedure --canal A4 --file SX,S1,S2 --depth -1 --kf 0 --duration 300 \
+  --seed 5 --side-friction rigid --reverse-prediction 0 \
   --blackbox "$work/main.dbbx" --out "$work/sim" >/dev/null || test $? -eq 1  # exit 1: its S2 round froze
 mkdir "$work/replay" "$work/live"
-x "$b/gui/dentibot-gui" --replay "$work/main.dbbx" --screenshots "$work/replay" --at 6,39.2,102.5,145.5 | grep "^screenshot "
+x "$b/gui/dentibot-gui" --replay "$work/main.dbbx" --screenshots "$work/replay" --at 6,42.5,118,157.3 | grep "^screenshot "
 "$b/tools/dentibot-blackbox" "$work/main.dbbx" csv --fields tick,out.state --out "$work/states.csv" >/dev/null
 "$b/tests/gui_shot_check" "$work/replay" "$work/states.csv"
 x "$b/gui/dentibot-gui" --listen 127.0.0.1:7657 --canal A1 --status-log "$work/status.csv" --for 9 \
@@ -32,9 +36,9 @@ cat "$work/status.csv"
 mkdir -p docs/gui
 rm -f docs/gui/*.png
 cp "$work/replay/shot-0006.00.png" docs/gui/replay-insertion.png
-cp "$work/replay/shot-0039.20.png" docs/gui/replay-reverse.png
-cp "$work/replay/shot-0102.50.png" docs/gui/replay-apex-warning.png
-cp "$work/replay/shot-0145.50.png" docs/gui/replay-frozen.png
+cp "$work/replay/shot-0042.50.png" docs/gui/replay-reverse.png
+cp "$work/replay/shot-0118.00.png" docs/gui/replay-apex-warning.png
+cp "$work/replay/shot-0157.30.png" docs/gui/replay-frozen.png
 cp "$work/live/shot-0005.00.png" docs/gui/live.png
 cp "$work/live/shot-0008.50.png" docs/gui/live-stale.png
 echo "wrote docs/gui/*.png"

@@ -6,7 +6,7 @@
 # apical force.
 #   scripts/preclinical-seeds.sh [--seeds "1 2 3 4 5"] [--bin DIR] [-- OPTIONS]
 # OPTIONS go to every `dentibot-experiments preclinical` run (for example
-# --reverse-prediction 35).
+# --reverse-prediction 0).
 # Needs a built dentibot-experiments (build/host-release by default);
 # writes its runs under a temporary directory and removes it.
 set -euo pipefail

@@ -9,7 +9,7 @@
 # collapse had, and how many collapses from >= 1 mN*m there were.
 #   scripts/torque-collapses.sh [--seeds "1 2 3 4 5"] [--bin DIR] [-- OPTIONS]
 # OPTIONS go to every `dentibot-experiments preclinical` run (for example
-# --side-friction chain).
+# --side-friction rigid).
 # Needs a built dentibot-experiments (build/host-release by default).
 set -euo pipefail
 cd "$(dirname "$0")/.."
