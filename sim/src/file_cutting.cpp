@@ -64,7 +64,7 @@ CanalShaping::Engagement CanalShaping::engagement(const FileSize& file, const Tr
 double CanalShaping::solveCompression(const Engagement& e, const SideContact& side, double omega, double v_axial,
                                       double dt) const {
   // With a lateral contact in the chain, the two-term balance; without one
-  // the closed form below, which the default plant has always run.
+  // (no lateral contact, or the rigid plant) the closed form below.
   if (side.friction * side.normal > 0.0) return solveCompressionWithSide(e, side, omega, v_axial, dt);
   const double k = cfg_.axial_stiffness;
   const double friction = cfg_.rub_friction * e.radial;

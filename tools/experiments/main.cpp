@@ -74,7 +74,7 @@ struct Options {
   const sim::CanalModel* canal = nullptr;
   bool plots = true;
   int count = 1000;
-  double reverse_prediction_s = -1.0;  // < 0: the controller's default (off)
+  double reverse_prediction_s = -1.0;  // < 0: the controller's default (35 ms)
   double speed_tolerance = -1.0;       // < 0: the supervisor's default
   double hours = 24.0;
   int threads = 2;
