@@ -257,6 +257,10 @@ fsm::SupervisorVerdict ControllerApp::supervise(const TickSamples& s, const Esti
   const bool loaded = in.file_cutting && in.axial_torque >= cfg_.supervisor.fracture_loaded_torque &&
                       in.apical_force >= cfg_.supervisor.fracture_loaded_push;
   safety_.loaded_ticks = loaded ? std::min(safety_.loaded_ticks + 1, 1000) : 0;
+  const bool uncut_push = in.file_cutting && in.apical_force >= cfg_.supervisor.ledge_push &&
+                          in.axial_torque <= cfg_.supervisor.ledge_torque;
+  safety_.uncut_push_ticks = uncut_push ? std::min(safety_.uncut_push_ticks + 1, 1000) : 0;
+  in.uncut_push_ticks = safety_.uncut_push_ticks;
   const fsm::SupervisorVerdict v = fsm::supervise(cfg_.supervisor, in);
   safety_.yield_inputs_ok = fsm::yieldInputsTrustworthy(cfg_.supervisor, in);
   safety_.command_failed = false;  // judged

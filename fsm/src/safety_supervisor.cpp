@@ -32,6 +32,7 @@ const char* toString(SafetyReason r) {
     case SafetyReason::kRecorderLoss: return "recorder-loss";
     case SafetyReason::kFileFracture: return "file-fracture";
     case SafetyReason::kPtmInconsistent: return "ptm-inconsistent";
+    case SafetyReason::kLedge: return "ledge";
   }
   return "unknown";
 }
@@ -92,6 +93,7 @@ SupervisorVerdict supervise(const SupervisorConfig& c, const SupervisorInputs& i
       in.axial_torque < c.fracture_residual_torque && in.apical_force < c.fracture_residual_push) {
     return freeze(SafetyReason::kFileFracture);
   }
+  if (c.check_ledge && in.file_cutting && in.uncut_push_ticks >= c.ledge_ticks) return freeze(SafetyReason::kLedge);
   // HRC: the dentist takes over; the file stops rotating (turns back, if
   // its torque is the cause: ControllerApp::torqueRelief) and the arm yields.
   auto hrc = [](SafetyReason r) { return SupervisorVerdict{SafetyVerdict::kHrc, r}; };
@@ -122,7 +124,8 @@ bool freezeAllowsYield(SafetyReason r) {
     case SafetyReason::kOperatorInputLost:
     case SafetyReason::kRecorderLoss:
     case SafetyReason::kFileFracture:
-    case SafetyReason::kPtmInconsistent: return true;
+    case SafetyReason::kPtmInconsistent:
+    case SafetyReason::kLedge: return true;
     case SafetyReason::kNone:
     case SafetyReason::kArmError:
     case SafetyReason::kWrenchDevice:

@@ -116,6 +116,32 @@ double CanalShaping::solveCompressionWithSide(const Engagement& e, const SideCon
   return compression_ + (v_axial - 0.5 * (lo + hi)) * dt;
 }
 
+double CanalShaping::solveCompressionOnFloor(const Engagement& e, const SideContact& side, double omega,
+                                             double v_axial, double dt, double feed_tip_depth, double d_free) const {
+  // The free balance with the floor's push beside the wall's:
+  //   k d = wedge + friction(v_e) + k_floor (tip - d - floor),
+  // v_e = v_axial - (d - d_old) / dt. The left minus right side grows with
+  // d; at d_free it is minus the floor's push, with the tip on the floor's
+  // surface it is positive: bisection between the two.
+  const double k = cfg_.axial_stiffness, k_floor = floorStiffness();
+  const double cut_friction = cfg_.rub_friction * e.radial;
+  const double side_friction = side.friction * side.normal;
+  const double eps2 = kSlideRegularisation * kSlideRegularisation;
+  const double c_cut = omega * e.radius, c_side = omega * side.radius;
+  auto excess = [&](double d) {
+    const double v = v_axial - (d - compression_) / dt;
+    const double friction = cut_friction * v / std::sqrt(v * v + c_cut * c_cut + eps2) +
+                            side_friction * v / std::sqrt(v * v + c_side * c_side + eps2);
+    return k * d - e.wedge - friction - k_floor * std::fmax(0.0, feed_tip_depth - d - ledge_floor_);
+  };
+  double lo = d_free, hi = feed_tip_depth - ledge_floor_;
+  for (int i = 0; i < 64; ++i) {
+    const double d = 0.5 * (lo + hi);
+    (excess(d) > 0.0 ? hi : lo) = d;
+  }
+  return 0.5 * (lo + hi);
+}
+
 CuttingOutput CanalShaping::step(const FileSize& file, const Transform& T_P_F_feed, double omega, double v_feed,
                                  double tip_lateral_force, double dt, const SideContact& side) {
   CuttingOutput out;
@@ -125,16 +151,27 @@ CuttingOutput CanalShaping::step(const FileSize& file, const Transform& T_P_F_fe
   // The engaged file lags the handpiece's feed by the chain's compression.
   Transform T_P_F = T_P_F_feed;
   double v_axial = v_feed;
+  const double feed_tip_depth = T_P_F_feed.apply(Vec3(0, 0, L)).z();
+  const bool on_floor = ledge_floor_ >= 0.0;
+  double floor_force = 0.0;
   if (cfg_.axial_stiffness > 0.0 && dt > 0.0) {
     const Transform lagged = T_P_F_feed * Transform::fromParts(control::Mat3::Identity(), Vec3(0, 0, -compression_));
-    const double d = solveCompression(engagement(file, lagged), side, omega, v_feed, dt);
+    const Engagement e = engagement(file, lagged);
+    double d = solveCompression(e, side, omega, v_feed, dt);
+    if (on_floor && feed_tip_depth - d > ledge_floor_) {
+      d = solveCompressionOnFloor(e, side, omega, v_feed, dt, feed_tip_depth, d);
+      floor_force = floorStiffness() * std::fmax(0.0, feed_tip_depth - d - ledge_floor_);
+    }
     v_axial = v_feed - (d - compression_) / dt;
     compression_ = d;
     T_P_F = T_P_F_feed * Transform::fromParts(control::Mat3::Identity(), Vec3(0, 0, -compression_));
+  } else if (on_floor) {
+    floor_force = floorStiffness() * std::fmax(0.0, feed_tip_depth - ledge_floor_);  // the rigid feed on the floor
   }
   out.compression = compression_;
   out.engaged_velocity = v_axial;
   const double tip_depth = T_P_F.apply(Vec3(0, 0, L)).z();
+  last_tip_depth_ = tip_depth;
   const bool rotating = std::fabs(omega) > 1.0;
   const bool forward = omega > 1.0;
   const double ds = L / kStations;
@@ -181,6 +218,9 @@ CuttingOutput CanalShaping::step(const FileSize& file, const Transform& T_P_F_fe
       }
     }
   }
+  // The ledge's floor pushes the tip back; it cuts nothing and turns nothing.
+  out.axial_force -= floor_force;
+  out.ledge_floor_force = floor_force;
   out.torque = rotating ? -std::copysign(torque, omega) : 0.0;
   if (forward) {
     debris_ += out.removed_volume * cfg_.debris_per_volume;
@@ -191,7 +231,11 @@ CuttingOutput CanalShaping::step(const FileSize& file, const Transform& T_P_F_fe
   if (std::fabs(out.torque) > cfg_.fracture_torque || -out.axial_force > cfg_.fracture_force) fractured_ = true;
   // Ledge (latched): the tip digging sideways while cutting, or past the apex.
   ledge_timer_ = (forward && tip_lateral_force > cfg_.ledge_force) ? ledge_timer_ + dt : 0.0;
-  if (ledge_timer_ >= cfg_.ledge_time - 1e-9 || tip_depth > apex + cfg_.over_instrumentation) ledge_ = true;
+  if (ledge_timer_ >= cfg_.ledge_time - 1e-9) {
+    ledge_ = true;
+    if (ledge_floor_ < 0.0) ledge_floor_ = tip_depth;  // the step the tip has cut into the wall
+  }
+  if (tip_depth > apex + cfg_.over_instrumentation) ledge_ = true;  // through the apex: no step to rest on
   return out;
 }
 

@@ -210,6 +210,58 @@ TEST(CanalShaping, FractureAndLedgeLatch) {
   }
 }
 
+TEST(CanalShaping, ALedgesFloorStopsEveryTipAtItsStep) {
+  // The straight 0.20/7 % file 3 mm deep in the cone touches no wall
+  // (interference -0.2 + 0.0167 D + 0.0183 u mm at the station u from the
+  // tip, negative inside the canal), so the floor is the only load: after
+  // the ledge forms there, a handpiece fed 0.2 mm deeper compresses the
+  // chain k and the floor k_f = k_wall * 0.1 mm in series.
+  const FileSize f = straightFile();
+  const double d0 = 3e-3, over = 0.2e-3, dt = 1e-3;
+  for (const double k : {1e4, 0.0}) {
+    CuttingConfig cfg;
+    cfg.axial_stiffness = k;
+    cfg.fracture_force = 1e9;  // rigid, 0.2 mm on the floor is 90 N
+    const double k_floor = cfg.wall_stiffness * cfg.ledge_floor_length;
+    ASSERT_NEAR(k_floor, 4.5e5, 1.0);
+    CanalProfile profile(cone());
+    CanalShaping shaping(profile, cfg);
+    EXPECT_LT(shaping.ledgeFloorDepth(), 0.0);
+    for (int i = 0; i < 200; ++i) shaping.step(f, fileAtDepth(d0), 15.7, 0, 1.2, dt);  // the tip digs sideways
+    ASSERT_TRUE(shaping.ledge());
+    EXPECT_NEAR(shaping.ledgeFloorDepth(), d0, 1e-12);
+    // Above the step nothing touches the tip.
+    EXPECT_EQ(shaping.step(f, fileAtDepth(d0 - 0.1e-3), 15.7, 0, 0, dt).ledge_floor_force, 0.0);
+    CuttingOutput out;
+    for (int i = 0; i <= 200; ++i) out = shaping.step(f, fileAtDepth(d0 + over * i / 200.0), 15.7, 1e-6 / dt, 0, dt);
+    const double series = k > 0.0 ? k * k_floor / (k + k_floor) : k_floor;
+    EXPECT_NEAR(out.ledge_floor_force, series * over, 1e-3 * series * over) << "k " << k;
+    EXPECT_NEAR(out.axial_force, -out.ledge_floor_force, 1e-12);
+    EXPECT_EQ(out.radial_load, 0.0);
+    EXPECT_EQ(out.torque, 0.0);  // the floor turns nothing: the push without a torque
+    if (k > 0.0) {
+      EXPECT_NEAR(out.compression, out.ledge_floor_force / k, 1e-9);
+    }
+  }
+  {
+    // Past the apex is a ledge of the other kind: no step to rest on.
+    CanalProfile profile(cone());
+    CanalShaping shaping(profile, unbreakable());
+    shaping.step(f, fileAtDepth(12.6e-3), 0, 0, 0, 1e-3);
+    EXPECT_TRUE(shaping.ledge());
+    EXPECT_LT(shaping.ledgeFloorDepth(), 0.0);
+  }
+  {
+    // An injected ledge takes the tip's depth of the last step.
+    CanalProfile profile(cone());
+    CanalShaping shaping(profile, CuttingConfig{});
+    shaping.step(f, fileAtDepth(2.5e-3), 15.7, 0, 0, 1e-3);
+    shaping.formLedge();
+    EXPECT_TRUE(shaping.ledge());
+    EXPECT_NEAR(shaping.ledgeFloorDepth(), 2.5e-3, 1e-12);
+  }
+}
+
 TEST(CanalShaping, TheWallYieldsAtItsHardness) {
   // Deep interference everywhere it engages: the radial load per length is
   // the yield load, so the total is q_yield times the engaged length.

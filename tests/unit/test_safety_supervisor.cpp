@@ -106,6 +106,12 @@ std::vector<Case> causeTable() {
       {"S2 before the fracture", [](auto& in, auto& c) { c.check_file_fracture = true; in.file_cutting = true; in.loaded_ticks = 3; in.axial_torque = 0.0; in.apical_force = 0.0; in.recent_timing_faults = 3; }, V::kFreeze, R::kTimingFault},
       // The PTM's consistency: the estimator's innovations over its window.
       {"innovations at the limit", [](auto& in, auto&) { in.ptm_innovation = 1000.0; }, V::kOk, R::kNone},
+      {"a cutting file pushed back with nothing cut", [](auto& in, auto&) { in.file_cutting = true; in.uncut_push_ticks = 25; }, V::kFreeze, R::kLedge},
+      {"pushed back with nothing cut for 24 ticks", [](auto& in, auto&) { in.file_cutting = true; in.uncut_push_ticks = 24; }, V::kOk, R::kNone},
+      {"pushed back with nothing cut, not cutting", [](auto& in, auto&) { in.file_cutting = false; in.uncut_push_ticks = 50; }, V::kOk, R::kNone},
+      {"the ledge check off", [](auto& in, auto& c) { c.check_ledge = false; in.file_cutting = true; in.uncut_push_ticks = 50; }, V::kOk, R::kNone},
+      {"ledge ticks from the configuration", [](auto& in, auto& c) { c.ledge_ticks = 5; in.file_cutting = true; in.uncut_push_ticks = 5; }, V::kFreeze, R::kLedge},
+      {"S2 before the ledge", [](auto& in, auto&) { in.file_cutting = true; in.uncut_push_ticks = 25; in.apical_force = 3.9; }, V::kFreeze, R::kApicalForceLimit},
       {"innovations beyond the limit", [](auto& in, auto&) { in.ptm_innovation = 1000.1; }, V::kFreeze, R::kPtmInconsistent},
       {"NaN innovations", [](auto& in, auto&) { in.ptm_innovation = std::nan(""); }, V::kFreeze, R::kPtmInconsistent},
       {"the estimator not settled", [](auto& in, auto&) { in.ptm_innovation = 1e6; in.ptm_innovation_valid = false; }, V::kOk, R::kNone},

@@ -491,6 +491,37 @@ TEST(SimClosedLoop, TheFeedChainCarryingTheBentFilesFrictionTakesAwayTheApicalSp
   EXPECT_FALSE(chain.file_fractured);
 }
 
+TEST(SimClosedLoop, AFileOnALedgeFreezesWithTheLedgeCheck) {
+  // docs/fracture.md, "Ledges". A4 at seed 15: S1 presses its tip sideways
+  // into the wall long enough for a ledge (121.71 s, the step 10.48 mm deep,
+  // short of the 11.52 mm the dentist signals the apex at). The file shapes
+  // what it reaches above the step and then rests on it, pushed back with
+  // nothing to cut. Without the check it goes on pressing the step until
+  // the run's end, never at its working length; with it (the default) the
+  // supervisor freezes on `ledge` after the ledge and before S2.
+  SimRunConfig cfg = preclinicalProcedure("A4");
+  cfg.seed = 15;
+  cfg.duration = 600.0;
+  cfg.ledge_check = false;
+  const SimRunResult off = runSimulation(cfg);
+  ASSERT_TRUE(off.ledge);
+  EXPECT_NE(off.verdict, Verdict::kFreeze) << toString(off.reason);
+  EXPECT_EQ(off.final_state, dentibot::fsm::ProcedureState::kCleaningShaping);
+  EXPECT_LT(off.apex_signals, 2);
+  cfg.ledge_check = true;
+  const SimRunResult on = runSimulation(cfg);
+  ASSERT_TRUE(on.ledge);
+  EXPECT_NEAR(on.ledge_time, off.ledge_time, 1e-9);  // the same run up to the ledge
+  ASSERT_EQ(on.verdict, Verdict::kFreeze);
+  EXPECT_EQ(on.reason, FreezeReason::kLedge) << toString(on.reason);
+  EXPECT_GT(on.freeze_time, on.ledge_time);
+  EXPECT_LT(on.freeze_time - on.ledge_time, 60.0);
+  EXPECT_EQ(on.final_state, dentibot::fsm::ProcedureState::kFrozen);
+  EXPECT_LT(on.max_apical_force, 3.9);
+  EXPECT_LE(on.max_apical_force, off.max_apical_force);
+  EXPECT_FALSE(on.file_fractured);
+}
+
 TEST(SimClosedLoop, TheEstimatorInTheLoopTracksTheCanalBetterAndItselfWorse) {
   // docs/pose-estimator.md, "The estimator in the position loop". A4 at
   // seed 4: following the alpha-beta tracker the tip presses sideways into
@@ -851,6 +882,38 @@ SimRunConfig fracture(int channel, double at) {
   return c;
 }
 }  // namespace
+
+TEST(SimClosedLoop, AnInjectedLedgeFreezesOnceTheFileHasShapedWhatItReachesAboveIt) {
+  // docs/fracture.md, "Ledges". The obstruction runs' procedure (F1 from
+  // 7 mm deep in A1, the patient still) with a ledge formed under the
+  // turning file instead: its tip rests on the step while the flutes above
+  // still cut, so the wall turns it as hard as it holds it and the check
+  // waits; once they have shaped what they reach, the push goes into the
+  // step alone and the supervisor freezes on `ledge`. Never past S2
+  // meanwhile; the same procedure without the ledge runs on without a FREEZE.
+  for (const double at : {1.3, 2.2, 3.4}) {
+    SimRunConfig c = obstruction(0.0, at);
+    c.fault = {};
+    c.ledge_at = at;
+    c.duration = 90.0;
+    const SimRunResult r = runSimulation(c);
+    ASSERT_TRUE(r.ledge) << at;
+    EXPECT_GE(r.ledge_time, at) << at;
+    ASSERT_EQ(r.verdict, Verdict::kFreeze) << at;
+    EXPECT_EQ(r.reason, FreezeReason::kLedge) << at << " " << toString(r.reason);
+    EXPECT_GT(r.freeze_time, r.ledge_time) << at;
+    EXPECT_GE(r.first_non_ok, r.ledge_time) << at;
+    EXPECT_EQ(r.final_state, dentibot::fsm::ProcedureState::kFrozen) << at;
+    EXPECT_LT(r.max_apical_force, 3.9) << at;
+    EXPECT_LT(r.max_true_axial_torque, 12e-3) << at;
+  }
+  SimRunConfig c = obstruction(0.0, 1.3);
+  c.fault = {};
+  c.duration = 90.0;
+  const SimRunResult r = runSimulation(c);
+  EXPECT_FALSE(r.ledge);
+  EXPECT_NE(r.verdict, Verdict::kFreeze) << toString(r.reason);
+}
 
 TEST(SimClosedLoop, AFileBrokenUnderLoadFreezesWithinTwoTicks) {
   // The check on (it is off by default, docs/fracture.md). Loads of 2.5

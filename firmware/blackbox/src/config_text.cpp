@@ -117,6 +117,10 @@ void visitController(V& v, C& c) {
   v.f64("supervisor.fracture_residual_push", s.fracture_residual_push);
   v.flag("supervisor.check_ptm_consistency", s.check_ptm_consistency);
   v.f64("supervisor.ptm_innovation_limit", s.ptm_innovation_limit);
+  v.flag("supervisor.check_ledge", s.check_ledge);
+  v.f64("supervisor.ledge_push", s.ledge_push);
+  v.f64("supervisor.ledge_torque", s.ledge_torque);
+  v.i32("supervisor.ledge_ticks", s.ledge_ticks);
   v.f64("patient_speed_sigmas", c.patient_speed_sigmas);
   v.flag("freeze_yield.enabled", c.freeze_yield.enabled);
   v.f64("freeze_yield.force_threshold", c.freeze_yield.force_threshold);

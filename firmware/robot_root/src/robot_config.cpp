@@ -486,6 +486,12 @@ void parseController(Section& root, RobotConfig& c) {
     // they should).
     l.boolean("ptm_consistency_check", cc.supervisor.check_ptm_consistency);
     l.number("ptm_innovation_limit", cc.supervisor.ptm_innovation_limit, 100.0, 1e6);
+    // A ledge (docs/fracture.md): FREEZE when the file, cutting, is pushed
+    // back by ledge_push_N with at most ledge_torque_mNm for ledge_ticks in a row.
+    l.boolean("ledge_check", cc.supervisor.check_ledge);
+    l.number("ledge_push_N", cc.supervisor.ledge_push, 0.1, 3.0);
+    l.number("ledge_torque_mNm", cc.supervisor.ledge_torque, 0.05, 2.0, false, 1e-3);
+    l.integerAs("ledge_ticks", cc.supervisor.ledge_ticks, 1, 1000);
     // After a FREEZE the file yields along a contact force beyond
     // freeze_yield_force_N (docs/freeze-yield.md); the gain is bounded by
     // the loop's stability through the file's axial chain.

@@ -57,6 +57,11 @@ void SimFaultInjector::apply(sim::Plant& plant, TaskStall& stall, bool frozen) {
       }
     }
   }
+  if (cfg_.ledge_at >= 0 && !ledge_done_ && plant.time() >= cfg_.ledge_at && plant.fileSpeed() > 1.0 &&
+      plant.shaping().lastTipDepth() > 0.0) {
+    ledge_done_ = true;
+    plant.formLedge();
+  }
   if (cfg_.arm_error_at >= 0 && plant.time() >= cfg_.arm_error_at && !plant.meca().inError() && !frozen) {
     plant.meca().injectError(plant.time());
   }

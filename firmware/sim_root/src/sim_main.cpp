@@ -236,6 +236,10 @@ int main(int argc, char** argv) {
       ->check(cli::Number(-1000, 1000));
   cli::addOnOff(app, "--lateral-schedule", cfg.lateral_gain_schedule,
                 "procedure: the lateral admittance gain lowered with the depth (off: the published gain)");
+  app.add_option("--ledge-at", cfg.ledge_at,
+                 "procedure: a ledge forms at the file tip's depth at the first moment from this time (s) on that\n"
+                 "the file turns forward in the canal (docs/fracture.md)")
+      ->check(cli::Number(0.0, 86400.0));
   app.add_option("--wall", wall, "resin (the training blocks of SPEC 11.4) | dentin")
       ->check(CLI::IsMember({"resin", "dentin"}))
       ->capture_default_str();
@@ -262,6 +266,9 @@ int main(int argc, char** argv) {
       ->check(cli::Number(0.0, 10.0));
   cli::addOnOff(app, "--fracture-check", cfg.file_fracture_check,
                 "procedure: the supervisor's file-fracture FREEZE (off by default: docs/fracture.md)");
+  cli::addOnOff(app, "--ledge-check", cfg.ledge_check,
+                "procedure: the supervisor's FREEZE on a file pushed back with nothing cut, a tip on a ledge\n"
+                "(on by default: docs/fracture.md)");
   cli::addOnOff(app, "--ptm-consistency", cfg.ptm_consistency_check,
                 "the supervisor's FREEZE on the PTM's inconsistency with the jaw's motion (on by default: docs/pose-estimator.md)");
   cli::addOnOff(app, "--freeze-yield", cfg.freeze_yield,
@@ -411,7 +418,9 @@ int main(int argc, char** argv) {
       if (r.first_apex_warning >= 0) std::printf("  %8.2f s  apex warning (tip within 1 mm of the canal length)\n", r.first_apex_warning);
       if (r.treatment_ended_at >= 0) std::printf("  %8.2f s  treatment ended by the dentist\n", r.treatment_ended_at);
       if (r.fracture_time >= 0) std::printf("  %8.2f s  the file FRACTURED (plant)\n", r.fracture_time);
-      if (r.ledge_time >= 0) std::printf("  %8.2f s  a LEDGE formed (plant)\n", r.ledge_time);
+      if (r.ledge_time >= 0) {
+        std::printf("  %8.2f s  a LEDGE formed (plant), the tip %.2f mm deep\n", r.ledge_time, r.ledge_depth * 1e3);
+      }
       std::printf("final state %s; %d reverse events; max apical force %.2f N; deepest tip %.2f mm; file %s%s\n",
                   fsm::toString(r.final_state), r.reverse_events, r.max_apical_force, r.max_true_depth * 1e3,
                   r.file_fractured ? "FRACTURED" : "intact", r.ledge ? ", LEDGE" : "");

@@ -130,12 +130,17 @@ void SimMetrics::observe(const ControllerRecord& r, const sim::Plant& plant, dou
   }
   res_.final_state = r.state;
   if (res_.fracture_time < 0 && plant.shaping().fractured()) res_.fracture_time = plant.time();
-  if (res_.ledge_time < 0 && plant.shaping().ledge()) res_.ledge_time = plant.time();
   res_.max_apical_force = std::fmax(res_.max_apical_force, -plant.contact().wrench_F.f.z());
   if (cfg_.canal != nullptr) {
     const Transform T_P_F = plant.trueToothInFile().inverse();
-    res_.max_true_depth = std::fmax(res_.max_true_depth,
-                                   insertionDepth(*cfg_.canal, T_P_F.apply(Vec3(0, 0, plant.config().file.working_length))));
+    const double tip_depth = insertionDepth(*cfg_.canal, T_P_F.apply(Vec3(0, 0, plant.config().file.working_length)));
+    res_.max_true_depth = std::fmax(res_.max_true_depth, tip_depth);
+    if (res_.ledge_time < 0 && plant.shaping().ledge()) {
+      res_.ledge_time = plant.time();
+      // The step's depth where the wall has one, else (past the apex) the tip's.
+      const double floor = plant.shaping().ledgeFloorDepth();
+      res_.ledge_depth = floor >= 0.0 ? insertionDepth(*cfg_.canal, Vec3(0, 0, floor)) : tip_depth;
+    }
     if (cfg_.procedure) {
       last_alignment_ = pathAlignment(*cfg_.canal, T_P_F);
       if (last_alignment_.valid) {

@@ -322,6 +322,9 @@ class ControllerApp {
     // Ticks in a row the file has cut loaded, up to the last one (the
     // fracture check, fsm::SupervisorConfig::fracture_loaded_torque).
     int loaded_ticks = 0;
+    // Ticks in a row, up to this one, the file has cut pushed back with
+    // nothing cut (the ledge check, fsm::SupervisorConfig::ledge_push).
+    int uncut_push_ticks = 0;
     // This tick's inputs let a frozen arm yield (fsm::yieldInputsTrustworthy).
     bool yield_inputs_ok = false;
     bool frozen_before = false;  // the last command was computed frozen

@@ -54,6 +54,7 @@ enum class SafetyReason : std::uint8_t {
   kRecorderLoss,       // the black box lost a record: no automation that is not recorded
   kFileFracture,       // the torque of a cutting file collapsed: the file has broken
   kPtmInconsistent,    // the PTM's poses disagree with the jaw's motion model (a stuck or slipping string)
+  kLedge,              // a cutting file pushed back with nothing cut: its tip on a step in the wall
 };
 const char* toString(SafetyReason r);
 
@@ -99,6 +100,9 @@ struct SupervisorInputs {
   // least fracture_loaded_torque and fracture_loaded_push).
   bool file_cutting = false;
   int loaded_ticks = 0;
+  // The ledge check: how many ticks in a row up to and with this one the
+  // file cut pushed back by at least ledge_push with at most ledge_torque.
+  int uncut_push_ticks = 0;
   // The patient-pose estimator's innovations (control/patient_pose_estimator.h):
   // the sum of its normalised innovations squared over the last
   // ControllerApp::kInnovationWindow PTM updates, valid once the estimator
@@ -168,6 +172,18 @@ struct SupervisorConfig {
   // limit.
   bool check_ptm_consistency = true;
   double ptm_innovation_limit = 1000.0;      // sum of 10 NIS values
+  // A ledge (docs/fracture.md, "Ledges"): a step the tip has cut sideways
+  // into the wall, on which every later tip stops. A file that cuts is held
+  // back by the wall it cuts, and that wall turns it as hard as it holds it
+  // (its torque at least its push times its radius over the wall's slope);
+  // a tip on a step is held back by the step alone, which cuts nothing and
+  // turns nothing. FREEZE when the file, cutting, has been pushed back by
+  // at least ledge_push with at most ledge_torque for ledge_ticks in a row:
+  // the feed must not press a tip on a step towards the root's side.
+  bool check_ledge = true;
+  double ledge_push = 0.5;                   // N
+  double ledge_torque = 0.3e-3;              // N*m
+  int ledge_ticks = 25;
 };
 
 struct SupervisorVerdict {

@@ -20,7 +20,11 @@
 //   injected (fracture(): a file that fails by fatigue below them);
 // - a ledge, latched: the tip pressed into the wall sideways (lateral tip
 //   force beyond ledge_force while cutting forward for ledge_time), or the
-//   tip beyond the apex by more than over_instrumentation.
+//   tip beyond the apex by more than over_instrumentation. The first kind
+//   leaves a step in the wall at the tip's depth: from then on no file's tip
+//   passes it, it rests on the step's floor (a unilateral spring, the wall's
+//   stiffness over the tip's last ledge_floor_length) and the push the feed
+//   puts on the file goes into the floor, which cuts nothing.
 // The canal's current radius profile is the state; volumes come from it.
 //
 // All coefficients are our modelling choices (docs/file-model.md), not
@@ -52,6 +56,10 @@ struct CuttingConfig {
   double ledge_force = 1.0;             // N, lateral on the tip station
   double ledge_time = 0.2;              // s
   double over_instrumentation = 0.5e-3; // m past the apex
+  // The ledge's floor presses on the tip's rounded, non-cutting end: the
+  // wall's radial stiffness per length over this much of it (dentin 4.5e5
+  // N/m, the resin blocks 7.5e4 N/m, both stiffer than the feed chain).
+  double ledge_floor_length = 0.1e-3;   // m
   // The axial stiffness of the chain that feeds the file (arm, handpiece
   // chuck, the file itself), our estimate; 0: rigid. The engaged file then
   // lags the handpiece by the compression k^-1 * (wall push): where the wall
@@ -85,6 +93,7 @@ struct CuttingOutput {
   double removed_volume = 0.0;  // m^3 this step
   double compression = 0.0;     // m, the engaged file behind the handpiece's feed (+: pushed back)
   double engaged_velocity = 0.0;  // m/s, the engaged file's axial speed in the canal this step
+  double ledge_floor_force = 0.0;  // N, the ledge's floor on the tip (>= 0, part of axial_force)
 };
 
 // The wall's lateral contact on the bent file (file_contact.h): its normal
@@ -116,7 +125,16 @@ class CanalShaping {
   // step the fragment stays behind and cuts nothing.
   void fracture() { fractured_ = true; }
   bool ledge() const { return ledge_; }
+  // The ledge's step: the depth of the tip when it formed (m), < 0 without one.
+  double ledgeFloorDepth() const { return ledge_floor_; }
+  // A ledge forms now at the tip's depth of the last step (the campaign's
+  // injected ledge: a step the wall already has, or one the file cut).
+  void formLedge() {
+    ledge_ = true;
+    if (ledge_floor_ < 0.0) ledge_floor_ = last_tip_depth_;
+  }
   double deepestTip() const { return deepest_tip_; }  // m, deepest tip depth seen
+  double lastTipDepth() const { return last_tip_depth_; }  // m, the engaged tip's depth in the last step
   double compression() const { return compression_; }  // m, see CuttingConfig::axial_stiffness
   const CanalProfile& profile() const { return profile_; }
 
@@ -129,6 +147,8 @@ class CanalShaping {
   bool fractured_ = false, ledge_ = false;
   double deepest_tip_ = 0.0;
   double compression_ = 0.0;
+  double ledge_floor_ = -1.0;      // m, see ledgeFloorDepth()
+  double last_tip_depth_ = 0.0;    // m, the engaged tip's depth in the last step
   // The wall's push-back from the taper (>= 0), the total radial load and
   // its load-weighted file radius at a file pose.
   struct Engagement {
@@ -141,6 +161,11 @@ class CanalShaping {
   double solveCompression(const Engagement& e, const SideContact& side, double omega, double v_axial, double dt) const;
   double solveCompressionWithSide(const Engagement& e, const SideContact& side, double omega, double v_axial,
                                   double dt) const;
+  // The compression with the tip on the ledge's floor, given the one without
+  // it (d_free) and the handpiece's tip depth (the tip at zero compression).
+  double solveCompressionOnFloor(const Engagement& e, const SideContact& side, double omega, double v_axial,
+                                 double dt, double feed_tip_depth, double d_free) const;
+  double floorStiffness() const { return cfg_.wall_stiffness * cfg_.ledge_floor_length; }
 };
 
 }  // namespace dentibot::sim

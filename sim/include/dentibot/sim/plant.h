@@ -121,6 +121,9 @@ class Plant final : public Steppable {
     fracture_min_torque_ = min_torque;
   }
   double fractureOnset() const { return fracture_onset_; }
+  // A ledge in the wall at the file tip's present depth (CanalShaping::
+  // formLedge): from the next step no tip passes it.
+  void formLedge() { shaping_.formLedge(); }
   // When it let go (s), -1 before; the cutting torque it rose on (N*m, at
   // its onset) and its own torque when it let go (N*m).
   double obstructionReleased() const { return obstruction_released_; }

@@ -69,6 +69,7 @@ class SimFaultInjector {
  private:
   const SimRunConfig& cfg_;
   bool done_ = false;
+  bool ledge_done_ = false;
 };
 
 }  // namespace dentibot::firmware

@@ -143,6 +143,8 @@ struct SimRunConfig {
   double patient_speed_sigmas = -1.0;
   // The supervisor's file-fracture check (docs/fracture.md): off by default.
   bool file_fracture_check = false;
+  // The supervisor's ledge check (docs/fracture.md, "Ledges"): on by default.
+  bool ledge_check = true;
   // The supervisor's PTM-consistency check (docs/pose-estimator.md): on by default.
   bool ptm_consistency_check = true;
   // After a FREEZE the arm yields to a load growing on the file
@@ -168,6 +170,10 @@ struct SimRunConfig {
   double open_pot_at = -1.0;      // s: string pot open_pot_channel reads open from then on (-1: never)
   int open_pot_channel = 0;
   double arm_error_at = -1.0;     // s: the robot reports a motion error then (-1: never)
+  // s: a ledge forms at the file tip's depth at the first plant step from
+  // then on with the file turning forward in the canal (sim::Plant::formLedge;
+  // -1: never). The plant forms ledges of its own too (docs/file-model.md).
+  double ledge_at = -1.0;
   std::FILE* trace_csv = nullptr;  // per-tick trace (deterministic)
   std::FILE* progress = nullptr;   // a progress line at most every 0.3 s of wall time
   // Telemetry of every published record (docs/telemetry.md); none: not sent.
@@ -301,6 +307,7 @@ struct SimRunResult {
   std::uint64_t hrc_ticks = 0;                    // ticks with an HRC verdict
   bool file_fractured = false, ledge = false;
   double fracture_time = -1, ledge_time = -1;     // s, when the plant's file broke / the ledge formed
+  double ledge_depth = -1;                        // m along the path: the ledge's step (or the tip past the apex)
   double removed_volume = 0;                      // m^3 of dentin cut
   double max_abs_cutting_torque = 0;              // N*m, true
   std::uint32_t wrench_reinits = 0;
