@@ -12,7 +12,8 @@
 #   scripts/ledge-stalls.sh [--models "A1 ... B5"] [--seeds "1 2 ... 20"]
 #                           [--push P] [--torque T] [--ticks N] [--jobs J]
 #                           [--bin DIR] [-- OPTIONS]
-# Defaults: every model, seeds 1-20, P 0.5 N, T 0.3 mN·m, N 20, J 2.
+# Defaults: every model, seeds 1-20, P 0.5 N, T 0.3 mN·m, N 25, J 2 (the
+# supervisor's ledge check: run with -- --ledge-check off to see past it).
 # OPTIONS go to every `dentibot sim` run. Needs a built dentibot
 # (build/host-release by default); writes its runs' outputs under a
 # temporary directory and removes it.
@@ -20,7 +21,7 @@ set -euo pipefail
 cd "$(dirname "$0")/.."
 . scripts/lib/sim-seeds.sh
 seeds=$(seq -s ' ' 1 20) duration=600 bin=build/host-release extra=""
-models="A1 A2 A3 A4 A5 B1 B2 B3 B4 B5" push=0.5 torque=0.3 ticks=20 jobs=2
+models="A1 A2 A3 A4 A5 B1 B2 B3 B4 B5" push=0.5 torque=0.3 ticks=25 jobs=2
 while [ $# -gt 0 ]; do
   case "$1" in
     --) shift; extra="$*"; break ;;
@@ -90,12 +91,9 @@ echo
 echo "| model | seed | ledge at [s] | its step [mm] | longest stretch before it (or in the run) [ticks] | longest after it [ticks] | first of ≥ $ticks ticks after it [s] |"
 echo "|---|---:|---:|---:|---:|---:|---:|"
 rows=$tmp/rows
-# shellcheck disable=SC2016 # run_one's arguments, expanded by the child bash
 for m in $models; do
-  for s in $seeds; do
-    echo "$m $s"
-  done
-done | xargs -P "$jobs" -n 2 bash -c 'run_one "$0" "$1"' > "$rows"
+  for s in $seeds; do echo "$m $s"; done
+done | sim_seeds_parallel "$jobs" run_one > "$rows"
 sort -t'|' -k2,2 -k3,3n "$rows"
 awk -F'|' -v N="$ticks" '
   { before = $6 + 0; if ($4 ~ /-/) { c0++; if (before > m0) m0 = before; next }

@@ -7,6 +7,10 @@
 #   sim_seeds_start SCRIPT BIN
 # sets $dentibot (BIN's dentibot; exits 2 naming SCRIPT when it is not
 # built) and $tmp, a temporary directory removed on exit.
+#   sim_seeds_parallel JOBS FUNCTION
+# runs FUNCTION (exported with export -f) once per line of standard input,
+# the line's words its arguments, JOBS at a time; their standard output
+# goes to its own.
 sim_seeds_start() {
   local script=$1 bin=$2
   dentibot=$bin/firmware/robot_root/dentibot
@@ -25,4 +29,9 @@ sim_seeds_option() {
     --bin) bin=$3 ;;
     *) echo "$1: unknown option $2 (see the script's header)" >&2; exit 2 ;;
   esac
+}
+
+sim_seeds_parallel() {
+  # shellcheck disable=SC2016 # the function's arguments, expanded by the child bash
+  xargs -P "$1" -L 1 bash -c "$2"' "$@"' _
 }

@@ -421,8 +421,10 @@ int main(int argc, char** argv) {
       if (r.ledge_time >= 0) {
         std::printf("  %8.2f s  a LEDGE formed (plant), the tip %.2f mm deep\n", r.ledge_time, r.ledge_depth * 1e3);
       }
-      std::printf("final state %s; %d reverse events; max apical force %.2f N; deepest tip %.2f mm; file %s%s\n",
-                  fsm::toString(r.final_state), r.reverse_events, r.max_apical_force, r.max_true_depth * 1e3,
+      std::printf("final state %s; %d reverse events; max apical force %.2f N; max axial torque %.2f mN*m; deepest tip "
+                  "%.2f mm; file %s%s\n",
+                  fsm::toString(r.final_state), r.reverse_events, r.max_apical_force, r.max_true_axial_torque * 1e3,
+                  r.max_true_depth * 1e3,
                   r.file_fractured ? "FRACTURED" : "intact", r.ledge ? ", LEDGE" : "");
     }
     bool written = true;
