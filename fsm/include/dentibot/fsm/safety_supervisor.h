@@ -202,7 +202,7 @@ SupervisorVerdict checkCommand(const SupervisorConfig& config, bool command_fini
 // suspect for good (the arm or the sensor reporting an error, a non-finite
 // value, a command over the arm's limits or refused, the internal-error
 // latch), nor for a reason this list does not know. The patient's motion,
-// the PTM's faults, the S2 loads, the fracture, the dentist's input or the
+// the PTM's faults, the S2 loads, the fracture, a ledge, the dentist's input or the
 // black box gone leave the arm and the sensor as trustworthy as before. A
 // feed that went stale and the executive's timing are passing faults: the
 // arm yields once this tick's inputs hold again (yieldInputsTrustworthy),
