@@ -258,6 +258,33 @@ TEST(RobotConfig, ThePtmConsistencyCheckIsRead) {
   EXPECT_TRUE(has(r, "limits.ptm_innovation_limit: 50 is out of range [100, 1e+06]")) << all(r);
 }
 
+TEST(RobotConfig, TheLedgeCheckIsRead) {
+  // The bench's file holds the controller's defaults (docs/fracture.md,
+  // "Ledges"), the check on; its thresholds are read and bounded.
+  InSourceDir here;
+  RobotConfig c;
+  ConfigProblems p;
+  ASSERT_TRUE(parseRobotConfig(benchWith("ledge_ticks = 25", "ledge_ticks = 40"), "bench.toml", c, p)) << all(p);
+  const dentibot::fsm::SupervisorConfig d;
+  EXPECT_TRUE(c.controller.supervisor.check_ledge);
+  EXPECT_DOUBLE_EQ(c.controller.supervisor.ledge_push, d.ledge_push);
+  EXPECT_DOUBLE_EQ(c.controller.supervisor.ledge_torque, d.ledge_torque);
+  EXPECT_EQ(c.controller.supervisor.ledge_ticks, 40);
+  RobotConfig off;
+  ConfigProblems q;
+  ASSERT_TRUE(parseRobotConfig(benchWith("ledge_check = true", "ledge_check = false"), "bench.toml", off, q)) << all(q);
+  EXPECT_FALSE(off.controller.supervisor.check_ledge);
+  RobotConfig bad;
+  ConfigProblems r;
+  EXPECT_FALSE(parseRobotConfig(benchWith("ledge_ticks = 25", "ledge_ticks = 0"), "bench.toml", bad, r));
+  EXPECT_TRUE(has(r, "limits.ledge_ticks")) << all(r);
+  RobotConfig torque;
+  ConfigProblems t;
+  ASSERT_TRUE(parseRobotConfig(benchWith("ledge_torque_mNm = 0.3", "ledge_torque_mNm = 0.5"), "bench.toml", torque, t))
+      << all(t);
+  EXPECT_DOUBLE_EQ(torque.controller.supervisor.ledge_torque, 0.5e-3);  // mN*m in the file, N*m in the controller
+}
+
 TEST(RobotConfig, TheLoopsToothPoseIsChosen) {
   // The bench's file holds the controller's default, the alpha-beta tracker;
   // "estimator" puts the Kalman estimator in the loop; anything else is named.
