@@ -13,6 +13,12 @@ namespace {
 
 constexpr double kSlideRegularisation = 1e-4;  // m/s: below it friction fades linearly
 
+// The axial share of a wall friction `load` (mu N) on a part of the file
+// sliding in at v while its surface turns at c = omega r: load v / |(v, c, eps)|.
+double axialFriction(double load, double v, double c) {
+  return load * v / std::sqrt(v * v + c * c + kSlideRegularisation * kSlideRegularisation);
+}
+
 }  // namespace
 
 CanalShaping::CanalShaping(CanalProfile& profile, const CuttingConfig& config) : profile_(profile), cfg_(config) {
@@ -101,11 +107,9 @@ double CanalShaping::solveCompressionWithSide(const Engagement& e, const SideCon
   // wall's rises: one root, by bisection on v_e within the speed the
   // spring's whole load could give.
   const double c_cut = omega * e.radius, c_side = omega * side.radius;
-  const double eps2 = kSlideRegularisation * kSlideRegularisation;
   const double spring0 = k * (compression_ + v_axial * dt) - e.wedge;  // the spring's side at v_e = 0
   auto excess = [&](double v) {
-    return spring0 - k * dt * v - cut_friction * v / std::sqrt(v * v + c_cut * c_cut + eps2) -
-           side_friction * v / std::sqrt(v * v + c_side * c_side + eps2);
+    return spring0 - k * dt * v - axialFriction(cut_friction, v, c_cut) - axialFriction(side_friction, v, c_side);
   };
   const double bound = (std::fabs(spring0) + cut_friction + side_friction) / (k * dt) + 1e-9;
   double lo = -bound, hi = bound;
@@ -126,12 +130,10 @@ double CanalShaping::solveCompressionOnFloor(const Engagement& e, const SideCont
   const double k = cfg_.axial_stiffness, k_floor = floorStiffness();
   const double cut_friction = cfg_.rub_friction * e.radial;
   const double side_friction = side.friction * side.normal;
-  const double eps2 = kSlideRegularisation * kSlideRegularisation;
   const double c_cut = omega * e.radius, c_side = omega * side.radius;
   auto excess = [&](double d) {
     const double v = v_axial - (d - compression_) / dt;
-    const double friction = cut_friction * v / std::sqrt(v * v + c_cut * c_cut + eps2) +
-                            side_friction * v / std::sqrt(v * v + c_side * c_side + eps2);
+    const double friction = axialFriction(cut_friction, v, c_cut) + axialFriction(side_friction, v, c_side);
     return k * d - e.wedge - friction - k_floor * std::fmax(0.0, feed_tip_depth - d - ledge_floor_);
   };
   double lo = d_free, hi = feed_tip_depth - ledge_floor_;
@@ -152,20 +154,20 @@ CuttingOutput CanalShaping::step(const FileSize& file, const Transform& T_P_F_fe
   Transform T_P_F = T_P_F_feed;
   double v_axial = v_feed;
   const double feed_tip_depth = T_P_F_feed.apply(Vec3(0, 0, L)).z();
-  const bool on_floor = ledge_floor_ >= 0.0;
+  const bool has_floor = ledge_floor_ >= 0.0;  // a ledge's step, whether or not the tip is on it
   double floor_force = 0.0;
   if (cfg_.axial_stiffness > 0.0 && dt > 0.0) {
     const Transform lagged = T_P_F_feed * Transform::fromParts(control::Mat3::Identity(), Vec3(0, 0, -compression_));
     const Engagement e = engagement(file, lagged);
     double d = solveCompression(e, side, omega, v_feed, dt);
-    if (on_floor && feed_tip_depth - d > ledge_floor_) {
+    if (has_floor && feed_tip_depth - d > ledge_floor_) {
       d = solveCompressionOnFloor(e, side, omega, v_feed, dt, feed_tip_depth, d);
       floor_force = floorStiffness() * std::fmax(0.0, feed_tip_depth - d - ledge_floor_);
     }
     v_axial = v_feed - (d - compression_) / dt;
     compression_ = d;
     T_P_F = T_P_F_feed * Transform::fromParts(control::Mat3::Identity(), Vec3(0, 0, -compression_));
-  } else if (on_floor) {
+  } else if (has_floor) {
     floor_force = floorStiffness() * std::fmax(0.0, feed_tip_depth - ledge_floor_);  // the rigid feed on the floor
   }
   out.compression = compression_;

@@ -127,8 +127,8 @@ class CanalShaping {
   bool ledge() const { return ledge_; }
   // The ledge's step: the depth of the tip when it formed (m), < 0 without one.
   double ledgeFloorDepth() const { return ledge_floor_; }
-  // A ledge forms now at the tip's depth of the last step (the campaign's
-  // injected ledge: a step the wall already has, or one the file cut).
+  // A ledge forms now at the tip's depth of the last step (an injected
+  // ledge, `dentibot sim --ledge-at`: a step the file has cut unseen).
   void formLedge() {
     ledge_ = true;
     if (ledge_floor_ < 0.0) ledge_floor_ = last_tip_depth_;
