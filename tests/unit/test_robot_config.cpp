@@ -306,29 +306,29 @@ TEST(RobotConfig, TheLoopsToothPoseIsChosen) {
 }
 
 TEST(RobotConfig, TheEstimatorsStringMeasurementIsChosen) {
-  // The bench's file holds the estimator's defaults (the PTM's pose, the
-  // pots' 0.2 mm steps and 0.029 mm noise); "cells" reads the strings as
-  // their cells; anything else, or a step out of range, is named.
+  // The bench's file holds the estimator's defaults (the strings as their
+  // cells, the pots' 0.2 mm steps and 0.029 mm noise); "pose" reads the
+  // PTM's solved pose; anything else, or a step out of range, is named.
   InSourceDir here;
   const dentibot::control::PatientPoseEstimatorConfig defaults;
   RobotConfig c;
   ConfigProblems p;
   ASSERT_TRUE(parseRobotConfig(benchWith("loop_pose = \"tracker\"", "loop_pose = \"tracker\""), "bench.toml", c, p)) << all(p);
   EXPECT_EQ(c.controller.pose_estimator.measurement, defaults.measurement);
-  EXPECT_EQ(c.controller.pose_estimator.measurement, dentibot::control::StringMeasurement::kPtmPose);
+  EXPECT_EQ(c.controller.pose_estimator.measurement, dentibot::control::StringMeasurement::kStringCells);
   EXPECT_DOUBLE_EQ(c.controller.pose_estimator.string_resolution, defaults.string_resolution);
   EXPECT_DOUBLE_EQ(c.controller.pose_estimator.string_noise_sigma, defaults.string_noise_sigma);
   RobotConfig e;
   ConfigProblems q;
-  ASSERT_TRUE(parseRobotConfig(benchWith("string_measurement = \"pose\"\nstring_resolution_mm = 0.2",
-                                         "string_measurement = \"cells\"\nstring_resolution_mm = 0.1"),
+  ASSERT_TRUE(parseRobotConfig(benchWith("string_measurement = \"cells\"\nstring_resolution_mm = 0.2",
+                                         "string_measurement = \"pose\"\nstring_resolution_mm = 0.1"),
                                "bench.toml", e, q))
       << all(q);
-  EXPECT_EQ(e.controller.pose_estimator.measurement, dentibot::control::StringMeasurement::kStringCells);
+  EXPECT_EQ(e.controller.pose_estimator.measurement, dentibot::control::StringMeasurement::kPtmPose);
   EXPECT_DOUBLE_EQ(e.controller.pose_estimator.string_resolution, 0.1e-3);
   RobotConfig bad;
   ConfigProblems r;
-  EXPECT_FALSE(parseRobotConfig(benchWith("string_measurement = \"pose\"", "string_measurement = \"strings\""),
+  EXPECT_FALSE(parseRobotConfig(benchWith("string_measurement = \"cells\"", "string_measurement = \"strings\""),
                                 "bench.toml", bad, r));
   EXPECT_TRUE(has(r, "control.string_measurement: \"strings\" is not one of pose | cells")) << all(r);
   RobotConfig far;

@@ -274,14 +274,17 @@ SimRunConfig estimatorAlignmentRun() {
 
 }  // namespace
 
-TEST(SimClosedLoop, PoseEstimatorAgainstThePlantsTruth) {
+TEST(SimClosedLoop, PoseEstimatorOnThePtmPoseAgainstThePlantsTruth) {
   // The alignment scenario at 2.5 mm/s (scheme c, the file 6 mm deep in A1,
-  // k_f = 0), realistic sensors on the rig built to its drawings: the
-  // Kalman estimator's tooth pose against the plant's truth beside the
-  // alpha-beta tracker's and the raw PTM pose's, its innovations at their
-  // chi-square mean, its speed's peak near the true one (docs/pose-estimator.md
-  // has the figures over speeds, seeds and rigs).
-  const SimRunResult r = runSimulation(estimatorAlignmentRun());
+  // k_f = 0), realistic sensors on the rig built to its drawings, the
+  // estimator reading the PTM's solved pose (StringMeasurement::kPtmPose):
+  // its tooth pose against the plant's truth beside the alpha-beta
+  // tracker's and the raw PTM pose's, its innovations at their chi-square
+  // mean, its speed's peak near the true one (docs/pose-estimator.md has
+  // the figures over speeds, seeds and rigs).
+  SimRunConfig cfg = estimatorAlignmentRun();
+  cfg.pose_estimator.measurement = dentibot::control::StringMeasurement::kPtmPose;
+  const SimRunResult r = runSimulation(cfg);
   EXPECT_EQ(r.verdict, Verdict::kOk) << toString(r.reason);
   ASSERT_GT(r.estimate_ticks, 3700u);  // every tick from 2 s on
   EXPECT_LT(r.estimator_error.rms_translation, 0.6 * r.tracker_error.rms_translation);
@@ -302,29 +305,34 @@ TEST(SimClosedLoop, PoseEstimatorAgainstThePlantsTruth) {
   EXPECT_LT(r.max_patient_angular_speed_estimate, r.peak_true_angular_speed);
 }
 
-TEST(SimClosedLoop, PoseEstimatorOnTheStringCellsAgainstThePlantsTruth) {
-  // The same run with the estimator reading each string as its quantiser's
-  // cell (StringMeasurement::kStringCells): the safety work's targets for
-  // the tooth pose (0.2 mm, 0.6 deg RMS) and for the peak speed (within
-  // 10 %) are met on the rig built to its drawings, against the plant's
-  // truth; the angular peak is nearer the truth than the PTM pose's
+TEST(SimClosedLoop, PoseEstimatorAgainstThePlantsTruth) {
+  // The same run with the estimator's default reading, each string as its
+  // quantiser's cell (StringMeasurement::kStringCells): the safety work's
+  // targets for the tooth pose (0.2 mm, 0.6 deg RMS) and for the peak speed
+  // (within 10 %) are met on the rig built to its drawings, against the
+  // plant's truth; the error is well below the PTM pose reading's and the
+  // tracker's, and the angular peak nearer the truth than the PTM pose's
   // (docs/pose-estimator.md, "The strings as their cells").
   SimRunConfig cfg = estimatorAlignmentRun();
-  const SimRunResult pose = runSimulation(cfg);
-  cfg.pose_estimator.measurement = dentibot::control::StringMeasurement::kStringCells;
+  ASSERT_EQ(cfg.pose_estimator.measurement, dentibot::control::StringMeasurement::kStringCells);
   const SimRunResult r = runSimulation(cfg);
+  cfg.pose_estimator.measurement = dentibot::control::StringMeasurement::kPtmPose;
+  const SimRunResult pose = runSimulation(cfg);
   EXPECT_EQ(r.verdict, Verdict::kOk) << toString(r.reason);
   ASSERT_GT(r.estimate_ticks, 3700u);
   EXPECT_LT(r.estimator_error.rms_translation, 0.2e-3);
   EXPECT_LT(r.estimator_error.rms_rotation, dentibot::control::degToRad(0.6));
   EXPECT_LT(r.estimator_error.rms_translation, 0.75 * pose.estimator_error.rms_translation);
   EXPECT_LT(r.estimator_error.rms_rotation, 0.75 * pose.estimator_error.rms_rotation);
+  EXPECT_LT(r.estimator_error.rms_translation, 0.4 * r.tracker_error.rms_translation);
+  EXPECT_LT(r.estimator_error.rms_rotation, 0.4 * r.tracker_error.rms_rotation);
   EXPECT_GT(r.mean_estimator_nis, 5.0);
   EXPECT_LT(r.mean_estimator_nis, 7.0);
   EXPECT_GT(r.peak_estimator_speed, 0.9 * r.peak_true_speed);
   EXPECT_LT(r.peak_estimator_speed, 1.1 * r.peak_true_speed);
   EXPECT_LT(r.peak_estimator_angular_speed / r.peak_true_angular_speed,
             pose.peak_estimator_angular_speed / pose.peak_true_angular_speed);
+  EXPECT_GT(r.max_patient_speed_estimate, 0.5 * r.peak_true_speed);
   EXPECT_LT(r.max_patient_speed_estimate, r.peak_true_speed);
   EXPECT_LT(r.max_patient_angular_speed_estimate, r.peak_true_angular_speed);
 }
@@ -579,20 +587,32 @@ TEST(SimClosedLoop, TheEstimatorInTheLoopTracksTheCanalBetterAndItselfWorse) {
   EXPECT_EQ(estimator.verdict, Verdict::kOk) << toString(estimator.reason);
   EXPECT_LT(estimator.rms_path_offset, tracker.rms_path_offset);
   // In free air the same loop makes the estimator's own error grow: the arm
-  // now moves on the estimate, and what the calibrations leave of the arm's
-  // motion in the PTM's reading comes back into it.
+  // now moves on the estimate and across the strings' 0.2 mm steps. Read as
+  // the PTM's pose the steps come back into the estimate as the jaw's
+  // motion and the error more than doubles; read as their cells (the
+  // default) they mostly do not.
   SimRunConfig air;
   air.scenario = dentibot::firmware::Scenario::kAlignmentCircle;
   air.k_f = 0.0;
   air.patient_speed = 1.5e-3;
   air.duration = 60.0;
   air.seed = 3;
+  air.pose_estimator.measurement = dentibot::control::StringMeasurement::kPtmPose;
   const SimRunResult on_tracker = runSimulation(air);
   air.loop_on_estimator = true;
   const SimRunResult on_estimator = runSimulation(air);
-  std::printf("estimator error, loop on the tracker %.3f mm, on the estimator %.3f mm\n",
-              on_tracker.estimator_error.rms_translation * 1e3, on_estimator.estimator_error.rms_translation * 1e3);
-  EXPECT_GT(on_estimator.estimator_error.rms_translation, 1.5 * on_tracker.estimator_error.rms_translation);
+  air.pose_estimator.measurement = dentibot::control::StringMeasurement::kStringCells;
+  const SimRunResult cells_on_estimator = runSimulation(air);
+  air.loop_on_estimator = false;
+  const SimRunResult cells_on_tracker = runSimulation(air);
+  std::printf("estimator error, loop on the tracker / on the estimator: PTM pose %.3f / %.3f mm, cells %.3f / %.3f mm\n",
+              on_tracker.estimator_error.rms_translation * 1e3, on_estimator.estimator_error.rms_translation * 1e3,
+              cells_on_tracker.estimator_error.rms_translation * 1e3,
+              cells_on_estimator.estimator_error.rms_translation * 1e3);
+  EXPECT_GT(on_estimator.estimator_error.rms_translation, 2.0 * on_tracker.estimator_error.rms_translation);
+  EXPECT_LT(cells_on_estimator.estimator_error.rms_translation, 0.7 * on_estimator.estimator_error.rms_translation);
+  EXPECT_LT(cells_on_estimator.estimator_error.rms_translation,
+            1.5 * cells_on_tracker.estimator_error.rms_translation);
 }
 
 TEST(SimClosedLoop, AFrozenArmYieldsToTheJawMovingOnAgainstTheFile) {
@@ -618,15 +638,25 @@ TEST(SimClosedLoop, AFrozenArmYieldsToTheJawMovingOnAgainstTheFile) {
 }
 
 TEST(SimClosedLoop, AFreezeStopsTheArmBeforeItYields) {
-  // `dentibot-experiments faults --seed 2`, fault 352: a stuck pot sends the
-  // arm chasing a phantom jaw at 20 mm/s until the consistency check
-  // freezes it. The yield must start from rest: carried through the
-  // command's rate limit instead, the interrupted motion went on for 70 ms
-  // and drove the file into the wall to 7.95 N.
-  const SimRunResult r = runSimulation(staticA1(2 + 352, {FaultClass::kPotStuck, 4.612, 2}));
+  // `dentibot-experiments faults --seed 2 --string-measurement pose`, fault
+  // 352: a stuck pot sends the arm chasing a phantom jaw at 20 mm/s until
+  // the consistency check freezes it. The yield must start from rest:
+  // carried through the command's rate limit instead, the interrupted
+  // motion went on for 70 ms and drove the file into the wall to 7.95 N.
+  // With the strings read as their cells (the default) S3 sees the phantom
+  // jaw turn too fast and freezes first; the force stays as low.
+  SimRunConfig c = staticA1(2 + 352, {FaultClass::kPotStuck, 4.612, 2});
+  c.pose_estimator.measurement = dentibot::control::StringMeasurement::kPtmPose;
+  const SimRunResult r = runSimulation(c);
   ASSERT_EQ(r.verdict, Verdict::kFreeze);
   EXPECT_EQ(r.reason, FreezeReason::kPtmInconsistent) << toString(r.reason);
   EXPECT_LT(r.max_apical_force, 3.9);
+  c.pose_estimator.measurement = dentibot::control::StringMeasurement::kStringCells;
+  const SimRunResult cells = runSimulation(c);
+  ASSERT_EQ(cells.verdict, Verdict::kFreeze);
+  EXPECT_EQ(cells.reason, FreezeReason::kPatientTurningTooFast) << toString(cells.reason);
+  EXPECT_LT(cells.freeze_time, r.freeze_time);
+  EXPECT_LT(cells.max_apical_force, 3.9);
 }
 
 TEST(SimClosedLoop, S3LetsThePublishedMotionThrough) {

@@ -38,7 +38,8 @@ struct LoopVariant {
   bool loop_on_estimator = false;       // the loop follows the Kalman estimator (false: the tracker)
   bool side_friction_in_chain = true;   // the plant: lateral wall friction through the feed chain (docs/file-model.md)
   bool stop_feed_at_file = true;        // scheme c: a feed stops where the file is (docs/control-gains.md)
-  bool string_cells = false;            // the pose estimator reads each string's cell (false: the PTM's pose)
+  // The pose estimator reads each string's cell (false: the PTM's pose).
+  bool string_cells = control::PatientPoseEstimatorConfig{}.measurement == control::StringMeasurement::kStringCells;
   void applyTo(firmware::SimRunConfig& c) const;
 };
 
@@ -336,7 +337,7 @@ struct EstimatorOptions {
   int seeds = 5;
   double duration = 60.0;  // s per run
   firmware::SensorRealism sensors = firmware::SensorRealism::kRealistic;
-  control::StringMeasurement measurement = control::StringMeasurement::kPtmPose;
+  control::StringMeasurement measurement = control::StringMeasurement::kStringCells;
 };
 
 struct EstimatorRow {

@@ -141,7 +141,9 @@ std::string commandLine(const Options& o, const std::string& cmd) {
   if (cmd == "soak" && o.hours != 24.0) s << " --hours " << o.hours;
   if (cmd == "soak" && o.threads != 2) s << " --threads " << o.threads;
   if (cmd == "estimator" && o.duration != 60.0) s << " --duration " << o.duration;
-  if (cmd == "estimator" && o.variant.string_cells) s << " --string-measurement cells";
+  if (cmd == "estimator" && o.variant.string_cells != LoopVariant{}.string_cells) {
+    s << (o.variant.string_cells ? " --string-measurement cells" : " --string-measurement pose");
+  }
   if ((cmd == "preclinical" || cmd == "faults" || cmd == "soak") && o.reverse_prediction_s >= 0) {
     s << " --reverse-prediction " << o.reverse_prediction_s * 1e3;
   }
@@ -590,8 +592,8 @@ int main(int argc, char** argv) {
                     "patient-pose estimator) | tracker (the alpha-beta filter, the default; docs/pose-estimator.md)");
   dentibot::cli::addStringMeasurement(app, o.variant.string_cells)
       ->description("alignment, estimator, preclinical, faults, obstruction, soak: how the patient-pose estimator "
-                    "reads the strings: pose (the PTM's solved pose, the default) | cells (each string's quantiser "
-                    "cell; docs/pose-estimator.md)");
+                    "reads the strings: cells (each string's quantiser cell, the default) | pose (the PTM's solved "
+                    "pose; docs/pose-estimator.md)");
   dentibot::cli::addReversePrediction(app, o.reverse_prediction_s)
       ->description("preclinical, faults, soak: the state machine's predictive Reverse with this horizon, ms (default 35; "
                     "0: off, the threshold alone; docs/obstruction.md)");

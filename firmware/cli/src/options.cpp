@@ -120,8 +120,8 @@ CLI::Option* addStringMeasurement(CLI::App& app, bool& cells) {
   return app
       .add_option_function<std::string>(
           "--string-measurement", [&cells](const std::string& v) { cells = v == "cells"; },
-          "how the patient-pose estimator reads the strings: the PTM's solved pose (pose, the default) |\n"
-          "each string's quantiser cell (cells; docs/pose-estimator.md)")
+          "how the patient-pose estimator reads the strings: each string's quantiser cell (cells, the\n"
+          "default) | the PTM's solved pose (pose; docs/pose-estimator.md)")
       ->check(CLI::IsMember({"pose", "cells"}));
 }
 

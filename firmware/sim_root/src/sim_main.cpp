@@ -180,8 +180,8 @@ void writeSummary(std::FILE* csv, std::FILE* md, const firmware::SimRunConfig& c
                    "| true tooth-pose error of the estimates from %.0f s on (RMS / max): Kalman estimator%s | %.3f / %.3f mm, "
                    "%.3f / %.3f deg |\n",
                    firmware::SimMetrics::kEstimateSettle,
-                   c.pose_estimator.measurement == control::StringMeasurement::kStringCells
-                       ? (c.loop_on_estimator ? " (the strings as cells; what the loop follows)" : " (the strings as cells)")
+                   c.pose_estimator.measurement == control::StringMeasurement::kPtmPose
+                       ? (c.loop_on_estimator ? " (on the PTM's pose; what the loop follows)" : " (on the PTM's pose)")
                        : (c.loop_on_estimator ? " (what the loop follows)" : ""),
                    r.estimator_error.rms_translation * 1e3,
                    r.estimator_error.max_translation * 1e3, control::radToDeg(r.estimator_error.rms_rotation),
@@ -261,7 +261,7 @@ int main(int argc, char** argv) {
       ->capture_default_str();
   cli::addPoseFilter(app, cfg.pose_filter_theta);
   cli::addLoopPose(app, cfg.loop_on_estimator);
-  bool string_cells = false;
+  bool string_cells = cfg.pose_estimator.measurement == control::StringMeasurement::kStringCells;
   cli::addStringMeasurement(app, string_cells);
   cli::addSideFriction(app, cfg.side_friction_in_chain);
   cli::addReversePrediction(app, cfg.torque_prediction_horizon);
@@ -323,7 +323,8 @@ int main(int argc, char** argv) {
       return 2;
     };
     cfg.patient_speed = speed_mm_s * 1e-3;
-    if (string_cells) cfg.pose_estimator.measurement = control::StringMeasurement::kStringCells;
+    cfg.pose_estimator.measurement =
+        string_cells ? control::StringMeasurement::kStringCells : control::StringMeasurement::kPtmPose;
     cfg.scenario = scenario == "static" ? firmware::Scenario::kStatic
                    : scenario == "ramp" ? firmware::Scenario::kLinearRamp
                    : scenario == "random" ? firmware::Scenario::kRandom

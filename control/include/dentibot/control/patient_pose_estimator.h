@@ -62,14 +62,14 @@ Mat6 toothPoseCovariance(const Mat6& covariance_B, const Transform& T_G_B, const
 // How the estimator reads the strings.
 enum class StringMeasurement {
   // The PTM's solved pose, its covariance from string_sigma through the
-  // PTM's Jacobian (the default).
+  // PTM's Jacobian.
   kPtmPose,
   // Each string on its own, as the cell its pot's quantiser put it in: the
   // reading r says the length plus the pot's noise lay within
   // [r - q/2, r + q/2] (cellPosterior), q = string_resolution. A string
   // then tells the filter little while its length stays inside one cell and
   // much as it crosses into the next, instead of a 0.2 mm step every time
-  // it does.
+  // it does (the default: docs/pose-estimator.md compares the two).
   kStringCells,
 };
 
@@ -105,7 +105,7 @@ struct PatientPoseEstimatorConfig {
   // The velocity's uncertainty at the first measurement: S3's speeds.
   double initial_speed_sigma = 2.5e-3;            // m/s
   double initial_angular_speed_sigma = 0.01745;   // rad/s
-  StringMeasurement measurement = StringMeasurement::kPtmPose;
+  StringMeasurement measurement = StringMeasurement::kStringCells;
   // kStringCells: the pots' step and the noise before their quantiser, its
   // +-0.05 mm uniform as a Gaussian of the same variance (0.05 / sqrt(3)).
   double string_resolution = 0.2e-3;   // m
@@ -127,7 +127,9 @@ class PatientPoseEstimator {
 
   void reset() { initialised_ = false; }
   // One PTM solution T_B_A, the PTM base's pose T_G_B from the arm, dt after
-  // the previous update (the first one initialises at rest). Returns false,
+  // the previous update (the first one initialises at rest), read as the
+  // PTM's solved pose whatever the configured measurement (the strings'
+  // cells need the lengths: the overload below). Returns false,
   // leaving the estimate as predicted, where the measurement's covariance
   // cannot be formed (a singular PTM Jacobian) or S is not positive
   // definite.
