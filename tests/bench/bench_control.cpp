@@ -186,8 +186,9 @@ void BM_ControlStep(benchmark::State& st) {
 BENCHMARK(BM_ControlStep);
 
 // The tooth's pose in the world from one PTM solution: the Kalman
-// estimator's update (the PTM's covariance from its Jacobian, predict,
-// correct) and the alpha-beta tracker's, on a jaw moving at 2.5 mm/s.
+// estimator's update reading the PTM's pose (the PTM's covariance from its
+// Jacobian, predict, correct) and reading the strings' cells (the
+// default), and the alpha-beta tracker's, on a jaw moving at 2.5 mm/s.
 Transform movingAnchor(int k) {
   Transform T = ptmNominalPose();
   const double t = 0.01 * (k % 400);
@@ -208,8 +209,8 @@ void BM_PoseEstimatorUpdate(benchmark::State& st) {
 BENCHMARK(BM_PoseEstimatorUpdate);
 
 void BM_PoseEstimatorUpdateStringCells(benchmark::State& st) {
-  // The same with the six strings read as their quantisers' cells, the
-  // lengths rounded to the pots' 0.2 mm.
+  // The same with the six strings read as their quantisers' cells (the
+  // estimator's default), the lengths rounded to the pots' 0.2 mm.
   const SystemGeometry geo = nominalSystemGeometry();
   PatientPoseEstimatorConfig cfg;
   cfg.measurement = StringMeasurement::kStringCells;
