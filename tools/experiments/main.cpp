@@ -464,8 +464,10 @@ void estimator(const Options& o) {
      << (o.sensors == firmware::SensorRealism::kIdeal ? "ideal" : "realistic") << " sensors, " << e.duration
      << " s per run. Each estimate of the tooth's pose in the world is seen from the file at the arm's pose as "
         "the controller computes it (calibrated TCP and kinematics) and compared with the plant's true tooth in "
-        "{F}, from 2 s on (the start-up excluded): the Kalman estimator (control/patient_pose_estimator.h), the "
-        "alpha-beta tracker the loop uses (control/patient_pose_filter.h, theta 0.9) and the raw PTM pose. "
+        "{F}, from 2 s on (the start-up excluded): the Kalman estimator (control/patient_pose_estimator.h, "
+     << (e.measurement == control::StringMeasurement::kStringCells ? "reading each string as its pot's cell"
+                                                                   : "reading the PTM's solved pose")
+     << "), the alpha-beta tracker the loop uses (control/patient_pose_filter.h, theta 0.9) and the raw PTM pose. "
         "Errors are norms (translation; rotation angle). Speeds: the tooth's in the world, true by differences of "
         "the plant's pose over a tick, the Kalman estimate's velocity norm, and the speeds S3 judges (that norm less 5 of its "
         "sigmas, ControllerApp::patientSpeed); their peaks over the run. Rows: the worst of the seeds in "
