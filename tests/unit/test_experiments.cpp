@@ -406,6 +406,32 @@ TEST(Experiments, TheObstructionStudyRunsThePlantAndLoopItIsGiven) {
   EXPECT_GT(largest_difference, 1e-4);  // N*m: 0.1 mN*m
 }
 
+// The soak's continuous controller is configured as its treatments are:
+// the estimator's reading of the strings (and the loop's pose) reach it
+// too. It ran on the defaults whatever the options once.
+TEST(Experiments, TheSoaksContinuousControllerTakesTheTreatmentsOptions) {
+  SoakOptions o;
+  o.hours = 0.01;  // 36 s
+  o.threads = 1;
+  o.variant.string_cells = true;
+  const SoakResult cells = runSoak(o, nullptr);
+  o.variant.string_cells = false;
+  const SoakResult pose = runSoak(o, nullptr);
+  firmware::SimRunConfig c;
+  c.scenario = firmware::Scenario::kRandom;
+  c.scheme = control::ControlScheme::kHybrid;
+  c.patient_speed = 2.5e-3;
+  c.duration = 36.0;
+  c.seed = o.seed;
+  c.pose_estimator.measurement = control::StringMeasurement::kPtmPose;
+  const firmware::SimRunResult alone = firmware::runSimulation(c);
+  ASSERT_EQ(pose.continuous.ticks, alone.ticks);
+  EXPECT_EQ(pose.continuous.max_innovation_sum, alone.max_innovation_sum);
+  EXPECT_EQ(pose.continuous.estimator_error.rms_translation, alone.estimator_error.rms_translation);
+  EXPECT_NE(cells.continuous.max_innovation_sum, pose.continuous.max_innovation_sum);
+  EXPECT_NE(cells.continuous.estimator_error.rms_translation, pose.continuous.estimator_error.rms_translation);
+}
+
 // The soak's bookkeeping: the continuous run's hours hold every tick; the
 // procedures are the shortest prefix in index order whose simulated time
 // covers the target, the same ones whatever the number of threads; the

@@ -1495,6 +1495,9 @@ SoakResult runSoak(const SoakOptions& o, const Progress& progress) {
         c.duration = target;
         c.seed = o.seed;
         c.sensors = o.sensors;
+        // The same controller as the treatments': the loop's pose and the
+        // estimator's reading (the contact options do nothing in free air).
+        o.variant.applyTo(c);
         SoakObserver observer(3600.0, static_cast<std::size_t>(std::ceil(o.hours)) + 1, o.thread_heap_allocations);
         c.observer = &observer;
         firmware::SimRunResult r = firmware::runSimulation(c);
