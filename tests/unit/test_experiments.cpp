@@ -406,6 +406,29 @@ TEST(Experiments, TheObstructionStudyRunsThePlantAndLoopItIsGiven) {
   EXPECT_GT(largest_difference, 1e-4);  // N*m: 0.1 mN*m
 }
 
+// The loop variant: the defaults spell nothing; each departure is spelled
+// as `dentibot sim` and `dentibot-experiments` take it, and lands in the
+// run's configuration.
+TEST(Experiments, TheLoopVariantSpellsAndAppliesEachDeparture) {
+  const LoopVariant defaults;
+  EXPECT_EQ(variantOptions(defaults), "");
+  firmware::SimRunConfig c;
+  defaults.applyTo(c);
+  EXPECT_EQ(c.pose_estimator.measurement, control::StringMeasurement::kStringCells);
+  EXPECT_LT(c.patient_speed_sigmas, 0.0);  // the controller's own default
+  LoopVariant v;
+  v.string_cells = false;
+  v.speed_sigmas = 3.0;
+  v.loop_on_estimator = true;
+  EXPECT_EQ(variantOptions(v), " --loop-pose estimator --string-measurement pose --speed-sigmas 3");
+  v.applyTo(c);
+  EXPECT_EQ(c.pose_estimator.measurement, control::StringMeasurement::kPtmPose);
+  EXPECT_EQ(c.patient_speed_sigmas, 3.0);
+  EXPECT_TRUE(c.loop_on_estimator);
+  v.speed_sigmas = 2.5;
+  EXPECT_NE(variantOptions(v).find(" --speed-sigmas 2.5"), std::string::npos);
+}
+
 // The soak's continuous controller is configured as its treatments are:
 // the estimator's reading of the strings (and the loop's pose) reach it
 // too. It ran on the defaults whatever the options once.

@@ -152,6 +152,11 @@ std::string variantOptions(const LoopVariant& v) {
   if (v.string_cells != defaults.string_cells) {
     s += v.string_cells ? " --string-measurement cells" : " --string-measurement pose";
   }
+  if (v.speed_sigmas >= 0) {
+    char k[32];
+    std::snprintf(k, sizeof k, " --speed-sigmas %g", v.speed_sigmas);
+    s += k;
+  }
   return s;
 }
 
@@ -163,6 +168,7 @@ void LoopVariant::applyTo(firmware::SimRunConfig& c) const {
   c.stop_feed_at_file = stop_feed_at_file;
   c.pose_estimator.measurement =
       string_cells ? control::StringMeasurement::kStringCells : control::StringMeasurement::kPtmPose;
+  c.patient_speed_sigmas = speed_sigmas;
 }
 
 void writeAlignmentCsv(std::ostream& out, const std::vector<ClosedLoopRun>& runs) {

@@ -40,6 +40,9 @@ struct LoopVariant {
   bool stop_feed_at_file = true;        // scheme c: a feed stops where the file is (docs/control-gains.md)
   // The pose estimator reads each string's cell (false: the PTM's pose).
   bool string_cells = control::PatientPoseEstimatorConfig{}.measurement == control::StringMeasurement::kStringCells;
+  // S3 judges the estimator's speeds less this many of their sigmas (< 0:
+  // the controller's default, ControllerConfig::patient_speed_sigmas).
+  double speed_sigmas = -1.0;
   void applyTo(firmware::SimRunConfig& c) const;
 };
 

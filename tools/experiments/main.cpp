@@ -601,6 +601,9 @@ int main(int argc, char** argv) {
                     "0: off, the threshold alone; docs/obstruction.md)");
   dentibot::cli::addSpeedTolerance(app, o.speed_tolerance)
       ->description("preclinical: S3's tolerance over its limits (default 0.10; docs/pose-estimator.md)");
+  dentibot::cli::addSpeedSigmas(app, o.variant.speed_sigmas)
+      ->description("alignment, preclinical, faults, obstruction, soak: S3 judges the pose estimator's speeds less "
+                    "this many of their standard deviations (default 5; docs/pose-estimator.md)");
   app.add_option("--after", o.after, "faults: seconds each run goes on after its injection")
       ->check(CLI::Range(0.1, 600.0))
       ->capture_default_str();

@@ -155,6 +155,14 @@ CLI::Option* addSpeedTolerance(CLI::App& app, double& tolerance) {
       ->check(Number(0.0, 0.5));
 }
 
+CLI::Option* addSpeedSigmas(CLI::App& app, double& sigmas) {
+  return app
+      .add_option("--speed-sigmas", sigmas,
+                  "S3 judges the pose estimator's speeds less this many of their standard deviations (default 5;\n"
+                  "docs/pose-estimator.md)")
+      ->check(Number(0.0, 10.0));
+}
+
 CLI::Option* addSensors(CLI::App& app, bool& ideal) {
   return app
       .add_option_function<std::string>(

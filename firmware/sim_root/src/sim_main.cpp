@@ -278,10 +278,7 @@ int main(int argc, char** argv) {
   cli::addOnOff(app, "--speed-check", cfg.patient_speed_check,
                 "the supervisor's S3 patient-speed freeze (on by default: docs/pose-estimator.md)");
   cli::addSpeedTolerance(app, cfg.patient_speed_tolerance);
-  app.add_option("--speed-sigmas", cfg.patient_speed_sigmas,
-                 "S3 judges the pose estimator's speeds less this many of their standard deviations (default 5;\n"
-                 "docs/pose-estimator.md)")
-      ->check(cli::Number(0.0, 10.0));
+  cli::addSpeedSigmas(app, cfg.patient_speed_sigmas);
   cli::addOnOff(app, "--fracture-check", cfg.file_fracture_check,
                 "procedure: the supervisor's file-fracture FREEZE (on by default: docs/fracture.md)");
   cli::addFractureLoadedTorque(app, cfg.fracture_loaded_torque);

@@ -30,6 +30,7 @@ CLI::Option* addSideFriction(CLI::App& app, bool& in_chain);              // --s
 CLI::Option* addStringMeasurement(CLI::App& app, bool& cells);           // --string-measurement pose | cells
 CLI::Option* addReversePrediction(CLI::App& app, double& horizon_s);       // --reverse-prediction MS, [0, 200]; < 0 stays "default"
 CLI::Option* addSpeedTolerance(CLI::App& app, double& tolerance);          // --speed-tolerance T, [0, 0.5]; < 0 stays "default"
+CLI::Option* addSpeedSigmas(CLI::App& app, double& sigmas);                // --speed-sigmas K, [0, 10]; < 0 stays "default"
 CLI::Option* addFractureLoadedTorque(CLI::App& app, double& torque_Nm);     // --fracture-loaded-torque MNM, [0.5, 11]; < 0 stays "default"
 CLI::Option* addSensors(CLI::App& app, bool& ideal);                       // --sensors realistic | ideal
 CLI::Option* addRig(CLI::App& app, bool& design);                          // --rig toleranced | design
