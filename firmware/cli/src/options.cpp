@@ -131,6 +131,11 @@ CLI::Option* addMilli(CLI::App& app, const std::string& name, double& si, const 
                       double hi) {
   return app.add_option_function<double>(name, [&si](double milli) { si = milli * 1e-3; }, help)->check(Number(lo, hi));
 }
+// A plain number within [lo, hi].
+CLI::Option* addBounded(CLI::App& app, const std::string& name, double& value, const std::string& help, double lo,
+                        double hi) {
+  return app.add_option(name, value, help)->check(Number(lo, hi));
+}
 }  // namespace
 
 CLI::Option* addReversePrediction(CLI::App& app, double& horizon_s) {
@@ -148,19 +153,17 @@ CLI::Option* addFractureLoadedTorque(CLI::App& app, double& torque_Nm) {
 }
 
 CLI::Option* addSpeedTolerance(CLI::App& app, double& tolerance) {
-  return app
-      .add_option("--speed-tolerance", tolerance,
-                  "S3's tolerance over its limits: it freezes beyond (1 + T) times 2.5 mm/s and 1 deg/s\n"
-                  "(default 0.10; docs/pose-estimator.md)")
-      ->check(Number(0.0, 0.5));
+  return addBounded(app, "--speed-tolerance", tolerance,
+                    "S3's tolerance over its limits: it freezes beyond (1 + T) times 2.5 mm/s and 1 deg/s\n"
+                    "(default 0.10; docs/pose-estimator.md)",
+                    0.0, 0.5);
 }
 
 CLI::Option* addSpeedSigmas(CLI::App& app, double& sigmas) {
-  return app
-      .add_option("--speed-sigmas", sigmas,
-                  "S3 judges the pose estimator's speeds less this many of their standard deviations (default 5;\n"
-                  "docs/pose-estimator.md)")
-      ->check(Number(0.0, 10.0));
+  return addBounded(app, "--speed-sigmas", sigmas,
+                    "S3 judges the pose estimator's speeds less this many of their standard deviations (default 5;\n"
+                    "docs/pose-estimator.md)",
+                    0.0, 10.0);
 }
 
 CLI::Option* addSensors(CLI::App& app, bool& ideal) {
